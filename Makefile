@@ -1,0 +1,52 @@
+# The two commands of the README:
+#   make book   set everything up, execute every chapter, build the HTML
+#   make test   set everything up, run the tests
+# and, for readers who want other parameters:
+#   make chapter NAME=mdp PARAMS="-p n_seeds 3"
+
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed-stamp
+
+.PHONY: book html test chapter benchmark clean help
+
+help:
+	@echo "make book      execute every chapter (papermill) and build _build/html"
+	@echo "make test      run the test suite"
+	@echo "make chapter NAME=mdp PARAMS=\"-p n_seeds 3\"   rerun one chapter with other parameters"
+	@echo "make benchmark run the benchmarks (ratios against a peer, printed)"
+
+# The environment is rebuilt when the pinned requirements or the package metadata change.
+$(STAMP): requirements.txt pyproject.toml
+	@$(PYTHON) -c 'import sys; v = sys.version_info; sys.exit(0 if v >= (3, 11) else "Python >= 3.11 is needed, found %d.%d" % v[:2])'
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -r requirements.txt
+	$(PY) -m pip install --quiet --no-deps -e .
+	touch $(STAMP)
+
+book: $(STAMP)
+	$(PY) tools/execute_chapters.py
+	$(MAKE) html
+
+# Render the executed notebooks in _build/src; warnings are errors.
+html: $(STAMP)
+	$(VENV)/bin/jupyter-book build _build/src --path-output . --warningiserror --keep-going
+	@echo "The book is at file://$(CURDIR)/_build/html/index.html"
+
+test: $(STAMP)
+	$(PY) -m pytest
+
+chapter: $(STAMP)
+	@test -n "$(NAME)" || { echo 'usage: make chapter NAME=mdp PARAMS="-p n_seeds 3"'; exit 1; }
+	@$(PY) tools/execute_chapters.py $(NAME) $(PARAMS); rc=$$?; \
+	if [ $$rc -eq 0 ]; then $(MAKE) html; \
+	elif [ $$rc -eq 2 ]; then echo "Executed into _build/src; run make book once to render the whole book."; \
+	else exit $$rc; fi
+
+benchmark: $(STAMP)
+	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
+
+clean:
+	rm -rf _build

@@ -1,0 +1,11 @@
+# Table of contents. tools/execute_chapters.py executes the notebooks listed here
+# in this order (the root page, which summarises the others, last).
+format: jb-book
+root: book/index
+parts:
+  - caption: Background
+    chapters:
+      - file: book/mdp
+  - caption: Back matter
+    chapters:
+      - file: book/references

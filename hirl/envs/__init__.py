@@ -1,0 +1,16 @@
+"""Environments of the paper, registered with gymnasium under the ``hirl/`` namespace."""
+
+from gymnasium.envs.registration import register, registry
+
+from .gridworld import GridWorldEnv, GridModel, parse_map
+
+__all__ = ["GridWorldEnv", "GridModel", "parse_map"]
+
+
+def _register(env_id: str, entry_point: str, **kwargs) -> None:
+    # Importing twice (e.g. in a notebook reload) must not raise.
+    if env_id not in registry:
+        register(id=env_id, entry_point=entry_point, **kwargs)
+
+
+_register("hirl/GridWorld-v0", "hirl.envs.gridworld:GridWorldEnv")

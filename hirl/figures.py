@@ -1,0 +1,47 @@
+"""Plotting helpers shared by the chapters (matplotlib)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .stats import mean_ci
+
+__all__ = ["plot_mean_ci", "draw_grid_values"]
+
+
+def plot_mean_ci(ax, x, values, label=None, color=None, level=0.95, **kw):
+    """Plot the mean over seeds (axis 0 of ``values``) with a shaded t-interval."""
+    ci = mean_ci(values, axis=0, level=level)
+    (line,) = ax.plot(x, ci.mean, label=label, color=color, **kw)
+    ax.fill_between(x, ci.low, ci.high, color=line.get_color(), alpha=0.2, linewidth=0)
+    return line
+
+
+def draw_grid_values(ax, free, cells, values, cmap="viridis", arrows=None, goals=(), start=None,
+                     vmin=None, vmax=None, colorbar=True):
+    """Draw per-cell values on a grid map.
+
+    ``free`` (rows, cols) bool map; ``cells`` (n, 2) row/col of each value;
+    ``values`` (n,); ``arrows`` optional (n,) actions 0..3 (up, down, left, right)
+    drawn as arrows; ``goals`` list of (row, col) labelled 0, 1, ...
+    """
+    img = np.full(free.shape, np.nan)
+    img[cells[:, 0], cells[:, 1]] = values
+    masked = np.ma.masked_invalid(img)
+    im = ax.imshow(masked, cmap=cmap, vmin=vmin, vmax=vmax, origin="upper")
+    walls = np.where(free, np.nan, 1.0)
+    ax.imshow(np.ma.masked_invalid(walls), cmap="Greys", vmin=0, vmax=1.2, origin="upper")
+    if arrows is not None:
+        d = np.array([[0, -1], [0, 1], [-1, 0], [1, 0]], dtype=float) * 0.35  # (dx, dy) in image coords
+        for (r, c), a in zip(cells, arrows):
+            ax.annotate("", xy=(c + d[a, 0], r + d[a, 1]), xytext=(c - d[a, 0], r - d[a, 1]),
+                        arrowprops=dict(arrowstyle="->", color="white", lw=0.8))
+    for i, (r, c) in enumerate(goals):
+        ax.text(c, r, str(i), ha="center", va="center", color="red", fontsize=10, fontweight="bold")
+    if start is not None:
+        ax.text(start[1], start[0], "S", ha="center", va="center", color="orange", fontweight="bold")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    if colorbar:
+        ax.figure.colorbar(im, ax=ax, fraction=0.046, pad=0.04)
+    return im

@@ -1,0 +1,61 @@
+"""Confidence intervals over seeds.
+
+Every curve and table cell of the book is a mean over independent seeds with a
+95% confidence interval from Student's t distribution (scipy.stats), the usual
+choice for a handful of runs whose values need not be normal but whose mean
+nearly is. With one seed, or identical values, the interval collapses to the
+mean.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import stats
+
+__all__ = ["MeanCI", "mean_ci", "format_ci"]
+
+
+@dataclass(frozen=True)
+class MeanCI:
+    """Mean and two-sided confidence interval (arrays, or floats for 1-D input)."""
+
+    mean: np.ndarray
+    low: np.ndarray
+    high: np.ndarray
+    n: int
+    level: float
+
+    @property
+    def half_width(self):
+        return (self.high - self.low) / 2
+
+    def as_dict(self) -> dict:
+        def f(x):
+            return np.asarray(x).tolist()
+        return {"mean": f(self.mean), "ci_low": f(self.low), "ci_high": f(self.high),
+                "n": self.n, "level": self.level}
+
+
+def mean_ci(values, axis: int = 0, level: float = 0.95) -> MeanCI:
+    """Mean of ``values`` along ``axis`` (the seeds) with a t confidence interval."""
+    x = np.asarray(values, dtype=np.float64)
+    if x.ndim == 0 or x.shape[axis] == 0:
+        raise ValueError("mean_ci needs at least one value along the seed axis")
+    if not np.all(np.isfinite(x)):
+        raise ValueError("mean_ci got NaN or infinite values")
+    if not 0 < level < 1:
+        raise ValueError(f"level must lie in (0, 1), got {level}")
+    n = x.shape[axis]
+    m = x.mean(axis=axis)
+    if n == 1:
+        return MeanCI(m, m, m, 1, level)
+    sem = x.std(axis=axis, ddof=1) / np.sqrt(n)
+    h = stats.t.ppf(0.5 + level / 2, df=n - 1) * sem
+    return MeanCI(m, m - h, m + h, n, level)
+
+
+def format_ci(ci: MeanCI, digits: int = 3) -> str:
+    """'0.912 [0.880, 0.944]' for a scalar interval."""
+    return f"{float(ci.mean):.{digits}f} [{float(ci.low):.{digits}f}, {float(ci.high):.{digits}f}]"

@@ -1,0 +1,47 @@
+"""The book's structure: every toc entry exists, notebooks carry no outputs and
+start with a parameters cell, and no chapter is left out of the toc."""
+
+import json
+import sys
+from pathlib import Path
+
+import jupytext
+import pytest
+
+REPO = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(REPO / "tools"))
+from execute_chapters import is_notebook, source_of, toc_files  # noqa: E402
+
+ENTRIES = toc_files()
+
+
+def test_every_toc_entry_exists():
+    for e in ENTRIES:
+        assert source_of(e).exists()
+
+
+@pytest.mark.parametrize("entry", [e for e in ENTRIES if is_notebook(source_of(e))])
+def test_notebook_has_no_outputs_and_starts_with_parameters(entry):
+    path = source_of(entry)
+    if path.suffix == ".ipynb":
+        raw = json.loads(path.read_text())
+        assert all(not c.get("outputs") and not c.get("execution_count") for c in raw["cells"]), \
+            f"{path} carries outputs"
+    nb = jupytext.read(path)
+    code = [c for c in nb.cells if c.cell_type == "code"]
+    assert code, f"{path} has no code cell"
+    assert "parameters" in code[0].metadata.get("tags", []), \
+        f"the first code cell of {path} must be tagged 'parameters'"
+
+
+def test_no_chapter_missing_from_toc():
+    listed = {source_of(e).resolve() for e in ENTRIES}
+    chapters = {p.resolve() for p in (REPO / "book").glob("*") if p.suffix in (".md", ".ipynb")}
+    assert chapters - listed == set(), f"not in _toc.yml: {sorted(chapters - listed)}"
+
+
+def test_non_notebook_pages_have_no_code_cells():
+    for e in ENTRIES:
+        p = source_of(e)
+        if not is_notebook(p):
+            assert "{code-cell}" not in p.read_text(), f"{p} has code cells but no kernelspec"
