@@ -32,7 +32,7 @@ book: $(STAMP)
 
 # Render the executed notebooks in _build/src; warnings are errors.
 html: $(STAMP)
-	$(VENV)/bin/jupyter-book build _build/src --path-output . --warningiserror --keep-going
+	$(VENV)/bin/jupyter-book build _build/src --path-output . --all --warningiserror --keep-going
 	@echo "The book is at file://$(CURDIR)/_build/html/index.html"
 
 test: $(STAMP)

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["results_dir", "write_json", "write_csv", "ChapterTimer", "machine_description"]
+__all__ = ["results_dir", "write_json", "write_csv", "ChapterTimer", "machine_description", "glue"]
 
 _REPO = Path(__file__).resolve().parent.parent
 
@@ -76,3 +76,18 @@ class ChapterTimer:
 
     def elapsed(self) -> float:
         return time.perf_counter() - self.start
+
+
+def glue(name: str, value, display: bool = False):
+    """myst-nb's ``glue`` that first turns numpy scalars into Python numbers.
+
+    myst-nb formats a glued number from its ``text/plain`` repr, and numpy 2 writes
+    ``np.float64(0.5)`` there, which the format spec ``{glue:text}`key:.2f``` cannot read.
+    """
+    from myst_nb import glue as _glue
+
+    if isinstance(value, np.generic):
+        value = value.item()
+    elif isinstance(value, np.ndarray) and value.ndim == 0:
+        value = value.item()
+    return _glue(name, value, display=display)

@@ -100,7 +100,7 @@ def _sample_row(cum, indptr, indices, row, u):
 
 @nb.njit(cache=True)
 def _run_episodes(Q, rng, alphas, e0, e1, epsilon, gamma, horizon,
-                  cum, indptr, indices, init_cum, obs, reward, terminal, steps):
+                  cum, indptr, indices, init_cum, obs, reward, terminal, segment, steps):
     n, _, A = Q.shape
     W = init_cum.shape[0]
     updates = 0
@@ -136,7 +136,7 @@ def _run_episodes(Q, rng, alphas, e0, e1, epsilon, gamma, horizon,
                                 a = b
                 w2 = _sample_row(cum, indptr, indices, w * A + a, _next_uniform(rng, i))
                 target = reward[w, a]
-                if not terminal[w2]:
+                if not terminal[w2] and segment[w2] == segment[w]:
                     o2 = obs[w2]
                     m = Q[i, o2, 0]
                     for b in range(1, A):
@@ -236,6 +236,7 @@ def q_learning(
     eval_every: int = 1,
     q_init: float = 0.0,
     evaluator=None,
+    segment=None,
     progress: bool = False,
 ) -> QLearningResult:
     """Epsilon-greedy tabular Q-learning for many seeds at once.
@@ -261,6 +262,10 @@ def q_learning(
         greedy policies instead of the exact evaluation on ``mdp``; continuous
         domains use it to roll the policies out in the real simulator while
         learning on an estimated tabular model.
+    segment : optional (W,) int array. A transition between world states of
+        different segments is treated as the end of an episode for the update
+        (no bootstrapping across it): the agent then solves one independent
+        problem per segment, which is the paper's K-RL baseline.
     progress : show a tqdm bar over episodes.
     """
     seeds = np.atleast_1d(np.asarray(seeds))
@@ -286,6 +291,13 @@ def q_learning(
     r_true = r if true_reward is None else as_state_action_reward(mdp, true_reward)
     obs = _observation(mdp, observation)
     L, A = int(obs.max()) + 1, mdp.n_actions
+    if segment is None:
+        seg = np.zeros(mdp.n_states, dtype=np.int64)
+    else:
+        seg = np.asarray(segment)
+        if seg.shape != (mdp.n_states,) or seg.dtype.kind not in "iu":
+            raise ValueError(f"segment must be an integer array of shape ({mdp.n_states},)")
+        seg = seg.astype(np.int64)
 
     P = mdp.P
     cum = np.empty_like(P.data)
@@ -309,7 +321,7 @@ def q_learning(
     e0 = 0
     for j, e1 in enumerate(checks):
         updates += _run_episodes(Q, rng, alphas, e0, int(e1), float(epsilon), float(discount), T,
-                                 cum, P.indptr, P.indices, init_cum, obs, r, mdp.terminal, steps)
+                                 cum, P.indptr, P.indices, init_cum, obs, r, mdp.terminal, seg, steps)
         if evaluator is None:
             curve[:, j] = _evaluate(Q.argmax(axis=2)[:, obs].astype(np.int64), P.data, P.indptr,
                                     P.indices, mdp.initial, r_true, mdp.terminal, T, A)
@@ -323,7 +335,7 @@ def q_learning(
         e0 = int(e1)
     if e0 < episodes:  # episodes not a multiple of eval_every
         updates += _run_episodes(Q, rng, alphas, e0, episodes, float(epsilon), float(discount), T,
-                                 cum, P.indptr, P.indices, init_cum, obs, r, mdp.terminal, steps)
+                                 cum, P.indptr, P.indices, init_cum, obs, r, mdp.terminal, seg, steps)
         if bar is not None:
             bar.update(episodes - e0)
     if bar is not None:

@@ -126,7 +126,9 @@ class GridWorldEnv(gym.Env):
 
     ## Arguments
     ``ascii_map`` (str or list of str), ``noise`` in [0, 1], ``goal_reward``,
-    ``step_reward``, ``max_steps``, ``render_mode`` (None or "rgb_array").
+    ``step_reward``, ``max_steps``, ``render_mode`` (None or "rgb_array"),
+    ``goals`` (optional list of (row, col) replacing the map's digits, so that a
+    goal may sit on the start cell).
 
     The exact model for planning is :meth:`tabular_model`.
     """
@@ -134,8 +136,16 @@ class GridWorldEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 8}
 
     def __init__(self, ascii_map, noise: float = 0.1, goal_reward: float = 1.0,
-                 step_reward: float = 0.0, max_steps: int | None = None, render_mode=None):
+                 step_reward: float = 0.0, max_steps: int | None = None, render_mode=None,
+                 goals=None):
         self.free, self.start, self.goals = parse_map(ascii_map)
+        if goals is not None:
+            # Explicit goals, e.g. a final goal on the start cell ("return to the start").
+            self.goals = [tuple(int(v) for v in g) for g in goals]
+            for g in self.goals:
+                if len(g) != 2 or not (0 <= g[0] < self.free.shape[0] and 0 <= g[1] < self.free.shape[1]) \
+                        or not self.free[g]:
+                    raise ValueError(f"goal {g} is not a free cell of the map")
         if not self.goals:
             raise ValueError("the map needs at least one goal '0'")
         if not (0.0 <= noise <= 1.0):
