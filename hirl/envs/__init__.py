@@ -14,3 +14,8 @@ def _register(env_id: str, entry_point: str, **kwargs) -> None:
 
 
 _register("hirl/GridWorld-v0", "hirl.envs.gridworld:GridWorldEnv")
+
+from .gridworlds import DOMAINS as GRID_DOMAINS, ENV_IDS as _GRID_IDS  # noqa: E402
+
+for _name, _id in _GRID_IDS.items():
+    _register(_id, "hirl.envs.gridworld:GridWorldEnv", kwargs=GRID_DOMAINS[_name])
