@@ -5,6 +5,11 @@
 #   make chapter NAME=mdp PARAMS="-p n_seeds 3"
 
 PYTHON ?= python3
+# One BLAS thread per process: the work is spread over processes (joblib), and
+# nested BLAS threads oversubscribe the two cores.
+export OPENBLAS_NUM_THREADS ?= 1
+export OMP_NUM_THREADS ?= 1
+export MKL_NUM_THREADS ?= 1
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp

@@ -20,6 +20,7 @@ sphinx:
   config:
     bibtex_reference_style: author_year
     nb_merge_streams: true
+    nb_output_stderr: remove   # progress bars and kernel chatter go to the build log, not the page
     html_show_copyright: false
     suppress_warnings: ["mystnb.unknown_mime_type"]
     myst_enable_extensions: ["dollarmath", "amsmath", "colon_fence", "deflist"]

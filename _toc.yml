@@ -6,6 +6,10 @@ parts:
   - caption: Background
     chapters:
       - file: book/mdp
+  - caption: Experiments
+    chapters:
+      - file: book/motion_planning
+      - file: book/maze_two_rooms
   - caption: Back matter
     chapters:
       - file: book/references

@@ -6,7 +6,7 @@ import numpy as np
 
 from .stats import mean_ci
 
-__all__ = ["plot_mean_ci", "draw_grid_values"]
+__all__ = ["plot_mean_ci", "draw_grid_values", "draw_grid_map"]
 
 
 def plot_mean_ci(ax, x, values, label=None, color=None, level=0.95, **kw):
@@ -45,3 +45,28 @@ def draw_grid_values(ax, free, cells, values, cmap="viridis", arrows=None, goals
     if colorbar:
         ax.figure.colorbar(im, ax=ax, fraction=0.046, pad=0.04)
     return im
+
+
+def draw_grid_map(ax, env, paths=(), subgoals=(), title=None):
+    """The map of a grid domain, with demonstration paths and learned sub-goals.
+
+    ``paths``: sequences of (row, col); ``subgoals``: ordered (row, col) drawn as
+    numbered circles. The true goals are the red digits.
+    """
+    from matplotlib.patches import Circle
+
+    ax.imshow(np.where(env.free, 1.0, 0.25), cmap="Greys_r", vmin=0, vmax=1, origin="upper")
+    rng = np.random.default_rng(0)
+    for p in paths:
+        p = np.asarray(p, dtype=float) + rng.uniform(-0.12, 0.12, size=2)  # separate overlapping paths
+        ax.plot(p[:, 1], p[:, 0], lw=1, alpha=0.7)
+    for i, (r, c) in enumerate(env.goals):
+        ax.text(c, r, str(i), ha="center", va="center", color="red", fontsize=12, fontweight="bold")
+    ax.text(env.start[1], env.start[0], "S", ha="center", va="center", color="orange", fontweight="bold")
+    for i, (r, c) in enumerate(subgoals):
+        ax.add_patch(Circle((c, r), 0.42, fill=False, ec="blue", lw=1.5))
+        ax.text(c + 0.32, r - 0.32, str(i + 1), color="blue", fontsize=8)
+    ax.set_xticks([])
+    ax.set_yticks([])
+    if title:
+        ax.set_title(title)

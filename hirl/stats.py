@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats
 
-__all__ = ["MeanCI", "mean_ci", "format_ci"]
+__all__ = ["MeanCI", "mean_ci", "format_ci", "greater"]
 
 
 @dataclass(frozen=True)
@@ -59,3 +59,24 @@ def mean_ci(values, axis: int = 0, level: float = 0.95) -> MeanCI:
 def format_ci(ci: MeanCI, digits: int = 3) -> str:
     """'0.912 [0.880, 0.944]' for a scalar interval."""
     return f"{float(ci.mean):.{digits}f} [{float(ci.low):.{digits}f}, {float(ci.high):.{digits}f}]"
+
+
+def greater(a, b, alpha: float = 0.05) -> tuple[bool, float]:
+    """Is the mean of ``a`` greater than that of ``b``? Welch's one-sided t-test.
+
+    Returns ``(p < alpha, p)``. With identical constant samples the answer is no.
+    """
+    a = np.asarray(a, dtype=np.float64)
+    b = np.asarray(b, dtype=np.float64)
+    if a.size < 2 or b.size < 2:
+        raise ValueError("greater needs at least two values in each sample")
+    if np.ptp(a) == 0 and np.ptp(b) == 0:
+        return bool(a[0] > b[0]), 0.0 if a[0] > b[0] else 1.0
+    import warnings
+
+    with warnings.catch_warnings():
+        # one constant sample (a method that never learns) makes scipy warn about
+        # precision; the test is still well defined through the other sample's variance
+        warnings.simplefilter("ignore", RuntimeWarning)
+        p = float(stats.ttest_ind(a, b, equal_var=False, alternative="greater").pvalue)
+    return p < alpha, p

@@ -126,6 +126,10 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     os.environ["HIRL_RESULTS_DIR"] = str(RESULTS)
     os.environ.setdefault("MPLBACKEND", "module://matplotlib_inline.backend_inline")
+    # Parallelism is over processes (joblib); BLAS threads on top of that
+    # oversubscribe the cores and made small mixture fits ten times slower here.
+    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
     entries = toc_files()
     notebooks = [e for e in entries if is_notebook(source_of(e))]
     copy_static(entries)

@@ -18,12 +18,12 @@ from dataclasses import dataclass
 
 import numba as nb
 import numpy as np
-from gymnasium import spaces
 from gymnasium.envs.classic_control.acrobot import AcrobotEnv as _GymAcrobotEnv
 from gymnasium.utils import seeding
 
 __all__ = [
     "AcrobotEnv",
+    "AcrobotSimulator",
     "BatchedAcrobot",
     "Demonstration",
     "step_batch",
@@ -31,8 +31,13 @@ __all__ = [
     "observation",
     "swing_up_action",
     "demonstrations",
+    "episode_seeds",
+    "evaluate",
+    "render_rgb",
     "SUBGOAL_HEIGHTS",
     "TARGET_HEIGHT",
+    "TORQUES",
+    "DT",
     "NOISE",
     "MAX_STEPS",
 ]
@@ -48,8 +53,8 @@ MAX_STEPS = 1000
 #: for the chapter's discussion of the sub-goals TSC should find; not used here).
 SUBGOAL_HEIGHTS = (0.7, 0.75, 0.8, 1.0)
 
-# The physical constants are read from gymnasium's class so that the compiled
-# copy below cannot drift from the library (numba freezes them at compile time).
+# The physical constants are read from gymnasium's class, so the compiled copy
+# below uses the library's numbers (tests compare the two step for step).
 _G = _GymAcrobotEnv
 DT = float(_G.dt)  #: integration step of one env step [s]
 _M1, _M2 = float(_G.LINK_MASS_1), float(_G.LINK_MASS_2)
@@ -64,7 +69,7 @@ _PI = math.pi
 
 
 def _check_noise(noise) -> float:
-    if isinstance(noise, bool) or not np.isscalar(noise) or not np.isfinite(noise):
+    if isinstance(noise, bool) or not isinstance(noise, (int, float, np.number)) or not np.isfinite(noise):
         raise ValueError(f"noise must be a finite number in [0, 1], got {noise!r}")
     if not (0.0 <= noise <= 1.0):
         raise ValueError(f"noise must lie in [0, 1] (torque noise half-width in N m), got {noise}")
@@ -170,3 +175,411 @@ def observation(states) -> np.ndarray:
     s = np.asarray(states, dtype=np.float64)
     return np.stack([np.cos(s[..., 0]), np.sin(s[..., 0]), np.cos(s[..., 1]), np.sin(s[..., 1]),
                      s[..., 2], s[..., 3]], axis=-1).astype(np.float32)
+
+
+class AcrobotEnv(_GymAcrobotEnv):
+    """
+    ## Description
+    Gymnasium's ``Acrobot-v1`` in the setting of the paper (Sec. VI, "Acrobot"): a
+    two-link pendulum hangs from a fixed pivot; only the joint between the links
+    is actuated, with a torque in {-1, 0, +1} N m plus noise, and the agent has
+    1000 steps to raise the tip above the bar one link length above the pivot.
+    The dynamics are gymnasium's own (``AcrobotEnv.step``, Sutton and Barto's
+    "book" equations, RK4 with ``dt = 0.2`` s, angles wrapped to [-pi, pi],
+    velocities bounded to 4 pi and 9 pi rad/s); only the noise, the reward and
+    the step cap differ.
+
+    ## Action Space
+    | Num | Torque on the middle joint |
+    |-----|----------------------------|
+    | 0 | -1 N m |
+    | 1 | 0 N m |
+    | 2 | +1 N m |
+
+    **Noise**: every step a draw from U(-noise, +noise) N m is added to the torque
+    (gymnasium's ``torque_noise_max``, drawn from ``self.np_random``). The
+    paper only says "the dynamics are noisy"; the default 0.2 is ours.
+
+    ## Observation Space
+    Gymnasium's ``(6,)`` float32 vector:
+
+    | Num | Observation | Min | Max |
+    |-----|-------------|-----|-----|
+    | 0 | cos(theta1) | -1 | 1 |
+    | 1 | sin(theta1) | -1 | 1 |
+    | 2 | cos(theta2) | -1 | 1 |
+    | 3 | sin(theta2) | -1 | 1 |
+    | 4 | dtheta1 [rad/s] | -4 pi | 4 pi |
+    | 5 | dtheta2 [rad/s] | -9 pi | 9 pi |
+
+    ``theta1 = 0`` is link 1 hanging down; ``theta2`` is relative to link 1. The
+    raw state (theta1, theta2, dtheta1, dtheta2) is ``info["state"]`` and the
+    tip height ``-cos(theta1) - cos(theta1 + theta2)`` [m] is ``info["tip_height"]``.
+
+    ## Rewards
+    1 on the step the tip rises above the bar (tip height > 1 m), 0 otherwise,
+    so the return is the success indicator and the expected return the success
+    probability, as in the paper (gymnasium's version pays -1 per step).
+
+    ## Starting State
+    Gymnasium's: each of the four state variables uniform in [-0.1, 0.1]
+    (``options={"low": ..., "high": ...}`` changes the bounds;
+    ``options={"state": s}`` starts from the raw state ``s``).
+
+    ## Episode End
+    Terminated when the tip height exceeds 1 m; truncated after ``max_steps``
+    steps (default 1000, the paper's; gymnasium's is 500). The cap is counted by
+    the environment itself, so ``gymnasium.make`` adds no ``TimeLimit``.
+
+    ## Arguments
+    ``noise`` in [0, 1] (torque noise half-width [N m]), ``max_steps`` (positive
+    int), ``render_mode`` (None or "rgb_array", drawn with numpy: pygame is not
+    needed).
+
+    ## Notes
+    The authors' code rewarded ordered sub-goals on the tip height,
+    :data:`SUBGOAL_HEIGHTS` = (0.7, 0.75, 0.8, 1.0) [m]. :func:`step_batch` and
+    :class:`BatchedAcrobot` are compiled copies of these dynamics for many
+    pendulums at once; :func:`demonstrations` is a swing-up demonstrator.
+
+    ## Version History
+    - v0: this version (registered as ``hirl/Acrobot-v0``).
+
+    ## References
+    - Sutton, R. S., Barto, A. G. (2018). Reinforcement Learning: An Introduction.
+    - Krishnan et al. (2016). HIRL, Sec. VI "Acrobot".
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 15}
+
+    def __init__(self, noise: float = NOISE, max_steps: int = MAX_STEPS, render_mode=None):
+        noise = _check_noise(noise)
+        max_steps = _check_max_steps(max_steps)
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        super().__init__(render_mode=render_mode)
+        self.noise = noise
+        self.torque_noise_max = noise  # read by gymnasium's step()
+        self.max_steps = max_steps
+        self._t = 0
+
+    def reset(self, *, seed=None, options=None):
+        options = dict(options or {})
+        state = options.pop("state", None)
+        super().reset(seed=seed, options=options or None)
+        if state is not None:
+            state = np.asarray(state, dtype=np.float64)
+            if state.shape != (4,) or not np.all(np.isfinite(state)):
+                raise ValueError(f"options['state'] must be 4 finite numbers, got {state!r}")
+            self.state = state.copy()
+        self._t = 0
+        return self._get_ob(), self._info()
+
+    def step(self, a):
+        if not self.action_space.contains(a):
+            raise ValueError(f"invalid action {a!r}; use 0, 1 or 2")
+        obs, _, terminated, _, _ = super().step(int(a))  # gymnasium's dynamics and noise
+        self._t += 1
+        truncated = (not terminated) and self._t >= self.max_steps
+        return obs, float(terminated), terminated, truncated, self._info()
+
+    def _info(self):
+        s = np.array(self.state, dtype=np.float64)
+        t1, t2 = float(s[0]), float(s[1])
+        return {"state": s, "tip_height": -math.cos(t1) - math.cos(t2 + t1)}
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        return render_rgb(np.asarray(self.state, dtype=np.float64))
+
+
+def render_rgb(state, size: int = 250) -> np.ndarray:
+    """A (size, size, 3) uint8 picture of one acrobot state: links, pivot, the bar at 1 m."""
+    t1, t2 = float(state[0]), float(state[1])
+    extent = _L1 + float(_G.LINK_LENGTH_2) + 0.2  # [m] half-width of the view
+    px = np.linspace(-extent, extent, size)
+    X, Y = np.meshgrid(px, px[::-1])  # image rows go down, y goes up
+    p0 = np.array([0.0, 0.0])
+    p1 = p0 + _L1 * np.array([math.sin(t1), -math.cos(t1)])
+    p2 = p1 + float(_G.LINK_LENGTH_2) * np.array([math.sin(t1 + t2), -math.cos(t1 + t2)])
+    img = np.full((size, size, 3), 255, dtype=np.uint8)
+    img[np.abs(Y - TARGET_HEIGHT) < extent / size] = (0, 0, 0)
+    for a, b in ((p0, p1), (p1, p2)):
+        ab = b - a
+        u = np.clip(((X - a[0]) * ab[0] + (Y - a[1]) * ab[1]) / (ab @ ab), 0.0, 1.0)
+        d = np.hypot(X - a[0] - u * ab[0], Y - a[1] - u * ab[1])
+        img[d < 0.08] = (0, 204, 204)
+    for p in (p0, p1):
+        img[np.hypot(X - p[0], Y - p[1]) < 0.1] = (204, 204, 0)
+    return img
+
+
+class BatchedAcrobot:
+    """``n_envs`` copies of :class:`AcrobotEnv` advanced in lock step (compiled RK4).
+
+    Same dynamics, noise, reward and cap as :class:`AcrobotEnv`, on raw states
+    (theta1, theta2, dtheta1, dtheta2). A pendulum that has terminated or been
+    truncated is *done*: it holds still and earns 0 until the next reset (no
+    auto-reset).
+
+    Parameters
+    ----------
+    n_envs : number of pendulums.
+    noise : torque noise half-width [N m] in [0, 1].
+    max_steps : step cap.
+
+    Attributes (after :meth:`reset`)
+    ----------
+    states : (n_envs, 4) float64 current raw states.
+    t : (n_envs,) steps taken; done : (n_envs,) bool; success : (n_envs,) bool.
+    """
+
+    def __init__(self, n_envs: int, noise: float = NOISE, max_steps: int = MAX_STEPS):
+        if isinstance(n_envs, bool) or not isinstance(n_envs, (int, np.integer)) or n_envs < 1:
+            raise ValueError(f"n_envs must be a positive integer, got {n_envs!r}")
+        self.n_envs = int(n_envs)
+        self.noise = _check_noise(noise)
+        self.max_steps = _check_max_steps(max_steps)
+        self.states = None
+
+    def reset(self, seed=None, states=None) -> np.ndarray:
+        """Start a new episode for every pendulum; returns the (n_envs, 4) states.
+
+        ``seed`` is None, an int (one generator for the whole batch) or a
+        sequence of ``n_envs`` ints (one generator per pendulum: pendulum ``i``
+        then draws exactly what ``AcrobotEnv.reset(seed=seed[i])`` and its
+        steps draw, so it reproduces that env). ``states`` (n_envs, 4) replaces
+        the random start.
+        """
+        n = self.n_envs
+        if seed is None or np.isscalar(seed):
+            self._rngs = None
+            self._rng = seeding.np_random(None if seed is None else int(seed))[0]
+            start = self._rng.uniform(-0.1, 0.1, size=(n, 4))
+        else:
+            seeds = [int(s) for s in seed]
+            if len(seeds) != n:
+                raise ValueError(f"seed must be an int or {n} ints, got {len(seeds)}")
+            self._rngs = [seeding.np_random(s)[0] for s in seeds]
+            start = np.stack([r.uniform(-0.1, 0.1, size=(4,)) for r in self._rngs])
+        # gymnasium stores its random start in float32
+        start = start.astype(np.float32).astype(np.float64)
+        if states is not None:
+            start = np.array(states, dtype=np.float64)
+            if start.shape != (n, 4) or not np.all(np.isfinite(start)):
+                raise ValueError(f"states must be finite with shape ({n}, 4), got {start.shape}")
+        self.states = start
+        self.t = np.zeros(n, dtype=np.int64)
+        self.done = np.zeros(n, dtype=bool)
+        self.success = np.zeros(n, dtype=bool)
+        return self.states.copy()
+
+    def step(self, actions):
+        """Apply ``actions`` (n_envs,) in {0, 1, 2}.
+
+        Returns ``(states, reward, terminated, truncated)``; the flags are True
+        only on the step where a pendulum's episode ends.
+        """
+        if self.states is None:
+            raise RuntimeError("call reset() before step()")
+        a = np.asarray(actions)
+        if a.shape != (self.n_envs,) or not np.issubdtype(a.dtype, np.integer) or a.min() < 0 or a.max() > 2:
+            raise ValueError(f"actions must be {self.n_envs} integers in {{0, 1, 2}}")
+        torque = TORQUES[a]
+        if self.noise > 0:
+            if self._rngs is None:
+                torque = torque + self._rng.uniform(-self.noise, self.noise, size=self.n_envs)
+            else:
+                live = np.flatnonzero(~self.done)
+                torque = torque.copy()
+                for i in live:
+                    torque[i] += self._rngs[i].uniform(-self.noise, self.noise)
+        nxt = step_batch(self.states, torque)
+        live = ~self.done
+        self.states[live] = nxt[live]
+        self.t[live] += 1
+        terminated = live & (tip_height(self.states) > TARGET_HEIGHT)
+        truncated = live & ~terminated & (self.t >= self.max_steps)
+        self.success |= terminated
+        self.done |= terminated | truncated
+        return self.states.copy(), terminated.astype(np.float64), terminated, truncated
+
+
+# --- the demonstrator ---------------------------------------------------------
+
+def swing_up_action(states) -> np.ndarray:
+    """Energy-pumping swing-up: torque ``-sign(dtheta1)``, as an action (B,) in {0, 2}.
+
+    The motor's torque acts on link 2 and, with the opposite sign, on the
+    passive link 1; pushing link 1 along its own swing feeds energy into it
+    every half period until the tip clears the bar. Bang-bang, like the three
+    available torques. (Spong's classic pump ``+sign(dtheta2)``, the sign of
+    the power ``tau * dtheta2``, also works but failed on 0.3% of 2000 noisy
+    episodes; this rule failed on none of 5000 at noise 0, 0.2, 0.5 and 1.)
+    """
+    s = np.asarray(states, dtype=np.float64)
+    return np.where(s[..., 2] > 0.0, 0, 2).astype(np.int64)
+
+
+@dataclass(frozen=True, eq=False)
+class Demonstration:
+    """One demonstrated episode.
+
+    Attributes
+    ----------
+    states : (T + 1, d) float64 states s_0 .. s_T (raw environment states).
+    actions : (T,) int64 actions a_0 .. a_{T-1} passed to the environment (after the
+        demonstrator's own epsilon-exploration, before the environment's noise).
+    success : whether the episode ended by reaching the goal.
+    """
+
+    states: np.ndarray
+    actions: np.ndarray
+    success: bool
+
+    def __len__(self) -> int:
+        return len(self.actions)
+
+
+def episode_seeds(n: int, seed: int) -> list[int]:
+    """``n`` independent per-episode seeds; the first ``m`` do not depend on ``n``."""
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise ValueError(f"the number of episodes must be a positive integer, got {n!r}")
+    return [int(c.generate_state(1)[0]) for c in np.random.SeedSequence(seed).spawn(int(n))]
+
+
+def _check_epsilon(epsilon) -> float:
+    if isinstance(epsilon, bool) or not isinstance(epsilon, (int, float, np.number)) \
+            or not 0.0 <= epsilon <= 1.0:
+        raise ValueError(f"epsilon must lie in [0, 1], got {epsilon!r}")
+    return float(epsilon)
+
+
+def demonstrations(n: int, seed: int = 0, noise: float = NOISE, max_steps: int = MAX_STEPS,
+                   policy=swing_up_action, epsilon: float = 0.0) -> list[Demonstration]:
+    """``n`` noisy demonstrations by ``policy`` (default :func:`swing_up_action`).
+
+    Episode ``i`` runs :class:`AcrobotEnv` dynamics from the seed
+    ``episode_seeds(n, seed)[i]``, so the first five of 25 demonstrations are the
+    five of ``demonstrations(5, seed)``. States are raw (theta1, theta2,
+    dtheta1, dtheta2); ``policy`` maps (B, 4) states to (B,) actions. With
+    probability ``epsilon`` the demonstrator's action is replaced by a uniformly
+    random one (the authors' demonstrations came from a Q-learning expert with
+    epsilon = 0.3 still on); ``actions`` records what was executed. Failed
+    episodes are kept, with ``success`` False.
+    """
+    epsilon = _check_epsilon(epsilon)
+    seeds = episode_seeds(n, seed)
+    env = BatchedAcrobot(n, noise=noise, max_steps=max_steps)
+    S = [env.reset(seed=seeds)]
+    explore = [np.random.default_rng([s, 1]) for s in seeds]  # apart from the env's own draws
+    A = []
+    while not env.done.all():
+        a = np.asarray(policy(env.states), dtype=np.int64)
+        if epsilon > 0:
+            for i in np.flatnonzero(~env.done):
+                if explore[i].random() < epsilon:
+                    a[i] = explore[i].integers(3)
+        A.append(np.where(env.done, -1, a))
+        S.append(env.step(a)[0])
+    S, A = np.stack(S, axis=1), np.stack(A, axis=1)
+    return [Demonstration(S[i, : env.t[i] + 1].copy(), A[i, : env.t[i]].copy(), bool(env.success[i]))
+            for i in range(n)]
+
+
+def evaluate(policy, n_episodes: int, seed: int = 0, noise: float = NOISE,
+             max_steps: int = MAX_STEPS) -> tuple[np.ndarray, np.ndarray]:
+    """Run ``policy`` for ``n_episodes`` episodes at once (one shared generator).
+
+    Returns ``(success, steps)``: (n_episodes,) bool and int64 steps to the end.
+    """
+    env = BatchedAcrobot(n_episodes, noise=noise, max_steps=max_steps)
+    env.reset(seed=seed)
+    while not env.done.all():
+        env.step(np.asarray(policy(env.states), dtype=np.int64))
+    return env.success.copy(), env.t.copy()
+
+
+# --- the batch-domain protocol (hirl.discretize) ------------------------------
+
+class AcrobotSimulator:
+    """Stateless batched acrobot for model estimation, learning curves and evaluation.
+
+    Follows the batch-domain protocol of :mod:`hirl.discretize`: the dynamics,
+    noise, success test and step cap of :class:`AcrobotEnv`, on raw states
+    (theta1, theta2, dtheta1, dtheta2) [rad, rad/s].
+
+    - :meth:`reset_batch` draws gymnasium's start (each variable uniform in
+      [-0.1, 0.1], stored in float32 as gymnasium does);
+    - :meth:`step_batch` adds ``U(-noise, noise)`` N m to each torque, one draw per
+      pendulum from the given generator, and integrates with :func:`step_batch`;
+      success = tip height above :data:`TARGET_HEIGHT`; there is no failure state
+      (an episode only fails by running out of its ``max_steps``).
+
+    With a batch of one and the env's own generator, the draws are exactly those of
+    :class:`AcrobotEnv` (``reset`` draws ``uniform(-0.1, 0.1, 4)``, each ``step``
+    one ``uniform(-noise, noise)``), so the simulator reproduces the env step for step.
+
+    Parameters
+    ----------
+    noise : torque noise half-width [N m] in [0, 1] (default :data:`NOISE`).
+    max_steps : episode cap (default 1000, the paper's).
+    """
+
+    n_actions = 3
+    #: names and natural box of the coordinates (periodic angles, gymnasium's velocity bounds)
+    coordinate_names = ("theta1", "theta2", "dtheta1", "dtheta2")
+    coordinate_low = np.array([-_PI, -_PI, -_MAX_VEL_1, -_MAX_VEL_2])
+    coordinate_high = np.array([_PI, _PI, _MAX_VEL_1, _MAX_VEL_2])
+    periodic = np.array([True, True, False, False])
+
+    def __init__(self, noise: float = NOISE, max_steps: int = MAX_STEPS):
+        self.noise = _check_noise(noise)
+        self.max_steps = _check_max_steps(max_steps)
+
+    def __repr__(self):
+        return f"AcrobotSimulator(noise={self.noise}, max_steps={self.max_steps})"
+
+    def reset_batch(self, n: int, rng) -> np.ndarray:
+        """(n, 4) start states drawn from ``rng`` (a Generator or a seed)."""
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+            raise ValueError(f"n must be a positive integer, got {n!r}")
+        rng = np.random.default_rng(rng)
+        return rng.uniform(-0.1, 0.1, size=(int(n), 4)).astype(np.float32).astype(np.float64)
+
+    def step_batch(self, states, actions, rng):
+        """One step of every pendulum: ``(next_states (n, 4), success (n,), failure (n,))``."""
+        s = np.asarray(states, dtype=np.float64)
+        if s.ndim != 2 or s.shape[1] != 4:
+            raise ValueError(f"states must have shape (n, 4), got {s.shape}")
+        a = np.asarray(actions)
+        if a.shape != (s.shape[0],) or a.dtype.kind not in "iu":
+            raise ValueError(f"actions must be an integer array of shape ({s.shape[0]},)")
+        if a.size and (a.min() < 0 or a.max() > 2):
+            raise ValueError("actions must lie in {0, 1, 2}")
+        torque = TORQUES[a]
+        if self.noise > 0:
+            torque = torque + rng.uniform(-self.noise, self.noise, size=s.shape[0])
+        nxt = step_batch(s, torque)
+        success = tip_height(nxt) > TARGET_HEIGHT
+        return nxt, success, np.zeros(s.shape[0], dtype=bool)
+
+    @staticmethod
+    def coordinates(states) -> np.ndarray:
+        """(n, 4) what the discretizer sees: the raw state (theta1, theta2, dtheta1, dtheta2)."""
+        s = np.asarray(states, dtype=np.float64)
+        if s.ndim != 2 or s.shape[1] != 4:
+            raise ValueError(f"states must have shape (n, 4), got {s.shape}")
+        return s.copy()
+
+    @staticmethod
+    def from_coordinates(X) -> np.ndarray:
+        """States (n, 4) for points ``X`` (n, 4): angles wrapped to [-pi, pi), velocities bounded."""
+        X = np.array(X, dtype=np.float64)
+        if X.ndim != 2 or X.shape[1] != 4:
+            raise ValueError(f"coordinates must have shape (n, 4), got {X.shape}")
+        X[:, :2] = (X[:, :2] + _PI) % (2 * _PI) - _PI
+        X[:, 2] = np.clip(X[:, 2], -_MAX_VEL_1, _MAX_VEL_1)
+        X[:, 3] = np.clip(X[:, 3], -_MAX_VEL_2, _MAX_VEL_2)
+        return X

@@ -81,6 +81,10 @@ class GridModel:
     def n_cells(self) -> int:
         return len(self.cells)
 
+    def features(self) -> np.ndarray:
+        """(W, 2) float (row, col) of each world state: the featurization f(s)."""
+        return self.cells[self.cell].astype(np.float64)
+
     def cell_index(self, rc) -> int:
         hits = np.flatnonzero((self.cells == np.asarray(rc)).all(axis=1))
         if hits.size == 0:

@@ -1,0 +1,76 @@
+"""The claims ledger: each chapter records its verdicts in ``claims.json``.
+
+A verdict is computed from measured numbers, never typed: a claim is split into
+checkable parts, each part is decided by a rule stated beside it in the chapter
+(means and 95% intervals over seeds), and the verdict is *reproduced* when every
+part holds, *not reproduced* when none does, *partly* otherwise. Entries are
+keyed by claim id and scope (a claim about Table 1 is checked domain by domain),
+so chapters can be rerun in any order.
+"""
+
+from __future__ import annotations
+
+import json
+
+from .book import _plain, results_dir
+
+__all__ = ["verdict", "record_claim", "load_claims", "VERDICTS"]
+
+VERDICTS = ("reproduced", "partly", "not reproduced")
+
+#: The claims of the paper (REPRODUCTION.md, section 3), shortened.
+CLAIMS = {
+    "C1": "Parking FO: HIRL reaches 80% success in 32% fewer time-steps than MaxEnt IRL",
+    "C2": "Parking FO: vs IRL, HIRL reaches 60% success with about 3x fewer time-steps",
+    "C3": "Parking FO: after 1250 episodes HIRL 93% vs 60% for the baseline; direct policy learning 17%",
+    "C4": "Parking PO: after 2000 episodes HIRL 86% vs <10% for the baseline and policy learning",
+    "C5": "Parking: policy learning is perfect without process noise, drops with noise, needs 40 demos to match HIRL",
+    "C6": "Parking: segmentation helps most when the obstacle gap is small",
+    "C7": "Parking: HIRL policies are robust to initial-pose noise and to obstacle-pose noise up to ~1 sigma",
+    "C8": "Acrobot: HIRL converges 2.5x faster to 60% success; policy learning beats HIRL only after 25 demos",
+    "C9": "HIRL rewards converge up to 6x faster than IRL rewards",
+    "C10": "Grid world: RL without augmentation fails in the passage; HIRL learns the sequential policy and converges faster than K-RL",
+    "C11": "Maze: IRL is best; HIRL converges ~60% slower",
+    "C12": "Two-Rooms: HIRL within 7% of the sliding-window convergence rate",
+    "C13": "Pinball: HIRL over-segments (every collision is a new linear regime); worse than alternatives",
+    "C14": "Table 1: HIRL has the highest AUC in every domain but Two-Rooms",
+    "C15": "Where ground truth is known, HIRL is within 10% of the max reward of a-priori perfect segmentation",
+    "C16": "HIRL needs fewer demonstrations than policy learning for the same success",
+}
+
+
+def verdict(parts) -> str:
+    """'reproduced' if every part holds, 'not reproduced' if none, else 'partly'."""
+    parts = [bool(p) for p in parts]
+    if not parts:
+        raise ValueError("a verdict needs at least one checked part")
+    if all(parts):
+        return "reproduced"
+    if not any(parts):
+        return "not reproduced"
+    return "partly"
+
+
+def record_claim(claim_id: str, scope: str, paper: str, measured: str, parts: dict,
+                 chapter: str, figure: str | None = None) -> dict:
+    """Add or replace the entry (claim_id, scope) in ``claims.json``; returns it.
+
+    ``parts`` maps a description of each checked part to whether it held.
+    """
+    if claim_id not in CLAIMS:
+        raise ValueError(f"unknown claim {claim_id!r}; ids are C1..C16")
+    entry = {"id": claim_id, "scope": scope, "claim": CLAIMS[claim_id], "paper": paper,
+             "measured": measured, "parts": {k: bool(v) for k, v in parts.items()},
+             "verdict": verdict(parts.values()), "chapter": chapter, "figure": figure}
+    path = results_dir() / "claims.json"
+    entries = json.loads(path.read_text()) if path.exists() else []
+    entries = [e for e in entries if (e["id"], e.get("scope")) != (claim_id, scope)]
+    entries.append(entry)
+    entries.sort(key=lambda e: (int(e["id"][1:]), e.get("scope") or ""))
+    path.write_text(json.dumps(_plain(entries), indent=1, sort_keys=True) + "\n")
+    return entry
+
+
+def load_claims() -> list[dict]:
+    path = results_dir() / "claims.json"
+    return json.loads(path.read_text()) if path.exists() else []

@@ -1,0 +1,789 @@
+"""Maximum-Entropy inverse reinforcement learning on tabular MDPs (paper Section V-B).
+
+MaxEnt IRL models a demonstrator whose trajectories are exponentially more likely
+the more reward they collect, with a reward linear in features,
+``r(s, a) = f(s, a)^T theta``, and fits ``theta`` by maximum likelihood. Two passes
+over the MDP give the likelihood and its gradient: a *backward* pass computes soft
+values (log partition functions), whose softmax is the demonstrator's policy, and a
+*forward* pass rolls that policy through the dynamics to get the expected
+state(-action) visitation, whose feature counts are subtracted from the empirical
+ones.
+
+Formulations (``variant``)
+--------------------------
+With deterministic dynamics all three coincide; with stochastic dynamics they do not
+(see REPRODUCTION.md, section 6, and the chapter "Maximum Entropy IRL").
+
+``"causal"`` -- maximum *causal* entropy (Ziebart 2010), the principled model for
+    stochastic dynamics and the default. Backward:
+    ``Q_t(s,a) = r(s,a) + gamma E[V_{t+1}(s') | s,a]``, ``V_t(s) = logsumexp_a Q_t(s,a)``;
+    the policy is ``pi_t(a|s) = exp(Q_t - V_t)`` and the forward pass rolls it through
+    the true dynamics. Finite horizon (any discount) or infinite-horizon discounted.
+``"trajectory"`` -- the distribution over whole trajectories of Ziebart et al. (2008),
+    ``P(d | s_0) ~ prod_t P(s_{t+1}|s_t,a_t) exp(sum_t r(s_t,a_t))``, computed
+    exactly. Backward: ``Q_t = r + log E[exp V_{t+1}(s')]``; the exact marginal of this
+    distribution rolls the policy through *tilted* transitions
+    ``P(s'|s,a) exp(V_{t+1}(s')) / E[exp V_{t+1}]``. Finite horizon, discount 1.
+``"2008"`` -- Algorithm 1 of Ziebart et al. (2008) as published (and as the package
+    ``irl-maxent`` implements it): the backward pass of ``"trajectory"`` and the forward
+    pass of ``"causal"`` (untilted dynamics). Under stochastic dynamics this is the
+    marginal of neither model, so it has no likelihood to fit: it is offered for
+    :func:`expected_state_visitation` only.
+
+Objectives (``objective``, for fitting)
+---------------------------------------
+``"likelihood"`` -- the mean log-likelihood of the demonstrations. For ``"causal"`` it
+    is ``sum_t log pi_t(a_t | s_t)`` (the dynamics' own probabilities do not depend on
+    theta); its exact gradient is "empirical minus expected feature counts" where the
+    forward pass starts from the demonstrated start states and is re-anchored at every
+    step to the demonstrated states (sources ``m_t - gamma P^T emp_{t-1}``, see
+    :func:`log_likelihood`). For ``"trajectory"`` it is ``log P(d | s_0)`` up to the
+    dynamics' log-probabilities, with gradient empirical minus (tilted) expected counts.
+``"feature_matching"`` (``"causal"`` only) -- Ziebart's (2010) dual of maximum causal
+    entropy, ``sum_t gamma^t r(s_t,a_t) - V_0(s_0)``: the causal log-likelihood with each
+    realised ``V_{t+1}(s_{t+1})`` replaced by its expectation given ``(s_t, a_t)``. It is
+    concave and its gradient is exactly the classical empirical minus expected
+    (discounted) feature counts from the demonstrated start states; it equals the
+    likelihood when the dynamics are deterministic.
+
+Conventions
+-----------
+Reward is collected at every decision ``t < T`` from a non-terminal state; entering a
+terminal state ends the episode with soft value 0. Demonstrations are ``states``
+(N, T+1) and ``actions`` (N, T) integer arrays padded with -1 (as returned by
+:func:`hirl.mdp.sample_trajectories`); a demonstration that ends before the horizon in a
+non-terminal state is a *prefix* and is scored as such. Transitions stay sparse
+(CSR of shape (S*A, S)); every pass costs O(T * nnz(P)), so 10^5 states are feasible.
+The finite-horizon passes keep the soft values (T+1, S) in memory (8 (T+1) S bytes).
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from scipy.optimize import minimize
+
+from .mdp import TabularMDP, as_state_action_reward
+
+__all__ = [
+    "VARIANTS",
+    "logsumexp_rows",
+    "SoftValues",
+    "soft_values",
+    "soft_policy",
+    "expected_state_visitation",
+    "log_likelihood",
+    "Demonstrations",
+    "MaxEntIRL",
+    "maxent_irl",
+    "one_hot_states",
+    "plain_features",
+    "progress_features",
+    "local_features",
+]
+
+VARIANTS = ("causal", "trajectory", "2008")
+OBJECTIVES = ("likelihood", "feature_matching")
+_STORE_Q_MAX = 4_000_000  # keep Q_t of every step below this many floats; else recompute
+
+
+# --- the MDP, checked once ------------------------------------------------------
+
+
+def logsumexp_rows(Q: np.ndarray) -> np.ndarray:
+    """``log sum_a exp Q[s, a]`` per row, shifted by the row maximum (stable).
+
+    The same numbers as ``scipy.special.logsumexp(Q, axis=1)`` (the tests check it)
+    without its per-call overhead, which dominates the backward pass of small MDPs
+    over long horizons; with few actions the reductions run column by column, which
+    numpy does much faster than a reduction over a short inner axis.
+    """
+    S, A = Q.shape
+    with np.errstate(divide="ignore"):  # log(0) = -inf for rows of -inf is the answer
+        if A > 16:
+            m = Q.max(axis=1)
+            m = np.where(np.isfinite(m), m, 0.0)
+            return np.log(np.exp(Q - m[:, None]).sum(axis=1)) + m
+        m = Q[:, 0].copy()
+        for a in range(1, A):
+            np.maximum(m, Q[:, a], out=m)
+        m[~np.isfinite(m)] = 0.0
+        acc = np.exp(Q[:, 0] - m)
+        for a in range(1, A):
+            acc += np.exp(Q[:, a] - m)
+        return np.log(acc, out=acc) + m
+
+
+class _Problem:
+    """The parts of (mdp, variant) that do not change with the reward."""
+
+    def __init__(self, mdp: TabularMDP, variant: str):
+        if not isinstance(mdp, TabularMDP):
+            raise TypeError(f"mdp must be a hirl.mdp.TabularMDP, got {type(mdp).__name__}")
+        if variant not in VARIANTS:
+            raise ValueError(f"variant must be one of {VARIANTS}, got {variant!r}")
+        S, A = mdp.n_states, mdp.n_actions
+        P = sp.csr_array(mdp.P, dtype=np.float64, copy=True)
+        if P.shape != (S * A, S):
+            raise ValueError(f"transitions have shape {P.shape}, expected (S*A, S) = ({S * A}, {S})")
+        P.eliminate_zeros()
+        # A TabularMDP built by hand (not by create) may hold anything: check the basics.
+        if P.nnz and (not np.all(np.isfinite(P.data)) or P.data.min() < 0):
+            raise ValueError("transitions contain negative, NaN or infinite probabilities")
+        sums = np.asarray(P.sum(axis=1)).ravel()
+        bad = np.flatnonzero(np.abs(sums - 1.0) > 1e-6)
+        if bad.size:
+            s, a = divmod(int(bad[0]), A)
+            raise ValueError(
+                f"transitions are not stochastic: P(.|s={s}, a={a}) sums to {sums[bad[0]]:.6g} "
+                f"(transition rows must sum to 1; {bad.size} rows do not)"
+            )
+        T = mdp.horizon
+        if T is not None and (isinstance(T, bool) or int(T) != T or T < 1):
+            raise ValueError(f"horizon must be a positive integer (or None), got {T!r}")
+        g = float(mdp.discount)
+        if not (0.0 < g <= 1.0):
+            raise ValueError(f"discount must lie in (0, 1], got {g}")
+        if T is None and g >= 1.0:
+            raise ValueError("an infinite horizon needs a discount < 1")
+        if variant in ("trajectory", "2008") and (T is None or g != 1.0):
+            raise ValueError(
+                f"variant {variant!r} is a distribution over finite trajectories: it needs a "
+                f"finite horizon and discount 1 (got horizon={T}, discount={g}); "
+                "use variant='causal' for discounted problems"
+            )
+        P.sort_indices()
+        self.mdp, self.variant = mdp, variant
+        self.S, self.A, self.T, self.g = S, A, (None if T is None else int(T)), g
+        self.P = P
+        self.PT = sp.csr_array(P.T)
+        self.alive = ~np.asarray(mdp.terminal, dtype=bool)
+        self.cols = P.indices.astype(np.int64)
+        self.row_of_nnz = np.repeat(np.arange(S * A), np.diff(P.indptr))
+        self.starts = P.indptr[:-1].astype(np.int64)
+        self._V_warm = None  # warm start of discounted soft value iteration
+
+    # one soft Bellman backup: Q from the next step's values
+    def q_from(self, r: np.ndarray, V_next: np.ndarray):
+        Vm = np.where(self.alive, V_next, 0.0)
+        if self.variant == "causal":
+            return r + self.g * (self.P @ Vm).reshape(self.S, self.A), None
+        logE = self.log_expect_exp(Vm)
+        return r + logE.reshape(self.S, self.A), logE
+
+    def log_expect_exp(self, Vm: np.ndarray) -> np.ndarray:
+        """log sum_s' P(s'|s,a) exp V(s') for every row, shifted per row for stability."""
+        Vi = Vm[self.cols]
+        m = np.maximum.reduceat(Vi, self.starts)
+        s = np.add.reduceat(self.P.data * np.exp(Vi - m[self.row_of_nnz]), self.starts)
+        return m + np.log(s)
+
+    def flow(self, rho: np.ndarray, V_next=None, logE=None) -> np.ndarray:
+        """Where state-action mass rho (S, A) goes: (S,), tilted for 'trajectory'."""
+        if self.variant != "trajectory":
+            return self.PT @ rho.ravel()
+        Vm = np.where(self.alive, V_next, 0.0)
+        w = self.P.data * np.exp(Vm[self.cols] - logE[self.row_of_nnz]) * rho.ravel()[self.row_of_nnz]
+        return np.bincount(self.cols, weights=w, minlength=self.S)
+
+
+@dataclass
+class SoftValues:
+    """Result of the soft backward pass.
+
+    Attributes
+    ----------
+    V : (T+1, S) soft values for a finite horizon (``V[T] = 0``), or (S,) when
+        discounted. Entries of terminal states are never used (their value is 0).
+    variant : the formulation (see the module docstring).
+    """
+
+    V: np.ndarray
+    variant: str
+    reward: np.ndarray
+    problem: _Problem = field(repr=False)
+    Q: np.ndarray | None = field(default=None, repr=False)  # (T, S, A) or (S, A) when kept
+    logE: np.ndarray | None = field(default=None, repr=False)
+    n_iter: int = 0
+
+    def q(self, t: int | None = None) -> np.ndarray:
+        """Q_t (S, A) (t ignored when discounted)."""
+        if self.problem.T is None:
+            return self.Q
+        if self.Q is not None:
+            return self.Q[t]
+        return self.problem.q_from(self.reward, self.V[t + 1])[0]
+
+    def log_policy(self, t: int | None = None) -> np.ndarray:
+        """log pi_t(a | s), (S, A)."""
+        V = self.V if self.problem.T is None else self.V[t]
+        return self.q(t) - V[:, None]
+
+    def policy(self) -> np.ndarray:
+        """Action probabilities: (T, S, A) for a finite horizon, (S, A) when discounted."""
+        if self.problem.T is None:
+            return np.exp(self.log_policy())
+        return np.stack([np.exp(self.log_policy(t)) for t in range(self.problem.T)])
+
+
+def _soft_policy_iteration(prob: _Problem, r: np.ndarray, tol: float, max_iter: int):
+    """Discounted soft values ``V = logsumexp_a (r + gamma P V)`` to ``tol``.
+
+    Soft policy iteration (Newton's method on the soft Bellman equation): evaluate the
+    current softmax policy exactly, ``V = sum_a pi (r - log pi + gamma P V)``, by one
+    sparse solve, then take the softmax of the new Q. It converges in a handful of
+    solves where soft value iteration needs ~log(tol)/log(gamma) sweeps. Starts from the
+    previous solution of the same problem (warm start across optimizer steps).
+    """
+    S, A, g = prob.S, prob.A, prob.g
+    V = prob._V_warm.copy() if prob._V_warm is not None else np.zeros(S)
+    live = prob.alive.astype(np.float64)
+    rows = np.repeat(np.arange(S), A)
+    for it in range(1, max_iter + 1):
+        Q, _ = prob.q_from(r, V)
+        V_lse = logsumexp_rows(Q)
+        if np.max(np.abs(V_lse - V)) <= tol * max(1.0, np.max(np.abs(V_lse))):
+            return V_lse, it
+        logpi = Q - V_lse[:, None]
+        pi = np.exp(logpi)
+        W = sp.csr_array((pi.ravel(), (rows, np.arange(S * A))), shape=(S, S * A))
+        P_pi = (W @ prob.P) @ sp.diags_array(live)
+        b = np.sum(pi * (r - logpi), axis=1)
+        V_new = spla.spsolve(sp.csc_array(sp.eye_array(S) - g * P_pi), b)
+        if not np.all(np.isfinite(V_new)):  # numerical trouble: fall back to a plain sweep
+            V_new = V_lse
+        V = V_new
+    raise RuntimeError(f"soft policy iteration did not converge in {max_iter} iterations")
+
+
+def _backward(prob: _Problem, r: np.ndarray, tol: float = 1e-12, max_iter: int = 1000,
+              demo_at=None) -> tuple[SoftValues, float]:
+    """Soft backward pass. With ``demo_at`` (per-step decisions of demonstrations and
+    their weights) also returns sum_t w (Q_t(s_t,a_t) - V_t(s_t)), the causal
+    log-likelihood."""
+    S, A, T = prob.S, prob.A, prob.T
+    ll = 0.0
+    if T is None:
+        V, it = _soft_policy_iteration(prob, r, tol, max_iter)
+        Q, _ = prob.q_from(r, V)
+        V = logsumexp_rows(Q)
+        prob._V_warm = V.copy()
+        if demo_at is not None:
+            s, a, w = demo_at
+            ll = float(np.sum(w * (Q[s, a] - V[s])))
+        return SoftValues(V, prob.variant, r, prob, Q=Q, n_iter=it), ll
+    V = np.empty((T + 1, S))
+    V[T] = 0.0
+    keep = T * S * A <= _STORE_Q_MAX
+    Qs = np.empty((T, S, A)) if keep else None
+    logEs = np.empty((T, S * A)) if (keep and prob.variant == "trajectory") else None
+    for t in range(T - 1, -1, -1):
+        Q, logE = prob.q_from(r, V[t + 1])
+        V[t] = logsumexp_rows(Q)
+        if keep:
+            Qs[t] = Q
+            if logEs is not None:
+                logEs[t] = logE
+        if demo_at is not None and demo_at[t] is not None:
+            s, a, w = demo_at[t]
+            ll += float(np.sum(w * (Q[s, a] - V[t, s])))
+    return SoftValues(V, prob.variant, r, prob, Q=Qs, logE=logEs, n_iter=T), ll
+
+
+def _forward(sv: SoftValues, sources, discounted: bool = True, per_step: bool = False):
+    """Roll the soft policy forward from signed ``sources``.
+
+    ``sources`` is (S,) (mass entering at t = 0) or a sparse (T+1, S) matrix whose row
+    ``t`` enters at step t (for a discounted infinite horizon, any (S,) total).
+    Returns ``(rho, D, D_t)``: decision visitation (S, A) summed over t < T, state
+    visitation (S,) summed over t <= T (terminal states counted once, on entry) and,
+    if ``per_step``, the per-step state visitation (T+1, S).
+    Flow between steps is multiplied by the discount when ``discounted``.
+    """
+    prob = sv.problem
+    S, A, T = prob.S, prob.A, prob.T
+    c = prob.g if discounted else 1.0
+    alive = prob.alive
+    if T is None:
+        src = np.asarray(sources.sum(axis=0)).ravel() if sp.issparse(sources) else np.asarray(sources)
+        pi = np.exp(sv.log_policy())
+        W = sp.csr_array((pi.ravel(), (np.repeat(np.arange(S), A), np.arange(S * A))), shape=(S, S * A))
+        P_pi_T = sp.csr_array((W @ prob.P).T)
+        # y = alive * D solves (I - c diag(alive) P_pi^T) y = alive * src
+        M = sp.eye_array(S, format="csr") - c * (sp.diags_array(alive.astype(np.float64)) @ P_pi_T)
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", spla.MatrixRankWarning)
+            try:
+                y = spla.spsolve(sp.csc_array(M), alive * src)
+            except (spla.MatrixRankWarning, RuntimeError) as exc:
+                raise ValueError(
+                    "the undiscounted visitation diverges: the soft policy does not reach a "
+                    "terminal state with probability 1"
+                ) from exc
+        if not np.all(np.isfinite(y)):
+            raise ValueError("the undiscounted visitation diverges (the chain is not absorbing)")
+        rho = y[:, None] * pi
+        D = src + c * (P_pi_T @ y)
+        return rho, D, None
+    if sp.issparse(sources):
+        src = sp.csr_array(sources)
+        if src.shape != (T + 1, S):
+            raise ValueError(f"sources must have shape ({T + 1}, {S})")
+    else:
+        src = np.asarray(sources, dtype=np.float64)
+    rho_tot = np.zeros((S, A))
+    D_tot = np.zeros(S)
+    D_t = np.zeros((T + 1, S)) if per_step else None
+    inflow = np.zeros(S)
+    for t in range(T + 1):
+        if sp.issparse(src):
+            lo, hi = src.indptr[t], src.indptr[t + 1]
+            D = inflow.copy()
+            np.add.at(D, src.indices[lo:hi], src.data[lo:hi])
+        else:
+            D = inflow + src if t == 0 else inflow
+        D_tot += D
+        if per_step:
+            D_t[t] = D
+        if t == T:
+            break
+        logpi = sv.log_policy(t)
+        rho = np.where(alive, D, 0.0)[:, None] * np.exp(logpi)
+        rho_tot += rho
+        if sv.variant == "trajectory":
+            logE = sv.logE[t] if sv.logE is not None else prob.q_from(sv.reward, sv.V[t + 1])[1]
+            inflow = c * prob.flow(rho, sv.V[t + 1], logE)
+        else:
+            inflow = c * prob.flow(rho)
+    return rho_tot, D_tot, D_t
+
+
+# --- public passes --------------------------------------------------------------
+
+
+def soft_values(mdp: TabularMDP, reward, variant: str = "causal", tol: float = 1e-10,
+                max_iter: int = 100_000) -> SoftValues:
+    """The soft backward pass for ``reward`` (S,) or (S, A): soft values and policy."""
+    prob = _Problem(mdp, variant)
+    r = as_state_action_reward(mdp, reward)
+    return _backward(prob, r, tol, max_iter)[0]
+
+
+def soft_policy(mdp: TabularMDP, reward, variant: str = "causal", **kw) -> np.ndarray:
+    """MaxEnt policy: (T, S, A) probabilities for a finite horizon, (S, A) when discounted."""
+    return soft_values(mdp, reward, variant, **kw).policy()
+
+
+def expected_state_visitation(mdp: TabularMDP, reward, *, variant: str = "causal", initial=None,
+                              state_action: bool = False, per_step: bool = False,
+                              discounted: bool = True, tol: float = 1e-10) -> np.ndarray:
+    """Expected visitation of the MaxEnt policy of ``reward`` (backward then forward pass).
+
+    Parameters
+    ----------
+    reward : (S,) or (S, A).
+    variant : "causal", "trajectory" or "2008" (module docstring).
+    initial : (S,) start distribution (default: the MDP's).
+    state_action : return the expected decision counts (S, A),
+        ``sum_{t<T} gamma^t P(s_t = s, a_t = a)``, instead of state visitation.
+    per_step : return the per-step state distribution (T+1, S) (finite horizon only).
+    discounted : weight step t by ``gamma^t`` (the default, which makes feature counts
+        the gradient of the discounted objective); False counts every visit once (for an
+        infinite horizon this needs the policy to reach a terminal state).
+
+    Returns the state visitation ``sum_{t=0}^{T} gamma^t P(s_t = s)`` (S,), where a
+    terminal state is counted once, at the step it is entered (the convention of
+    Ziebart et al.'s forward pass and of ``irl-maxent``).
+    """
+    prob = _Problem(mdp, variant)
+    r = as_state_action_reward(mdp, reward)
+    p0 = mdp.initial if initial is None else np.asarray(initial, dtype=np.float64)
+    if p0.shape != (prob.S,):
+        raise ValueError(f"initial has shape {p0.shape}, expected ({prob.S},)")
+    if not np.all(np.isfinite(p0)) or p0.min() < 0:
+        raise ValueError("initial must be a non-negative finite distribution")
+    if per_step and prob.T is None:
+        raise ValueError("per_step needs a finite horizon")
+    sv, _ = _backward(prob, r, tol)
+    rho, D, D_t = _forward(sv, p0, discounted=discounted, per_step=per_step)
+    if per_step:
+        return D_t
+    return rho if state_action else D
+
+
+# --- demonstrations -------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class Demonstrations:
+    """Validated demonstrations on one MDP, with the counts the objectives need.
+
+    Built by :meth:`from_arrays`; weights are 1/N per demonstration.
+    """
+
+    states: np.ndarray  # (N, L+1)
+    actions: np.ndarray  # (N, L)
+    lengths: np.ndarray  # (N,)
+    complete: np.ndarray  # (N,) bool: ended in a terminal state or at the horizon
+    t: np.ndarray  # (M,) step of each decision
+    s: np.ndarray  # (M,) state of each decision
+    a: np.ndarray  # (M,) action of each decision
+    n: int
+
+    @classmethod
+    def from_arrays(cls, mdp: TabularMDP, states, actions) -> "Demonstrations":
+        S, A = mdp.n_states, mdp.n_actions
+        st = np.asarray(states)
+        ac = np.asarray(actions)
+        if st.ndim == 1:
+            st, ac = st[None], np.atleast_2d(ac)
+        if st.dtype.kind not in "iu" or ac.dtype.kind not in "iu":
+            raise TypeError("demonstration states and actions must be integer arrays")
+        if st.ndim != 2 or ac.ndim != 2 or st.shape[0] != ac.shape[0] or st.shape[1] != ac.shape[1] + 1:
+            raise ValueError(
+                f"demonstrations must be states (N, T+1) and actions (N, T), got {st.shape} and {ac.shape}"
+            )
+        N, L = ac.shape
+        if N == 0:
+            raise ValueError("at least one demonstration is needed")
+        st = st.astype(np.int64)
+        ac = ac.astype(np.int64)
+        bad = np.argwhere((st < -1) | (st >= S))
+        if bad.size:
+            i, t = bad[0]
+            raise ValueError(
+                f"demonstrations leave the state space: state {st[i, t]} in demonstration {i} "
+                f"at step {t} is not in [0, {S}) (use -1 only as padding)"
+            )
+        bad = np.argwhere((ac < -1) | (ac >= A))
+        if bad.size:
+            i, t = bad[0]
+            raise ValueError(f"action {ac[i, t]} in demonstration {i} at step {t} is not in [0, {A})")
+        if np.any(st[:, 0] < 0):
+            raise ValueError("every demonstration needs a start state (states[:, 0] >= 0)")
+        act = ac >= 0
+        if np.any(act != (st[:, 1:] >= 0)):
+            raise ValueError("padding mismatch: actions[:, t] must be -1 exactly when states[:, t+1] is -1")
+        if np.any(act[:, 1:] & ~act[:, :-1]):
+            raise ValueError("padding (-1) must only come at the end of a demonstration")
+        lengths = act.sum(axis=1)
+        if mdp.horizon is not None and np.any(lengths > mdp.horizon):
+            raise ValueError(f"a demonstration has {lengths.max()} steps, more than the horizon {mdp.horizon}")
+        term = np.asarray(mdp.terminal, dtype=bool)
+        i_, t_ = np.nonzero(act)
+        s_, a_ = st[i_, t_], ac[i_, t_]
+        if np.any(term[s_]):
+            j = np.flatnonzero(term[s_])[0]
+            raise ValueError(
+                f"demonstration {i_[j]} continues after entering terminal state {s_[j]} at step {t_[j]}"
+            )
+        s2 = st[i_, t_ + 1]
+        p = mdp.P[s_ * A + a_, s2]
+        p = (p.toarray() if hasattr(p, "toarray") else np.asarray(p)).ravel()
+        if np.any(p <= 0):
+            j = np.flatnonzero(p <= 0)[0]
+            raise ValueError(
+                f"demonstration {i_[j]} makes a transition of probability 0 under the MDP at step "
+                f"{t_[j]}: s={s_[j]}, a={a_[j]} -> s'={s2[j]} (demonstrations on another state space?)"
+            )
+        last = st[np.arange(N), lengths]
+        complete = term[last] | (lengths == mdp.horizon if mdp.horizon is not None else False)
+        order = np.argsort(t_, kind="stable")
+        return cls(st, ac, lengths, np.asarray(complete), t_[order], s_[order], a_[order], N)
+
+    @property
+    def last_states(self) -> np.ndarray:
+        return self.states[np.arange(self.n), self.lengths]
+
+    def counts(self, S: int, A: int, discount: float = 1.0) -> np.ndarray:
+        """Mean (discounted) state-action counts (S, A) per demonstration."""
+        c = np.zeros((S, A))
+        np.add.at(c, (self.s, self.a), discount ** self.t / self.n)
+        return c
+
+    def by_step(self, T: int | None):
+        """Per-step (s, a, w) of the decisions (finite horizon), or all at once."""
+        w = np.full(self.s.shape, 1.0 / self.n)
+        if T is None:
+            return (self.s, self.a, w)
+        bounds = np.searchsorted(self.t, np.arange(T + 1))
+        out = []
+        for t in range(T):
+            lo, hi = bounds[t], bounds[t + 1]
+            out.append((self.s[lo:hi], self.a[lo:hi], w[lo:hi]) if hi > lo else None)
+        return out
+
+
+def _sources(prob: _Problem, demos: Demonstrations, objective: str):
+    """Forward-pass sources of the gradient (sparse (T+1, S), or (S,) when discounted)."""
+    S, A, T, g = prob.S, prob.A, prob.T, prob.g
+    n = demos.n
+    rows, cols, vals = [], [], []
+    if objective == "likelihood" and prob.variant == "causal":
+        # d/dtheta sum_t [Q_t(s_t,a_t) - V_t(s_t)]: V_t(s_t) enters with -1 at step t, and
+        # Q_t(s_t,a_t) carries gamma E[V_{t+1}] from the model's successors of (s_t,a_t).
+        rows.append(demos.t)
+        cols.append(demos.s)
+        vals.append(np.full(demos.s.shape, 1.0 / n))
+        r = demos.s * A + demos.a
+        lo, cnt = prob.P.indptr[r], np.diff(prob.P.indptr)[r]
+        rep = np.repeat(np.arange(r.size), cnt)
+        k = np.repeat(lo - np.concatenate([[0], np.cumsum(cnt)[:-1]]), cnt) + np.arange(cnt.sum())
+        nxt = prob.P.indices[k]
+        keep = prob.alive[nxt]
+        rows.append(demos.t[rep][keep] + 1)
+        cols.append(nxt[keep])
+        vals.append(-g * prob.P.data[k][keep] / n)
+    else:
+        # -V_0(s_0) and, for a demonstration cut short, + gamma^L V_L(s_L).
+        rows.append(np.zeros(n, dtype=np.int64))
+        cols.append(demos.states[:, 0])
+        vals.append(np.full(n, 1.0 / n))
+        inc = ~demos.complete
+        L = demos.lengths[inc]
+        rows.append(L)
+        cols.append(demos.last_states[inc])
+        vals.append(-(g ** L) / n)
+    rows, cols, vals = (np.concatenate(x) for x in (rows, cols, vals))
+    if T is None:
+        src = np.zeros(S)
+        np.add.at(src, cols, vals)
+        return src
+    return sp.csr_array((vals, (rows, cols)), shape=(T + 1, S))
+
+
+def _objective(prob: _Problem, r: np.ndarray, demos: Demonstrations, objective: str,
+               tol: float = 1e-10, src=None):
+    """(mean log-likelihood or dual value, its gradient w.r.t. r (S, A), soft values)."""
+    if prob.variant == "2008":
+        raise ValueError(
+            "variant '2008' (the published forward pass under stochastic dynamics) is the "
+            "gradient of no likelihood and cannot be fitted; fit 'trajectory' (identical under "
+            "deterministic dynamics) or 'causal'"
+        )
+    if objective not in OBJECTIVES:
+        raise ValueError(f"objective must be one of {OBJECTIVES}, got {objective!r}")
+    if objective == "feature_matching" and prob.variant != "causal":
+        raise ValueError("objective 'feature_matching' is the dual of maximum causal entropy: use variant='causal'")
+    causal_ll = objective == "likelihood" and prob.variant == "causal"
+    demo_at = demos.by_step(prob.T) if causal_ll else None
+    sv, ll = _backward(prob, r, tol, demo_at=demo_at)
+    if src is None:
+        src = _sources(prob, demos, objective)
+    if causal_ll:
+        emp = demos.counts(prob.S, prob.A)
+        value = ll
+    else:
+        emp = demos.counts(prob.S, prob.A, prob.g)
+        V0 = sv.V if prob.T is None else sv.V[0]
+        value = float(np.sum(emp * r)) - float(np.mean(V0[demos.states[:, 0]]))
+        inc = ~demos.complete
+        if inc.any():
+            L = demos.lengths[inc]
+            VL = sv.V[demos.last_states[inc]] if prob.T is None else sv.V[L, demos.last_states[inc]]
+            VL = np.where(prob.alive[demos.last_states[inc]], VL, 0.0)
+            value += float(np.sum(prob.g ** L * VL)) / demos.n
+    rho, _, _ = _forward(sv, src, discounted=True)
+    return value, emp - rho, sv
+
+
+def log_likelihood(mdp: TabularMDP, reward, states, actions, *, variant: str = "causal",
+                   objective: str = "likelihood", return_grad: bool = False):
+    """Mean per-demonstration log-likelihood of demonstrations under the MaxEnt model.
+
+    ``objective="likelihood"``: for ``"causal"`` the exact ``mean_i sum_t log
+    pi_t(a_t|s_t)`` of the soft policy; for ``"trajectory"`` ``mean_i log P(d_i | s_0)``
+    minus the dynamics' log-probabilities. ``objective="feature_matching"`` gives the
+    causal dual instead (module docstring). With ``return_grad`` also returns the
+    gradient with respect to the reward, (S, A): empirical minus expected counts.
+    """
+    prob = _Problem(mdp, variant)
+    r = as_state_action_reward(mdp, reward)
+    demos = Demonstrations.from_arrays(mdp, states, actions)
+    value, grad, _ = _objective(prob, r, demos, objective)
+    return (value, grad) if return_grad else value
+
+
+# --- features -------------------------------------------------------------------
+
+
+class _Features:
+    """State (S, d) or state-action (S*A, d) features, dense or sparse, validated."""
+
+    def __init__(self, features, S: int, A: int):
+        if sp.issparse(features):
+            F = sp.csr_array(features, dtype=np.float64)
+            if not np.all(np.isfinite(F.data)):
+                raise ValueError("features contain NaN or infinite values")
+        else:
+            F = np.asarray(features, dtype=np.float64)
+            if F.ndim == 3:
+                if F.shape[:2] != (S, A):
+                    raise ValueError(
+                        f"state-action features have shape {F.shape}, expected ({S}, {A}, d)"
+                    )
+                F = F.reshape(S * A, -1)
+            elif F.ndim == 1:
+                F = F[:, None]
+            if F.ndim != 2:
+                raise ValueError(f"features must be (S, d), (S, A, d) or (S*A, d), got shape {F.shape}")
+            if not np.all(np.isfinite(F)):
+                raise ValueError("features contain NaN or infinite values")
+        if F.shape[0] == S:
+            self.kind = "state"
+        elif F.shape[0] == S * A:
+            self.kind = "state-action"
+        else:
+            raise ValueError(
+                f"features have {F.shape[0]} rows, expected {S} (one per state) or {S * A} "
+                "(one per state-action pair)"
+            )
+        if F.shape[1] == 0:
+            raise ValueError("features need at least one column")
+        self.F, self.S, self.A = F, S, A
+        self.d = F.shape[1]
+
+    def reward(self, theta: np.ndarray) -> np.ndarray:
+        r = np.asarray(self.F @ theta).ravel()
+        return np.repeat(r[:, None], self.A, axis=1) if self.kind == "state" else r.reshape(self.S, self.A)
+
+    def pull_back(self, g_r: np.ndarray) -> np.ndarray:
+        """Gradient w.r.t. theta from a gradient w.r.t. r (S, A)."""
+        v = g_r.sum(axis=1) if self.kind == "state" else g_r.ravel()
+        return np.asarray(self.F.T @ v).ravel()
+
+
+def one_hot_states(n_states: int) -> sp.csr_array:
+    """One indicator feature per state: a sparse identity (S, S)."""
+    return sp.identity(n_states, format="csr", dtype=np.float64)
+
+
+def _base(aug, base_features):
+    if sp.issparse(base_features):
+        F = sp.csr_array(base_features, dtype=np.float64)
+    else:
+        F = np.asarray(base_features, dtype=np.float64)
+        if F.ndim == 1:
+            F = F[:, None]
+    if F.ndim != 2 or F.shape[0] != aug.n_base:
+        raise ValueError(
+            f"base features have shape {F.shape}, expected ({aug.n_base}, d): one row per base state"
+        )
+    return F
+
+
+def plain_features(aug, base_features):
+    """Base state features on the augmented states, blind to progress: (S(k+1), d)."""
+    F = _base(aug, base_features)
+    return F[aug.base_state] if sp.issparse(F) else F[aug.base_state]
+
+
+def progress_features(aug, base_features):
+    """The paper's ``[f; v]``: base features and the k progress bits, (S(k+1), d + k).
+
+    With theta = [theta_f; theta_s] the reward is ``f^T theta_f + v^T theta_s``.
+    """
+    F = plain_features(aug, base_features)
+    v = aug.progress_bits().astype(np.float64)
+    return sp.hstack([F, sp.csr_array(v)], format="csr") if sp.issparse(F) else np.hstack([F, v])
+
+
+def local_features(aug, base_features):
+    """One copy of the base features per progress value: (S(k+1), d(k+1)).
+
+    The reward of progress ``j`` is ``f^T theta_j``: a separate local reward for each
+    segment, the "local reward sequence" ``R^(1..k)_seq`` conditioned on ``v``.
+    """
+    F = _base(aug, base_features)
+    blocks = [F] * (aug.k + 1)  # augmented index j*S + s: block j is progress j
+    if sp.issparse(F):
+        return sp.csr_array(sp.block_diag(blocks, format="csr"))
+    return np.kron(np.eye(aug.k + 1), F)
+
+
+# --- the estimator --------------------------------------------------------------
+
+
+class MaxEntIRL:
+    """Maximum-Entropy IRL with a linear reward ``r = features @ theta``, fitted by L-BFGS.
+
+    Parameters
+    ----------
+    variant : "causal" (default) or "trajectory" (module docstring).
+    objective : "likelihood" (default) or "feature_matching" (causal only).
+    l2 : weight of the penalty ``l2 / 2 * ||theta||^2`` added to the mean negative
+        log-likelihood per demonstration.
+    tol : L-BFGS-B tolerance on the largest gradient component.
+    max_iter : L-BFGS-B iterations.
+    theta0 : initial parameters (default zeros).
+
+    Attributes (after :meth:`fit`)
+    ------------------------------
+    theta_ : (d,) parameters.
+    reward_ : (S,) for state features or (S, A) for state-action features.
+    log_likelihood_ : mean log-likelihood (or dual value) per demonstration at theta_.
+    empirical_features_, expected_features_ : (d,) feature counts of the demonstrations
+        and of the fitted model (their difference is the gradient).
+    n_iter_, n_evals_ : optimizer iterations and objective evaluations.
+    result_ : the :class:`scipy.optimize.OptimizeResult`.
+    """
+
+    def __init__(self, variant: str = "causal", objective: str = "likelihood", l2: float = 0.0,
+                 tol: float = 1e-6, max_iter: int = 500, theta0=None):
+        self.variant = variant
+        self.objective = objective
+        self.l2 = l2
+        self.tol = tol
+        self.max_iter = max_iter
+        self.theta0 = theta0
+
+    def fit(self, mdp: TabularMDP, features, states, actions) -> "MaxEntIRL":
+        """Fit theta to demonstrations ``states`` (N, T+1), ``actions`` (N, T) (-1 padded)."""
+        prob = _Problem(mdp, self.variant)
+        if self.objective not in OBJECTIVES:
+            raise ValueError(f"objective must be one of {OBJECTIVES}, got {self.objective!r}")
+        l2 = float(self.l2)
+        if not np.isfinite(l2) or l2 < 0:
+            raise ValueError(f"l2 must be a non-negative number, got {self.l2!r}")
+        feats = _Features(features, prob.S, prob.A)
+        demos = Demonstrations.from_arrays(mdp, states, actions)
+        theta0 = np.zeros(feats.d) if self.theta0 is None else np.asarray(self.theta0, dtype=np.float64)
+        if theta0.shape != (feats.d,):
+            raise ValueError(f"theta0 has shape {theta0.shape}, expected ({feats.d},)")
+        n_evals = 0
+        if self.variant == "2008":
+            _objective(prob, feats.reward(theta0), demos, self.objective)  # raises, naming why
+        src = _sources(prob, demos, self.objective)  # independent of theta: computed once
+
+        def fun(theta):
+            nonlocal n_evals
+            n_evals += 1
+            value, g_r, _ = _objective(prob, feats.reward(theta), demos, self.objective, src=src)
+            g = feats.pull_back(g_r)
+            f = -value + 0.5 * l2 * float(theta @ theta)
+            return f, -g + l2 * theta
+
+        res = minimize(fun, theta0, jac=True, method="L-BFGS-B",
+                       options={"maxiter": int(self.max_iter), "gtol": float(self.tol), "ftol": 1e-12})
+        self.theta_ = res.x
+        value, g_r, _ = _objective(prob, feats.reward(res.x), demos, self.objective)
+        emp = demos.counts(prob.S, prob.A, 1.0 if (self.objective == "likelihood" and self.variant == "causal")
+                           else prob.g)
+        self.empirical_features_ = feats.pull_back(emp)
+        self.expected_features_ = self.empirical_features_ - feats.pull_back(g_r)
+        self.log_likelihood_ = value
+        r = feats.reward(res.x)
+        self.reward_ = r[:, 0].copy() if feats.kind == "state" else r
+        self.n_iter_ = int(res.nit)
+        self.n_evals_ = n_evals
+        self.result_ = res
+        return self
+
+
+def maxent_irl(mdp: TabularMDP, features, states, actions, **kwargs) -> MaxEntIRL:
+    """Fit :class:`MaxEntIRL` (keyword arguments as its constructor); returns the estimator."""
+    return MaxEntIRL(**kwargs).fit(mdp, features, states, actions)

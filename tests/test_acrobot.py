@@ -1,0 +1,234 @@
+"""Acrobot: gymnasium's dynamics in the paper's setting, the compiled batch copy, the demonstrator."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.envs.classic_control.acrobot import AcrobotEnv as GymAcrobot
+from gymnasium.utils.env_checker import check_env
+
+import hirl.envs  # noqa: F401  (registers hirl/Acrobot-v0)
+from hirl.envs.acrobot import (
+    MAX_STEPS, NOISE, SUBGOAL_HEIGHTS, TORQUES, AcrobotEnv, BatchedAcrobot, demonstrations,
+    episode_seeds, evaluate, observation, step_batch, swing_up_action, tip_height,
+)
+
+# The compiled copy may differ from numpy's sin/cos in the last bit; one step
+# of error stays at rounding level.
+ONE_STEP_ATOL = 1e-12
+
+
+def _random_states(rng, n):
+    return np.column_stack([
+        rng.uniform(-np.pi, np.pi, n), rng.uniform(-np.pi, np.pi, n),
+        rng.uniform(-4 * np.pi, 4 * np.pi, n), rng.uniform(-9 * np.pi, 9 * np.pi, n)])
+
+
+def test_step_batch_equals_gymnasium_step_from_any_state():
+    rng = np.random.default_rng(0)
+    S = _random_states(rng, 300)
+    u = rng.uniform(-2.0, 2.0, 300)  # noisy torques included
+    gym_env = GymAcrobot()
+    gym_env.reset(seed=0)
+    expected = []
+    for s, ui in zip(S, u):
+        gym_env.state = s.copy()
+        gym_env.AVAIL_TORQUE = [ui, ui, ui]  # instance copy: any torque through gymnasium's step
+        gym_env.step(0)
+        expected.append(gym_env.state)
+    np.testing.assert_allclose(step_batch(S, u), np.array(expected), rtol=0, atol=ONE_STEP_ATOL)
+    # wrapped angles and bounded velocities
+    out = step_batch(S, u)
+    assert np.all(np.abs(out[:, :2]) <= np.pi)
+    assert np.all(np.abs(out[:, 2]) <= 4 * np.pi) and np.all(np.abs(out[:, 3]) <= 9 * np.pi)
+
+
+def test_env_without_noise_is_gymnasium_acrobot_step_for_step():
+    ours = AcrobotEnv(noise=0.0)
+    ref = gym.make("Acrobot-v1").unwrapped
+    o1, info = ours.reset(seed=3)
+    o2, _ = ref.reset(seed=3)
+    rng = np.random.default_rng(1)
+    np.testing.assert_array_equal(o1, o2)
+    for t in range(400):
+        prev = np.asarray(ours.state, dtype=np.float64).copy()
+        a = int(rng.integers(3))
+        o1, r1, te1, tr1, info = ours.step(a)
+        o2, r2, te2, _, _ = ref.step(a)
+        np.testing.assert_array_equal(o1, o2)  # same code path: bit-identical
+        assert te1 == te2 and r1 == float(te2) and not tr1
+        # and the compiled copy agrees, one step at a time along the trajectory
+        np.testing.assert_allclose(step_batch(prev[None], TORQUES[a])[0], info["state"],
+                                   rtol=0, atol=ONE_STEP_ATOL)
+        if te1:
+            ours.reset(seed=t)
+            ref.reset(seed=t)
+
+
+def test_batch_reproduces_single_envs_under_noise_with_the_same_draws():
+    seeds = [11, 12, 13, 14]
+    noise = 0.5
+    batch = BatchedAcrobot(len(seeds), noise=noise)
+    S = batch.reset(seed=seeds)
+    envs = [AcrobotEnv(noise=noise) for _ in seeds]
+    infos = [e.reset(seed=s)[1] for e, s in zip(envs, seeds)]
+    np.testing.assert_array_equal(S, np.array([i["state"] for i in infos]))
+    rng = np.random.default_rng(5)
+    live = np.ones(len(seeds), dtype=bool)
+    for t in range(300):
+        # mostly the swing-up, so that episodes end at different times
+        a = np.where(rng.random(len(seeds)) < 0.8, swing_up_action(batch.states), rng.integers(0, 3, len(seeds)))
+        S, r, te, tr = batch.step(a)
+        for i, e in enumerate(envs):
+            if not live[i]:
+                continue
+            _, ri, tei, tri, info = e.step(int(a[i]))
+            np.testing.assert_allclose(S[i], info["state"], rtol=0, atol=1e-9)
+            assert (r[i], te[i], tr[i]) == (ri, tei, tri)
+            live[i] = not (tei or tri)
+        if not live.any():
+            break
+    assert not live.any() and batch.done.all() and batch.success.all()
+
+
+def test_finished_pendulums_hold_still():
+    batch = BatchedAcrobot(2, noise=0.0, max_steps=3)
+    up = [np.pi, 0.0, 0.0, 0.0]
+    batch.reset(states=[up, [0.0, 0.0, 0.0, 0.0]])
+    S, r, te, tr = batch.step(np.array([1, 1]))
+    assert te.tolist() == [True, False] and r.tolist() == [1.0, 0.0]
+    frozen = S[0].copy()
+    for _ in range(2):
+        S, r, te, tr = batch.step(np.array([2, 2]))
+    np.testing.assert_array_equal(S[0], frozen)
+    assert tr.tolist() == [False, True] and batch.t.tolist() == [1, 3]
+    assert batch.success.tolist() == [True, False]
+
+
+def test_success_reward_and_termination_at_the_tip_test():
+    env = AcrobotEnv(noise=0.0)
+    # link 1 pointing up, link 2 folded down: the tip is at the pivot's height + 1 - 1 = 0
+    obs, info = env.reset(options={"state": [np.pi, np.pi, 0.0, 0.0]})
+    assert info["tip_height"] == pytest.approx(0.0, abs=1e-12)
+    # near the inverted equilibrium the tip stays above 1 m after one step
+    env.reset(options={"state": [np.pi, 0.0, 0.0, 0.0]})
+    _, r, te, tr, info = env.step(1)
+    assert te and r == 1.0 and not tr and info["tip_height"] > 1.0
+    # hanging down: no reward, not terminated
+    env.reset(seed=0)
+    _, r, te, tr, info = env.step(1)
+    assert (r, te, tr) == (0.0, False, False) and info["tip_height"] < -1.9
+    # along random episodes, reward == terminated == (tip height > 1)
+    env = AcrobotEnv(noise=0.3)
+    env.reset(seed=1)
+    rng = np.random.default_rng(0)
+    for _ in range(2000):
+        _, r, te, tr, info = env.step(int(rng.integers(3)))
+        assert r == float(te) and te == (info["tip_height"] > 1.0)
+        assert info["tip_height"] == pytest.approx(float(tip_height(info["state"])))
+        if te or tr:
+            env.reset()
+
+
+def test_authors_subgoal_heights_are_recorded():
+    assert SUBGOAL_HEIGHTS == (0.7, 0.75, 0.8, 1.0)
+
+
+def test_truncation_after_max_steps():
+    env = AcrobotEnv(noise=0.0, max_steps=5)
+    env.reset(seed=0)
+    flags = [env.step(1)[3] for _ in range(5)]
+    assert flags == [False] * 4 + [True]
+    assert AcrobotEnv().max_steps == MAX_STEPS == 1000
+
+
+def test_observation_helper_matches_env():
+    env = AcrobotEnv()
+    obs, info = env.reset(seed=4)
+    for _ in range(20):
+        obs, _, _, _, info = env.step(2)
+    np.testing.assert_allclose(observation(info["state"]), obs, atol=1e-6)
+
+
+def test_registered_env_passes_check_env():
+    env = gym.make("hirl/Acrobot-v0")
+    assert env.unwrapped.max_steps == 1000 and env.unwrapped.noise == NOISE
+    check_env(env.unwrapped)
+    img = gym.make("hirl/Acrobot-v0", render_mode="rgb_array")
+    img.reset(seed=0)
+    frame = img.render()
+    assert frame.shape == (250, 250, 3) and frame.dtype == np.uint8
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"noise": -0.1}, "noise must lie in"),
+    ({"noise": 1.5}, "noise must lie in"),
+    ({"noise": float("nan")}, "noise must be a finite number"),
+    ({"max_steps": 0}, "max_steps must be a positive integer"),
+    ({"max_steps": -5}, "max_steps must be a positive integer"),
+    ({"max_steps": 10.5}, "max_steps must be a positive integer"),
+    ({"render_mode": "human"}, "render_mode must be None or 'rgb_array'"),
+])
+def test_bad_env_arguments(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        AcrobotEnv(**kwargs)
+
+
+def test_bad_batch_arguments():
+    with pytest.raises(ValueError, match="noise must lie in"):
+        BatchedAcrobot(3, noise=2.0)
+    with pytest.raises(ValueError, match="max_steps must be a positive integer"):
+        BatchedAcrobot(3, max_steps=0)
+    with pytest.raises(ValueError, match="n_envs must be a positive integer"):
+        BatchedAcrobot(0)
+    b = BatchedAcrobot(3)
+    with pytest.raises(RuntimeError, match="call reset"):
+        b.step(np.zeros(3, dtype=int))
+    with pytest.raises(ValueError, match="seed must be an int or 3 ints"):
+        b.reset(seed=[1, 2])
+    b.reset(seed=0)
+    with pytest.raises(ValueError, match="actions must be 3 integers"):
+        b.step(np.array([0, 1, 3]))
+    with pytest.raises(ValueError, match=r"states must have shape \(B, 4\)"):
+        step_batch(np.zeros((2, 3)), 0.0)
+    env = AcrobotEnv()
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="invalid action"):
+        env.step(7)
+    with pytest.raises(ValueError, match="options\\['state'\\] must be 4 finite numbers"):
+        env.reset(options={"state": [0.0, 1.0]})
+
+
+def test_demonstrations_swing_up_on_held_out_seeds():
+    demos = demonstrations(20, seed=2024, noise=NOISE)
+    assert all(d.success for d in demos)
+    for d in demos:
+        assert d.states.shape == (len(d) + 1, 4) and set(np.unique(d.actions)) <= {0, 2}
+        assert tip_height(d.states[-1]) > 1.0 and np.all(tip_height(d.states[:-1]) <= 1.0)
+    # the first demonstrations do not depend on how many are asked for
+    short = demonstrations(3, seed=2024)
+    for a, b in zip(short, demos):
+        np.testing.assert_array_equal(a.states, b.states)
+    # the stated rate: every one of 2000 noisy episodes swings up, in ~86 steps on average
+    success, steps = evaluate(swing_up_action, 2000, seed=99)
+    assert success.mean() >= 0.995
+    assert 70 < steps[success].mean() < 110
+
+
+def test_demonstration_replays_in_the_single_env():
+    d = demonstrations(2, seed=7)[1]
+    env = AcrobotEnv()
+    _, info = env.reset(seed=episode_seeds(2, 7)[1])
+    states = [info["state"]]
+    for a in d.actions:
+        _, _, te, _, info = env.step(int(a))
+        states.append(info["state"])
+    assert te
+    np.testing.assert_allclose(np.array(states), d.states, rtol=0, atol=1e-9)
+
+
+def test_epsilon_exploring_demonstrations():
+    demos = demonstrations(10, seed=5, epsilon=0.3)
+    assert all(d.success for d in demos)
+    assert 1 in np.concatenate([d.actions for d in demos])  # random actions were taken
+    with pytest.raises(ValueError, match="epsilon must lie in"):
+        demonstrations(2, epsilon=1.5)

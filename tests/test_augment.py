@@ -1,0 +1,236 @@
+"""hirl.augment: Algorithm 3's encoder, the product MDP, and the gymnasium wrapper."""
+
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import scipy.sparse as sp
+from gymnasium.utils.env_checker import check_env
+
+from hirl.augment import (AugmentedMDP, BoxRegion, ProgressWrapper, augment_mdp, encode_progress,
+                          grid_cell_mdp, progress_counts, progress_vectors)
+from hirl.envs import GridWorldEnv
+from hirl.envs.gridworld import ACTIONS
+from hirl.mdp import TabularMDP, sample_trajectories
+
+TWO_GOALS = """
+#########
+#S..#..1#
+#...#...#
+#.......#
+#...#...#
+#0..#...#
+#########
+"""
+
+# Three 1-D regions: [0, 1], [2, 3] and [2.5, 4] (the last two overlap).
+REGIONS = [BoxRegion([0.0], [1.0]), BoxRegion([2.0], [3.0]), BoxRegion([2.5], [4.0])]
+
+
+def bits(*rows):
+    return np.array(rows, dtype=np.uint8)
+
+
+@pytest.mark.parametrize(
+    "history, expected",
+    [
+        # Entering region 1 before region 0 does not count; bit 1 turns on at the step
+        # that enters [2, 3] once bit 0 is on.
+        ([5, 2.5, 0.5, 5, 2.2], bits([0, 0, 0], [0, 0, 0], [1, 0, 0], [1, 0, 0], [1, 1, 0])),
+        # Starting inside region 0 turns bit 0 on at t = 0; re-entering changes nothing.
+        ([0.5, 5, 0.2, 5], bits([1, 0, 0], [1, 0, 0], [1, 0, 0], [1, 0, 0])),
+        # 2.7 lies in regions 1 and 2: one bit per step, so region 2 needs a second step.
+        ([0.5, 2.7, 2.7], bits([1, 0, 0], [1, 1, 0], [1, 1, 1])),
+        ([0.5, 2.7, 5.0, 3.5], bits([1, 0, 0], [1, 1, 0], [1, 1, 0], [1, 1, 1])),
+        # Bits never turn off, whatever comes later.
+        ([0.5, 2.1, 3.9, 0.0, 9.0], bits([1, 0, 0], [1, 1, 0], [1, 1, 1], [1, 1, 1], [1, 1, 1])),
+    ],
+)
+def test_encoder_on_hand_made_histories(history, expected):
+    v = encode_progress(REGIONS, np.asarray(history)[:, None])
+    np.testing.assert_array_equal(v, expected)
+
+
+def test_encoder_follows_algorithm_3_literally():
+    """Random 2-D histories and disjoint boxes: the encoder equals the paper's loop."""
+    rng = np.random.default_rng(0)
+    regions = [BoxRegion.around(c, 0.6) for c in ([0, 0], [3, 0], [3, 3], [0, 3])]
+    for _ in range(50):
+        X = rng.integers(-1, 5, size=(30, 2)).astype(float)
+        e = np.zeros(4, dtype=np.uint8)
+        rows = []
+        for x in X:  # Algorithm 3: find the region, set its bit if the previous one is set
+            hits = [i for i, g in enumerate(regions) if g.contains(x)]
+            if hits:
+                i = hits[0]
+                if i == 0 or e[i - 1] == 1:
+                    e[i] = 1
+            rows.append(e.copy())
+        np.testing.assert_array_equal(encode_progress(regions, X), np.array(rows))
+
+
+def test_progress_vectors_are_prefixes_of_ones():
+    rng = np.random.default_rng(1)
+    inside = rng.random((4, 200)) < 0.3
+    j = progress_counts(inside)
+    assert j.min() >= 0 and j.max() <= 4 and np.all(np.diff(j) >= 0) and np.all(np.diff(j) <= 1)
+    v = progress_vectors(j, 4)
+    # v is 1..10..0: sorted non-increasing along the bits, and sums to the count
+    assert np.all(np.diff(v.astype(int), axis=1) <= 0)
+    np.testing.assert_array_equal(v.sum(axis=1), j)
+
+
+def _goal_regions(env, model):
+    R = np.zeros((len(env.goals), model.n_cells), dtype=bool)
+    for i, g in enumerate(env.goals):
+        R[i, model.cell_index(g)] = True
+    return R
+
+
+def test_product_mdp_equals_the_grid_worlds_direct_construction():
+    """Augmenting the (x, y) MDP with the goal cells gives GridModel's (cell, progress) MDP."""
+    env = GridWorldEnv(TWO_GOALS, noise=0.2)
+    model = env.tabular_model()  # built by explicit loops over cells, progress and actions
+    base = grid_cell_mdp(model)
+    aug = augment_mdp(base, _goal_regions(env, model), terminal_on_completion=True)
+    assert isinstance(aug, AugmentedMDP) and aug.mdp.n_states == model.mdp.n_states
+    assert abs(aug.mdp.P - model.mdp.P).max() == 0.0
+    np.testing.assert_array_equal(aug.mdp.terminal, model.mdp.terminal)
+    np.testing.assert_array_equal(aug.mdp.initial, model.mdp.initial)
+    np.testing.assert_array_equal(aug.base_state, model.cell)
+    np.testing.assert_array_equal(aug.progress, model.progress)
+    assert aug.mdp.horizon == model.mdp.horizon
+
+
+def test_product_mdp_against_a_dense_loop_construction():
+    rng = np.random.default_rng(2)
+    S, A, k = 6, 3, 2
+    P = rng.random((S, A, S)) * (rng.random((S, A, S)) < 0.5)
+    P[:, :, 0] += 1e-3
+    P /= P.sum(axis=2, keepdims=True)
+    p0 = rng.random(S)
+    p0 /= p0.sum()
+    term = np.zeros(S, dtype=bool)
+    term[5] = True
+    R = np.zeros((k, S), dtype=bool)
+    R[0, [1, 2]] = True
+    R[1, [2, 4]] = True  # state 2 lies in both regions
+    mdp = TabularMDP.create(P, p0, horizon=7, discount=0.95, terminal=term)
+    aug = augment_mdp(mdp, R)
+    W = S * (k + 1)
+    Pd = np.zeros((W, A, W))
+    init = np.zeros(W)
+    for j in range(k + 1):
+        for s in range(S):
+            for a in range(A):
+                for s2 in range(S):
+                    j2 = j + 1 if j < k and R[j, s2] else j
+                    Pd[j * S + s, a, j2 * S + s2] += P[s, a, s2]
+    for s in range(S):
+        init[(1 if R[0, s] else 0) * S + s] += p0[s]
+    np.testing.assert_allclose(aug.mdp.dense(), Pd, atol=1e-15)
+    np.testing.assert_allclose(aug.mdp.initial, init)
+    np.testing.assert_array_equal(aug.mdp.terminal, np.tile(term, k + 1))
+    assert aug.mdp.horizon == 7 and aug.mdp.discount == 0.95
+
+
+def test_k_plus_one_reachable_progress_values_and_lifted_trajectories():
+    env = GridWorldEnv(TWO_GOALS, noise=0.1)
+    model = env.tabular_model()
+    base = grid_cell_mdp(model)
+    R = _goal_regions(env, model)
+    aug = augment_mdp(base, R, terminal_on_completion=True)
+    reach = aug.reachable()
+    assert set(np.unique(aug.progress[reach])) == {0, 1, 2}
+    # (goal-0 cell, progress 0) cannot be reached: standing on goal 0 means progress >= 1
+    assert not reach[aug.index(model.cell_index(env.goals[0]), 0)]
+    # Trajectories of the base MDP, lifted by the encoder, are trajectories of the product.
+    st, ac, _ = sample_trajectories(base, np.full((base.n_states, 4), 0.25), 40, rng=3)
+    lifted = aug.lift_trajectories(st)
+    ok = st >= 0
+    np.testing.assert_array_equal(aug.base_state[lifted[ok]], st[ok])
+    for i in range(st.shape[0]):
+        L = ok[i].sum()
+        j = progress_counts(R[:, st[i, :L]])
+        np.testing.assert_array_equal(aug.progress[lifted[i, :L]], j)
+        rows = lifted[i, : L - 1] * 4 + ac[i, : L - 1]
+        assert np.all(np.asarray(aug.mdp.P[rows, lifted[i, 1:L]]).ravel() > 0)
+    # lift() copies base arrays to every progress value
+    x = np.arange(base.n_states, dtype=float)
+    np.testing.assert_array_equal(aug.lift(x), np.tile(x, 3))
+
+
+def test_ten_to_the_five_augmented_states_build_quickly():
+    # a 100x100 open room, built straight from its dynamics (walls at the border)
+    n, A = 100, 4
+    S = n * n
+    rc = np.argwhere(np.ones((n, n), dtype=bool))[:, None, :] + ACTIONS[None]
+    nxt = np.clip(rc, 0, n - 1)
+    P = sp.csr_array((np.ones(S * A), (np.arange(S * A), (nxt[..., 0] * n + nxt[..., 1]).ravel())),
+                     shape=(S * A, S))
+    p0 = np.zeros(S)
+    p0[0] = 1
+    base = TabularMDP.create(P, p0, horizon=50, n_actions=A)
+    R = np.zeros((9, S), dtype=bool)
+    R[np.arange(9), np.arange(9) * 1000 + 7] = True
+    aug = augment_mdp(base, R)
+    assert aug.mdp.n_states == 100_000 and aug.mdp.P.nnz == 10 * P.nnz
+
+
+def test_wrapper_passes_check_env_and_tracks_progress():
+    env = GridWorldEnv(TWO_GOALS, noise=0.1, render_mode="rgb_array")
+    regions = [BoxRegion.around(g, 0.5) for g in env.goals]
+    wrapped = ProgressWrapper(env, regions)
+    with warnings.catch_warnings():
+        # check_env notes that it prefers unwrapped environments; the wrapper is what we check
+        warnings.filterwarnings("ignore", message=".*different from the unwrapped.*")
+        check_env(wrapped, skip_render_check=True)
+    assert wrapped.observation_space == gym.spaces.MultiDiscrete([7, 9, 2, 2])
+    obs, info = wrapped.reset(seed=4)
+    history, seen = [obs[:2]], [obs[2:]]
+    rng = np.random.default_rng(4)
+    for _ in range(300):
+        obs, r, term, trunc, info = wrapped.step(int(rng.integers(4)))
+        history.append(obs[:2])
+        seen.append(obs[2:])
+        # with the goal cells as regions, the learned progress is the true progress
+        assert info["subgoal_progress"] == info["progress"]
+        if term or trunc:
+            break
+    np.testing.assert_array_equal(np.array(seen), encode_progress(regions, np.array(history)))
+
+
+def test_wrapper_on_a_box_environment():
+    env = gym.make("MountainCar-v0").unwrapped
+    wrapped = ProgressWrapper(env, [BoxRegion([-0.6, -1.0], [-0.4, 1.0])])
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=".*different from the unwrapped.*")
+        check_env(wrapped, skip_render_check=True)
+    obs, info = wrapped.reset(seed=0)
+    assert obs.shape == (3,) and obs[2] == (1.0 if -0.6 <= obs[0] <= -0.4 else 0.0)
+
+
+@pytest.mark.parametrize(
+    "in_region, match",
+    [
+        (np.zeros((2, 5), dtype=bool), r"shape \(k, S\)"),
+        (np.full((2, 6), 0.5), "bool"),
+        (np.zeros((0, 6), dtype=bool), "at least one"),
+    ],
+)
+def test_augment_rejects_bad_regions(in_region, match):
+    mdp = TabularMDP.create(np.full((6, 2, 6), 1 / 6), np.full(6, 1 / 6), horizon=3)
+    with pytest.raises(ValueError, match=match):
+        augment_mdp(mdp, in_region)
+
+
+def test_encoder_rejects_bad_input():
+    with pytest.raises(ValueError, match="NaN"):
+        encode_progress(REGIONS, np.array([[0.0], [np.nan]]))
+    with pytest.raises(TypeError, match="contains"):
+        encode_progress([object()], np.zeros((3, 1)))
+    with pytest.raises(ValueError, match="at least one"):
+        encode_progress([], np.zeros((3, 1)))
+    with pytest.raises(ValueError, match="low <= high"):
+        BoxRegion([1.0], [0.0])

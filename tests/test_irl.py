@@ -1,0 +1,438 @@
+"""hirl.irl: MaxEnt IRL against its definitions, brute force, and the peer irl-maxent."""
+
+import itertools
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+from scipy.special import logsumexp
+
+from hirl.augment import augment_mdp, grid_cell_mdp
+from hirl.envs import GridWorldEnv
+from hirl.irl import (MaxEntIRL, expected_state_visitation, local_features, log_likelihood,
+                      logsumexp_rows, one_hot_states, plain_features, progress_features,
+                      soft_policy, soft_values)
+from hirl.mdp import TabularMDP, expected_return, sample_trajectories, value_iteration
+
+# --- small MDPs ----------------------------------------------------------------
+
+
+def random_mdp(S=4, A=3, horizon=5, discount=1.0, terminal=(3,), seed=0, sparsity=0.0):
+    rng = np.random.default_rng(seed)
+    P = rng.random((S, A, S)) ** 2 * (rng.random((S, A, S)) >= sparsity)
+    P[:, :, 0] += 1e-2
+    P /= P.sum(axis=2, keepdims=True)
+    term = np.zeros(S, dtype=bool)
+    term[list(terminal)] = True
+    p0 = np.zeros(S)
+    p0[:2] = [0.6, 0.4]
+    return TabularMDP.create(P, p0, horizon=horizon, discount=discount, terminal=term), rng
+
+
+def deterministic_mdp():
+    """4 states, 2 actions, state 3 terminal; several paths of different lengths."""
+    P = np.zeros((4, 2, 4))
+    for s, a, s2 in [(0, 0, 1), (0, 1, 2), (1, 0, 0), (1, 1, 3), (2, 0, 3), (2, 1, 2), (3, 0, 3), (3, 1, 3)]:
+        P[s, a, s2] = 1.0
+    term = np.array([False, False, False, True])
+    return TabularMDP.create(P, [0.7, 0.3, 0, 0], horizon=5, terminal=term)
+
+
+def enumerate_trajectories(mdp):
+    """Every trajectory (states, actions, prob of p0 and the dynamics) of a small MDP."""
+    P = mdp.dense()
+    T = mdp.horizon
+    out = []
+
+    def rec(states, actions, w):
+        s = states[-1]
+        if len(actions) == T or mdp.terminal[s]:
+            out.append((list(states), list(actions), w))
+            return
+        for a in range(mdp.n_actions):
+            for s2 in np.flatnonzero(P[s, a]):
+                rec(states + [s2], actions + [a], w * P[s, a, s2])
+
+    for s0 in np.flatnonzero(mdp.initial):
+        rec([s0], [], mdp.initial[s0])
+    return out
+
+
+def brute_force_maxent(mdp, r):
+    """Per-step state marginals of P(d | s0) ~ prod P exp(R(d)), and each log P(d | s0)
+    (dynamics included)."""
+    trajs = enumerate_trajectories(mdp)
+    R = [sum(r[s, a] for s, a in zip(st, ac)) for st, ac, _ in trajs]
+    Z = {}
+    for (st, ac, w), Rd in zip(trajs, R):
+        Z[st[0]] = Z.get(st[0], 0.0) + w / mdp.initial[st[0]] * np.exp(Rd)
+    D = np.zeros((mdp.horizon + 1, mdp.n_states))
+    logp = []
+    for (st, ac, w), Rd in zip(trajs, R):
+        p = w * np.exp(Rd) / Z[st[0]]
+        for t, s in enumerate(st):
+            D[t, s] += p
+        logp.append(np.log(w / mdp.initial[st[0]]) + Rd - np.log(Z[st[0]]))
+    return D, trajs, np.array(logp)
+
+
+def as_arrays(trajs, T):
+    N = len(trajs)
+    st = np.full((N, T + 1), -1, dtype=np.int64)
+    ac = np.full((N, T), -1, dtype=np.int64)
+    for i, (s, a, _) in enumerate(trajs):
+        st[i, : len(s)] = s
+        ac[i, : len(a)] = a
+    return st, ac
+
+
+# --- the passes against their definitions --------------------------------------
+
+
+def test_logsumexp_rows_matches_scipy():
+    rng = np.random.default_rng(0)
+    for A in (1, 4, 20):
+        Q = rng.normal(scale=50, size=(30, A))
+        Q[3] = -np.inf
+        Q[4, 0] = 800.0  # would overflow without the shift
+        np.testing.assert_allclose(logsumexp_rows(Q), logsumexp(Q, axis=1), rtol=1e-14, atol=0)
+
+
+@pytest.mark.parametrize(
+    "horizon, discount, variant, objective",
+    [
+        (6, 1.0, "causal", "likelihood"),
+        (6, 1.0, "causal", "feature_matching"),
+        (6, 1.0, "trajectory", "likelihood"),
+        (6, 0.9, "causal", "likelihood"),
+        (6, 0.9, "causal", "feature_matching"),
+        (None, 0.8, "causal", "likelihood"),
+        (None, 0.8, "causal", "feature_matching"),
+    ],
+)
+def test_gradient_matches_finite_differences(horizon, discount, variant, objective):
+    mdp, rng = random_mdp(S=5, A=3, horizon=horizon, discount=discount, terminal=(4,), seed=1)
+    # demonstrations: some end in the terminal state, some at the horizon, some are cut short
+    st, ac, _ = sample_trajectories(mdp, soft_policy(mdp, rng.normal(size=(5, 3))), 9, rng=2,
+                                    horizon=horizon or 7)
+    st[0, 3:], ac[0, 2:] = -1, -1
+    F = rng.normal(size=(5, 3, 4))  # state-action features
+    theta = rng.normal(size=4)
+
+    def f(th):
+        return log_likelihood(mdp, F @ th, st, ac, variant=variant, objective=objective)
+
+    _, g_r = log_likelihood(mdp, F @ theta, st, ac, variant=variant, objective=objective,
+                            return_grad=True)
+    g = np.einsum("sad,sa->d", F, g_r)
+    h = 1e-6
+    fd = np.array([(f(theta + h * e) - f(theta - h * e)) / (2 * h) for e in np.eye(4)])
+    np.testing.assert_allclose(g, fd, rtol=1e-6, atol=1e-7)
+
+
+def test_deterministic_dynamics_equal_brute_force_enumeration():
+    """P(d | s0) ~ exp R(d): every variant's marginals and likelihoods equal enumeration."""
+    mdp = deterministic_mdp()
+    r = np.random.default_rng(3).normal(size=(4, 2))
+    D, trajs, logp = brute_force_maxent(mdp, r)
+    assert len(trajs) > 10
+    for variant in ("causal", "trajectory", "2008"):
+        Dv = expected_state_visitation(mdp, r, variant=variant, per_step=True)
+        np.testing.assert_allclose(Dv, D, atol=1e-13)
+    st, ac = as_arrays(trajs, mdp.horizon)
+    for variant in ("causal", "trajectory"):
+        ll = [log_likelihood(mdp, r, st[i:i + 1], ac[i:i + 1], variant=variant) for i in range(len(trajs))]
+        np.testing.assert_allclose(ll, logp, atol=1e-12)
+    # The distribution sums to one over every trajectory from each start.
+    for s0 in (0, 1):
+        mask = st[:, 0] == s0
+        np.testing.assert_allclose(np.exp(logp[mask]).sum(), 1.0, rtol=1e-12)
+
+
+def test_stochastic_dynamics_trajectory_is_exact_and_2008_is_not():
+    """REPRODUCTION.md section 6 on a random 3-state, 2-action, 4-step MDP."""
+    mdp, rng = random_mdp(S=3, A=2, horizon=4, terminal=(), seed=4)
+    r = rng.normal(size=(3, 2))
+    D, trajs, logp = brute_force_maxent(mdp, r)
+    D_traj = expected_state_visitation(mdp, r, variant="trajectory", per_step=True)
+    np.testing.assert_allclose(D_traj, D, atol=1e-13)
+    D_2008 = expected_state_visitation(mdp, r, variant="2008", per_step=True)
+    assert np.abs(D_2008.sum(0) - D.sum(0)).sum() > 0.1  # the published pass is not the marginal
+    # log P(d | s0) minus the dynamics' log-probabilities, for every enumerated trajectory
+    st, ac = as_arrays(trajs, 4)
+    P = mdp.dense()
+    for i, (s, a, w) in enumerate(trajs):
+        log_dyn = sum(np.log(P[s[t], a[t], s[t + 1]]) for t in range(len(a)))
+        ll = log_likelihood(mdp, r, st[i:i + 1], ac[i:i + 1], variant="trajectory")
+        assert ll + log_dyn == pytest.approx(logp[i], abs=1e-12)
+
+
+def _causal_by_hand(mdp, r):
+    """Q_t = r + E[V_{t+1}], V_t = logsumexp_a Q_t with explicit loops (dense)."""
+    P, T = mdp.dense(), mdp.horizon
+    S, A = r.shape
+    V = np.zeros((T + 1, S))
+    pi = np.zeros((T, S, A))
+    for t in range(T - 1, -1, -1):
+        for s in range(S):
+            q = [r[s, a] + sum(P[s, a, s2] * (0.0 if mdp.terminal[s2] else V[t + 1, s2])
+                               for s2 in range(S)) for a in range(A)]
+            V[t, s] = np.log(np.sum(np.exp(q)))
+            pi[t, s] = np.exp(np.array(q) - V[t, s])
+    return V, pi
+
+
+def test_causal_variant_matches_its_definition_on_stochastic_dynamics():
+    mdp, rng = random_mdp(S=4, A=3, horizon=4, terminal=(3,), seed=5)
+    r = rng.normal(size=(4, 3))
+    V, pi = _causal_by_hand(mdp, r)
+    sv = soft_values(mdp, r)
+    np.testing.assert_allclose(sv.V[:, ~mdp.terminal], V[:, ~mdp.terminal], atol=1e-13)
+    np.testing.assert_allclose(sv.policy()[:, ~mdp.terminal], pi[:, ~mdp.terminal], atol=1e-13)
+    # visitation = marginal of P(d) = p0 prod pi_t(a|s) P(s'|s,a), enumerated
+    trajs = enumerate_trajectories(mdp)
+    D = np.zeros((5, 4))
+    st, ac = as_arrays(trajs, 4)
+    ll_by_hand = []
+    for (s, a, w) in trajs:
+        p = w * np.prod([pi[t, s[t], a[t]] for t in range(len(a))])
+        for t, x in enumerate(s):
+            D[t, x] += p
+        ll_by_hand.append(sum(np.log(pi[t, s[t], a[t]]) for t in range(len(a))))
+    np.testing.assert_allclose(expected_state_visitation(mdp, r, per_step=True), D, atol=1e-13)
+    # the likelihood of demonstrations is sum_t log pi_t(a_t | s_t)
+    pick = np.arange(0, len(trajs), 7)
+    np.testing.assert_allclose(log_likelihood(mdp, r, st[pick], ac[pick]),
+                               np.mean(np.array(ll_by_hand)[pick]), atol=1e-12)
+
+
+def test_feature_matching_holds_at_the_optimum():
+    mdp, rng = random_mdp(S=5, A=2, horizon=6, terminal=(4,), seed=6)
+    st, ac, _ = sample_trajectories(mdp, soft_policy(mdp, rng.normal(size=(5, 2))), 60, rng=7)
+    F = rng.normal(size=(5, 3))
+    est = MaxEntIRL(objective="feature_matching", tol=1e-10).fit(mdp, F, st, ac)
+    np.testing.assert_allclose(est.expected_features_, est.empirical_features_, atol=1e-7)
+    # ... and equals feature counts of the fitted reward's visitation from the demos' starts
+    p0 = np.bincount(st[:, 0], minlength=5) / len(st)
+    D = expected_state_visitation(mdp, est.reward_, initial=p0, state_action=True)
+    np.testing.assert_allclose(F.T @ D.sum(1), est.empirical_features_, atol=1e-7)
+
+
+# --- recovering a known reward --------------------------------------------------
+
+ROOM = """
+#######
+#S....#
+#.....#
+#..#..#
+#.....#
+#....0#
+#######
+"""
+
+
+def room_problem(noise):
+    env = GridWorldEnv(ROOM, noise=noise)
+    model = env.tabular_model()
+    base = grid_cell_mdp(model, horizon=15)
+    term = np.zeros(base.n_states, dtype=bool)
+    term[model.cell_index(env.goals[0])] = True
+    mdp = TabularMDP.create(base.P, base.initial, horizon=15, terminal=term, n_actions=4)
+    centers = np.array([[1, 1], [1, 5], [5, 1], [5, 5], [3, 3]], dtype=float)
+    d2 = ((model.cells[:, None].astype(float) - centers[None]) ** 2).sum(-1)
+    F = np.hstack([np.exp(-d2 / 4.0), np.ones((model.n_cells, 1))])
+    theta = np.array([-0.5, 0.3, 0.2, 0.3, -0.4, -1.0])  # negative everywhere: a step cost
+    return mdp, F, theta
+
+
+@pytest.mark.parametrize("noise, variant", [(0.1, "causal"), (0.0, "trajectory")])
+def test_fit_recovers_a_reward_with_the_same_optimal_policy(noise, variant):
+    mdp, F, theta = room_problem(noise)
+    r_true = F @ theta
+    st, ac, _ = sample_trajectories(mdp, soft_policy(mdp, r_true, variant), 300, rng=0)
+    est = MaxEntIRL(variant=variant).fit(mdp, F, st, ac)
+    assert est.result_.success
+    _, _, pi_true = value_iteration(mdp, r_true)
+    _, _, pi_fit = value_iteration(mdp, est.reward_)
+    live = ~mdp.terminal
+    assert np.mean(pi_fit[0][live] == pi_true[0][live]) >= 0.95
+    best = expected_return(mdp, pi_true, r_true)
+    assert expected_return(mdp, pi_fit, r_true) >= best - 0.01 * abs(best)
+
+
+def test_causal_and_trajectory_fits_agree_under_deterministic_dynamics():
+    mdp, F, theta = room_problem(0.0)
+    st, ac, _ = sample_trajectories(mdp, soft_policy(mdp, F @ theta), 50, rng=1)
+    a = MaxEntIRL(variant="causal", tol=1e-9).fit(mdp, F, st, ac)
+    b = MaxEntIRL(variant="trajectory", tol=1e-9).fit(mdp, F, st, ac)
+    c = MaxEntIRL(variant="causal", objective="feature_matching", tol=1e-9).fit(mdp, F, st, ac)
+    np.testing.assert_allclose(a.theta_, b.theta_, atol=1e-5)
+    np.testing.assert_allclose(a.theta_, c.theta_, atol=1e-5)
+    assert a.log_likelihood_ == pytest.approx(b.log_likelihood_, abs=1e-9)
+
+
+# --- the independent implementation irl-maxent ----------------------------------
+
+
+@pytest.fixture
+def peer_world():
+    G = pytest.importorskip("irl_maxent.gridworld")
+    world = G.IcyGridWorld(5, p_slip=0.2)
+    P = np.transpose(world.p_transition, (0, 2, 1)).copy()  # peer: [from, to, action]
+    S = world.n_states
+    term = np.zeros(S, dtype=bool)
+    term[S - 1] = True
+    p0 = np.zeros(S)
+    p0[0] = 1.0
+    r = np.random.default_rng(8).uniform(-3.0, -2.0, size=S)
+    return world, P, term, p0, r
+
+
+def test_same_visitation_as_irl_maxent_2008(peer_world):
+    """Ziebart 2008's Algorithm 1 as irl-maxent implements it, on its own stochastic grid.
+
+    irl-maxent's backward pass runs 2S steps from Z = 1 at the terminal state and keeps
+    collecting the terminal's reward afterwards; giving the terminal reward 0 and
+    transitions of total weight 1 (1/A per action) makes Z stay 1 there, which is our
+    convention that entering a terminal state ends the episode. Its forward pass is
+    stationary and infinite; ours has a horizon long enough (200) that no mass is left.
+    """
+    M = pytest.importorskip("irl_maxent.maxent")
+    world, P, term, p0, r = peer_world
+    S, A = world.n_states, world.n_actions
+    Pp = world.p_transition.copy()
+    Pp[S - 1] = 0.0
+    Pp[S - 1, S - 1, :] = 1.0 / A
+    r_peer = r.copy()
+    r_peer[S - 1] = 0.0
+    d_peer = M.compute_expected_svf(Pp, p0, [S - 1], r_peer, eps=1e-14)
+    mdp = TabularMDP.create(P, p0, horizon=200, terminal=term)
+    d = expected_state_visitation(mdp, r, variant="2008", discounted=False)
+    np.testing.assert_allclose(d, d_peer, atol=1e-6)
+    assert np.max(np.abs(d - d_peer)) < 1e-10
+
+
+def test_same_visitation_as_irl_maxent_causal(peer_world, monkeypatch):
+    """Maximum causal entropy, discounted, as irl-maxent implements it (Ziebart 2010).
+
+    irl-maxent 0.1.0 uses ``np.float``, removed in numpy 2; the alias is restored for
+    this test only. Its terminal state may continue (V = log(1 + sum_a exp Q)); a
+    terminal reward of -1000 makes continuing impossible, our convention. Its forward
+    pass counts visits undiscounted, hence ``discounted=False``.
+    """
+    M = pytest.importorskip("irl_maxent.maxent")
+    monkeypatch.setattr(np, "float", float, raising=False)
+    world, P, term, p0, r = peer_world
+    S = world.n_states
+    r_peer = r.copy()
+    r_peer[S - 1] = -1000.0
+    g = 0.9
+    d_peer = M.compute_expected_causal_svf(world.p_transition, p0, [S - 1], r_peer, g,
+                                           eps_lap=1e-14, eps_svf=1e-14)
+    mdp = TabularMDP.create(P, p0, horizon=None, discount=g, terminal=term)
+    d = expected_state_visitation(mdp, r, discounted=False)
+    np.testing.assert_allclose(d, d_peer, atol=1e-6)
+    assert np.max(np.abs(d - d_peer)) < 1e-9
+
+
+# --- segment features over the augmented MDP ------------------------------------
+
+
+def test_reward_variants_over_the_augmented_mdp():
+    mdp, rng = random_mdp(S=4, A=2, horizon=3, terminal=(), seed=9)
+    R = np.array([[0, 1, 0, 0], [0, 0, 1, 0]], dtype=bool)
+    aug = augment_mdp(mdp, R)
+    F = rng.normal(size=(4, 3))
+    for base in (F, sp.csr_array(F)):
+        plain = plain_features(aug, base)
+        prog = progress_features(aug, base)
+        loc = local_features(aug, base)
+        dense = [x.toarray() if sp.issparse(x) else x for x in (plain, prog, loc)]
+        assert [d.shape for d in dense] == [(12, 3), (12, 5), (12, 9)]
+        theta_f, theta_s = rng.normal(size=3), rng.normal(size=2)
+        v = aug.progress_bits()
+        # the paper's f^T theta_f + v^T theta_s
+        np.testing.assert_allclose(dense[1] @ np.r_[theta_f, theta_s],
+                                   F[aug.base_state] @ theta_f + v @ theta_s)
+        # per-progress copies: reward of progress j is f^T theta_j
+        thetas = rng.normal(size=(3, 3))
+        rew = dense[2] @ thetas.ravel()
+        for j in range(3):
+            np.testing.assert_allclose(rew[aug.progress == j], F @ thetas[j])
+        np.testing.assert_allclose(dense[0], F[aug.base_state])
+
+
+def test_ten_to_the_five_states_run_on_sparse_matrices():
+    """10^5 augmented states, one-hot features per progress value: a pass takes seconds."""
+    n = 100
+    S, A = n * n, 4
+    rc = np.stack(np.divmod(np.arange(S), n), axis=1)[:, None] + np.array([[-1, 0], [1, 0], [0, -1], [0, 1]])
+    nxt = np.clip(rc, 0, n - 1)
+    P = sp.csr_array((np.full(S * A, 0.9), (np.arange(S * A), (nxt[..., 0] * n + nxt[..., 1]).ravel())),
+                     shape=(S * A, S)) + sp.csr_array(
+        (np.full(S * A, 0.1), (np.arange(S * A), np.repeat(np.arange(S), A))), shape=(S * A, S))
+    p0 = np.zeros(S)
+    p0[0] = 1.0
+    base = TabularMDP.create(P, p0, horizon=8, n_actions=A)
+    R = np.zeros((9, S), dtype=bool)
+    R[np.arange(9), [1, 2, 3, 103, 203, 204, 205, 305, 405]] = True
+    aug = augment_mdp(base, R)
+    assert aug.mdp.n_states == 100_000
+    feats = local_features(aug, one_hot_states(S))  # 10^5 sparse features
+    st, ac, _ = sample_trajectories(aug.mdp, np.full((aug.mdp.n_states, A), 0.25), 3, rng=0)
+    theta = np.zeros(feats.shape[1])
+    v, g = log_likelihood(aug.mdp, -np.ones(aug.mdp.n_states), st, ac, return_grad=True)
+    assert np.isfinite(v) and g.shape == (100_000, 4)
+    D = expected_state_visitation(aug.mdp, feats @ theta)
+    assert D.sum() == pytest.approx(9.0)  # 9 states visited per episode, T + 1 with T = 8
+
+
+# --- bad input --------------------------------------------------------------------
+
+
+def test_bad_input_raises_clear_errors():
+    mdp, rng = random_mdp(S=4, A=2, horizon=4, terminal=(3,), seed=10)
+    st, ac, _ = sample_trajectories(mdp, np.full((4, 2), 0.5), 5, rng=0)
+    F = rng.normal(size=(4, 2))
+    with pytest.raises(ValueError, match="features have 5 rows, expected 4"):
+        MaxEntIRL().fit(mdp, rng.normal(size=(5, 2)), st, ac)
+    with pytest.raises(ValueError, match="features contain NaN"):
+        MaxEntIRL().fit(mdp, np.where(np.eye(4, 2) > 0, np.nan, F), st, ac)
+    bad = st.copy()
+    bad[1, 1] = 7
+    with pytest.raises(ValueError, match="leave the state space: state 7 in demonstration 1"):
+        MaxEntIRL().fit(mdp, F, bad, ac)
+    with pytest.raises(ValueError, match="action 5"):
+        MaxEntIRL().fit(mdp, F, st, np.where(ac >= 0, 5, ac))
+    with pytest.raises(ValueError, match=r"states \(N, T\+1\) and actions \(N, T\)"):
+        MaxEntIRL().fit(mdp, F, st[:, :-1], ac)
+    # a transition the dynamics cannot make (0 -a=0-> 1 is the only move)
+    det = deterministic_mdp()
+    with pytest.raises(ValueError, match=r"probability 0 under the MDP at step 0: s=0, a=0 -> s'=2"):
+        log_likelihood(det, np.zeros(4), np.array([[0, 2, -1]]), np.array([[0, -1]]))
+    with pytest.raises(ValueError, match="continues after entering terminal state 3"):
+        log_likelihood(det, np.zeros(4), np.array([[0, 1, 3, 3]]), np.array([[0, 1, 0]]))
+    with pytest.raises(ValueError, match="2008"):
+        MaxEntIRL(variant="2008").fit(mdp, F, st, ac)
+    with pytest.raises(ValueError, match="variant must be one of"):
+        MaxEntIRL(variant="maxent").fit(mdp, F, st, ac)
+    with pytest.raises(ValueError, match="discount 1"):
+        expected_state_visitation(mdp.with_horizon(None, 0.9), np.zeros(4), variant="trajectory")
+
+
+def test_non_stochastic_transitions_and_zero_horizon_are_rejected():
+    P = np.full((3, 2, 3), 0.3)  # rows sum to 0.9
+    with pytest.raises(ValueError, match="sum to 1"):
+        TabularMDP.create(P, [1, 0, 0], horizon=3)
+    with pytest.raises(ValueError, match="horizon must be a positive integer"):
+        TabularMDP.create(np.full((3, 2, 3), 1 / 3), [1, 0, 0], horizon=0)
+    # A TabularMDP assembled by hand bypasses create(); the IRL entry points check again.
+    good = TabularMDP.create(np.full((3, 2, 3), 1 / 3), [1, 0, 0], horizon=3)
+    raw = TabularMDP(sp.csr_array(P.reshape(6, 3)), good.initial, 3, 2, 3, 1.0, good.terminal)
+    with pytest.raises(ValueError, match="not stochastic"):
+        expected_state_visitation(raw, np.zeros(3))
+    zero = TabularMDP(good.P, good.initial, 3, 2, 0, 1.0, good.terminal)
+    with pytest.raises(ValueError, match="horizon must be a positive integer"):
+        expected_state_visitation(zero, np.zeros(3))
+    with pytest.raises(ValueError, match="reward has shape"):
+        expected_state_visitation(good, np.zeros(4))
