@@ -141,6 +141,13 @@ def grid_subgoal_cells(model: GridModel, demos: Demonstrations, centres) -> list
 
 def _cell_regions(model: GridModel, cells) -> np.ndarray:
     """(k, n_cells) bool: sub-goal i is the single cell cells[i]."""
+    cells = np.asarray(cells)
+    if cells.ndim != 1 or cells.size == 0 or cells.dtype.kind not in "iu":
+        raise ValueError(f"sub-goal cells must be a non-empty list of cell indices, got {cells!r}")
+    if cells.size > model.n_cells:
+        raise ValueError(f"more sub-goals ({cells.size}) than cells ({model.n_cells})")
+    if cells.min() < 0 or cells.max() >= model.n_cells:
+        raise ValueError(f"sub-goal cell indices must lie in [0, {model.n_cells})")
     R = np.zeros((len(cells), model.n_cells), dtype=bool)
     R[np.arange(len(cells)), cells] = True
     return R

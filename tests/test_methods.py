@@ -1,0 +1,137 @@
+"""hirl.methods and hirl.experiments: each baseline behaves as its definition says."""
+
+import numpy as np
+import pytest
+
+from hirl import methods as M
+from hirl.demonstrations import grid_demonstrations
+from hirl.envs import GridWorldEnv
+from hirl.experiments import QLearningSettings, run_grid_experiment, run_method
+from hirl.mdp import value_iteration
+
+# A corridor: S . 0 . 1 -- both goals on the way, no noise: every step is known.
+CORRIDOR = """
+#######
+#S.0.1#
+#######
+"""
+
+
+@pytest.fixture(scope="module")
+def corridor():
+    env = GridWorldEnv(CORRIDOR, noise=0.0, step_reward=-0.001)
+    model = env.tabular_model()
+    demos = grid_demonstrations(env, 3, epsilon=0.0, rng=0, model=model)
+    return env, model, demos
+
+
+def test_expert_demonstrations_solve_the_task(corridor):
+    env, model, demos = corridor
+    # Without noise the expert walks straight right: 4 steps to goal 1.
+    assert np.all(demos.lengths == 4)
+    np.testing.assert_array_equal(demos.features[0][:, 1], [1, 2, 3, 4, 5])
+    assert all(model.mdp.terminal[s[L]] for s, L in zip(demos.states, demos.lengths))
+
+
+def test_sliding_window_state_is_current_and_previous_cell(corridor):
+    env, model, _ = corridor
+    prob = M.sliding_window_problem(model, window=2)
+    # Reachable (world state, previous cell) pairs: start with "none", then
+    # each cell with the cell it came from.
+    n_obs = prob.observation.max() + 1
+    assert prob.mdp.n_states >= n_obs
+    # From the start, moving right twice: the observation after two steps is
+    # (cell 2, previous cell 1), distinct from arriving at cell 2 from cell 3.
+    P = prob.mdp.dense()
+    s0 = int(np.argmax(prob.mdp.initial))
+    s1 = int(np.argmax(P[s0, 3]))
+    s2 = int(np.argmax(P[s1, 3]))
+    s3 = int(np.argmax(P[s2, 3]))
+    back = int(np.argmax(P[s3, 2]))           # step left again onto cell 2
+    assert prob.observation[s2] != prob.observation[back]
+    # window 1 is plain RL on the cell
+    assert np.array_equal(M.sliding_window_problem(model, 1).observation, model.cell)
+    with pytest.raises(ValueError, match="window must be a positive integer"):
+        M.sliding_window_problem(model, 0)
+
+
+def test_k_rl_pays_one_per_segment_and_cuts_bootstrapping(corridor):
+    env, model, demos = corridor
+    cells = [model.cell_index((1, 3)), model.cell_index((1, 5))]
+    prob = M.k_rl_problem(model, cells)
+    # Reward 1 exactly for the steps that enter the next sub-goal.
+    P = prob.mdp.dense()
+    W, A = prob.reward.shape
+    entering = np.einsum("wav,v->wa", P, prob.segment.astype(float)) > prob.segment[:, None]
+    np.testing.assert_allclose(prob.reward, entering.astype(float))
+    assert set(np.unique(prob.segment)) <= {0, 1, 2}
+
+
+def test_oracle_subgoals_are_the_true_goals(corridor):
+    env, model, demos = corridor
+    prob = M.oracle_problem(model, demos, env.goals)
+    assert [tuple(model.cells[c]) for c in prob.info["subgoal_cells"]] == env.goals
+    # IRL from perfect demonstrations: its reward, planned on the model, solves the task.
+    V, Q, pi = value_iteration(prob.mdp.with_horizon(None, 0.9), prob.reward)
+    from hirl.mdp import expected_return
+    best = value_iteration(model.mdp, model.reward)[0][0] @ model.mdp.initial
+    assert expected_return(prob.mdp, pi, prob.true_reward) == pytest.approx(best, abs=1e-6)
+
+
+def test_tsc_endpoints_reward_is_minus_squared_distance(corridor):
+    env, model, _ = corridor
+    cells = [model.cell_index((1, 3)), model.cell_index((1, 5))]
+    prob = M.tsc_endpoints_problem(model, cells)
+    w = int(np.argmax(prob.mdp.initial))       # the start, progress 0: target (1, 3)
+    assert prob.reward[w, 0] == pytest.approx(-(3 - 1) ** 2)
+
+
+def test_grid_subgoals_end_with_the_demonstrations_end(corridor):
+    env, model, demos = corridor
+    cells = M.grid_subgoal_cells(model, demos, [np.array([1.2, 2.9]), np.array([1.0, 5.0])])
+    assert [tuple(model.cells[c]) for c in cells] == [(1, 3), (1, 5)]
+
+
+def test_svm_policy_copies_a_deterministic_expert(corridor):
+    env, model, demos = corridor
+    prob = M.svm_policy(model, demos, "linear")
+    curve, _ = run_method(prob, 0, QLearningSettings(episodes=10, eval_every=5))
+    best = value_iteration(model.mdp, model.reward)[0][0] @ model.mdp.initial
+    np.testing.assert_allclose(curve, best)
+
+
+def test_runs_are_deterministic_and_write_identical_files(tmp_path, monkeypatch):
+    kw = dict(methods=["RL", "HIRL", "K-RL"], n_seeds=2, settings=QLearningSettings(episodes=40, eval_every=10),
+              n_jobs=1, progress=False)
+    a = run_grid_experiment("Two-Rooms", **kw)
+    b = run_grid_experiment("Two-Rooms", **kw)
+    for m in a.methods:
+        np.testing.assert_array_equal(a.curves[m], b.curves[m])
+    for d, r in (("a", a), ("b", b)):
+        monkeypatch.setenv("HIRL_RESULTS_DIR", str(tmp_path / d))
+        r.write("x")
+    for name in ("x_curves.csv", "x_metrics.csv", "x_seeds.json"):
+        assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes()
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"n_seeds": 0}, "n_seeds must be a positive integer"),
+    ({"n_demos": 0}, "n_demos must be a positive integer"),
+    ({"methods": ["HIRL", "magic"]}, "unknown methods"),
+])
+def test_bad_experiment_parameters_raise(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        run_grid_experiment("Maze", progress=False, **kwargs)
+
+
+def test_bad_settings_raise():
+    with pytest.raises(ValueError, match="episodes must be a positive integer"):
+        QLearningSettings(episodes=-5)
+    with pytest.raises(ValueError, match="unknown domain"):
+        run_grid_experiment("Moon", progress=False)
+
+
+def test_more_subgoals_than_states_raise(corridor):
+    env, model, demos = corridor
+    with pytest.raises(ValueError, match="more sub-goals"):
+        M.k_rl_problem(model, list(range(model.n_cells + 1)))
