@@ -10,6 +10,12 @@ parts:
     chapters:
       - file: book/motion_planning
       - file: book/maze_two_rooms
+  - caption: Results
+    chapters:
+      - file: book/summary
+  - caption: Beyond the paper
+    chapters:
+      - file: book/composite_tasks
   - caption: Back matter
     chapters:
       - file: book/references

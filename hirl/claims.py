@@ -14,9 +14,10 @@ import json
 
 from .book import _plain, results_dir
 
-__all__ = ["verdict", "record_claim", "load_claims", "VERDICTS"]
+__all__ = ["verdict", "record_claim", "load_claims", "mark_untested", "VERDICTS", "NOT_TESTED"]
 
 VERDICTS = ("reproduced", "partly", "not reproduced")
+NOT_TESTED = "not tested"
 
 #: The claims of the paper (REPRODUCTION.md, section 3), shortened.
 CLAIMS = {
@@ -64,7 +65,8 @@ def record_claim(claim_id: str, scope: str, paper: str, measured: str, parts: di
              "verdict": verdict(parts.values()), "chapter": chapter, "figure": figure}
     path = results_dir() / "claims.json"
     entries = json.loads(path.read_text()) if path.exists() else []
-    entries = [e for e in entries if (e["id"], e.get("scope")) != (claim_id, scope)]
+    entries = [e for e in entries if (e["id"], e.get("scope")) != (claim_id, scope)
+               and not (e["id"] == claim_id and e["verdict"] == NOT_TESTED)]
     entries.append(entry)
     entries.sort(key=lambda e: (int(e["id"][1:]), e.get("scope") or ""))
     path.write_text(json.dumps(_plain(entries), indent=1, sort_keys=True) + "\n")
@@ -74,3 +76,17 @@ def record_claim(claim_id: str, scope: str, paper: str, measured: str, parts: di
 def load_claims() -> list[dict]:
     path = results_dir() / "claims.json"
     return json.loads(path.read_text()) if path.exists() else []
+
+
+def mark_untested() -> list[str]:
+    """Add a 'not tested' entry for every claim no chapter has recorded; returns their ids."""
+    path = results_dir() / "claims.json"
+    entries = load_claims()
+    have = {e["id"] for e in entries}
+    missing = [c for c in CLAIMS if c not in have]
+    for c in missing:
+        entries.append({"id": c, "scope": None, "claim": CLAIMS[c], "paper": None, "measured": None,
+                        "parts": {}, "verdict": NOT_TESTED, "chapter": None, "figure": None})
+    entries.sort(key=lambda e: (int(e["id"][1:]), e.get("scope") or ""))
+    path.write_text(json.dumps(_plain(entries), indent=1, sort_keys=True) + "\n")
+    return missing
