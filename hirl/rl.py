@@ -87,6 +87,19 @@ def _seed_states(seeds) -> np.ndarray:
 
 
 @nb.njit(cache=True)
+def _row_cumsum(data, indptr):
+    """Cumulative sums within each CSR row (a Python loop over rows took seconds
+    on the 10^5-state models of the continuous domains)."""
+    cum = np.empty_like(data)
+    for r in range(indptr.shape[0] - 1):
+        acc = 0.0
+        for k in range(indptr[r], indptr[r + 1]):
+            acc += data[k]
+            cum[k] = acc
+    return cum
+
+
+@nb.njit(cache=True)
 def _sample_row(cum, indptr, indices, row, u):
     lo = indptr[row]
     hi = indptr[row + 1]
@@ -300,10 +313,7 @@ def q_learning(
         seg = seg.astype(np.int64)
 
     P = mdp.P
-    cum = np.empty_like(P.data)
-    for row in range(P.shape[0]):
-        lo, hi = P.indptr[row], P.indptr[row + 1]
-        cum[lo:hi] = np.cumsum(P.data[lo:hi])
+    cum = _row_cumsum(P.data, P.indptr)
     init_cum = np.cumsum(mdp.initial)
     alphas = learning_rate_schedule(episodes, learning_rate, decay_n0)
 
