@@ -10,6 +10,7 @@ parts:
     chapters:
       - file: book/motion_planning
       - file: book/maze_two_rooms
+      - file: book/acrobot
   - caption: Results
     chapters:
       - file: book/summary

@@ -22,13 +22,17 @@ Why this design. The authors learned parking with RBF features; REPRODUCTION.md
 leaves the representation to us. A discretization with an estimated model
 keeps every learner of the book tabular and exact (the same Q-learning,
 MaxEnt IRL and augmentation code as the grid worlds, whose correctness is
-tested against brute force), and the learners can run on the model in
-compiled loops, thousands of episodes per second. What is *approximate* is
-the state aggregation: within a cell the dynamics are averaged over a uniform
+tested against brute force), and the learners run on the model in compiled
+loops, thousands of episodes per second. What is *approximate* is the state
+aggregation: within a cell the dynamics are averaged over a uniform
 distribution of states, which is not the distribution a policy induces, so
-the model is not exactly Markov. That is why policies are always scored in
-the real simulator (:class:`RolloutEvaluator`), never on the model: a
-learning curve then reports what the policy really achieves.
+the estimated model is not the true system and a policy that is optimal on
+it can exploit its errors (the classic one: retrying, at a cell that
+straddles the goal's boundary, as if the position inside the cell were
+redrawn at every step). Hence two rules: grids should put bin edges on the
+boundaries of the success set (see :func:`hirl.parking.parking_discretizer`),
+and policies are always scored in the real simulator (:class:`RolloutEvaluator`),
+never on the model, so a learning curve reports what a policy really achieves.
 
 Batch-domain protocol (what the functions here need from a simulator such as
 :class:`hirl.envs.parking.ParkingSimulator`):

@@ -1,27 +1,35 @@
-"""A scripted parallel-parking demonstrator (the paper's 5 demonstrations, Fig 3).
+"""Parallel-parking tools: the scripted demonstrator (Fig 3) and the grid of the tabular learners.
 
 The paper does not say how its parking demonstrations were made. Ours come from
 a two-phase feedback controller that parks the way a driver is taught to:
 
 1. **Pull up** (phase 0): drive forward along a lane line ``PULL_UP_CLEARANCE``
    beside the parked cars, holding the line with bang-bang steering on a
-   heading set point, and stop where the back-in manoeuvre should start. The
-   speed follows a stopping-distance rule: the largest acceleration after
+   heading set point, and stop at the mark where the back-in manoeuvre starts.
+   The speed follows a stopping-distance rule: the largest acceleration after
    which braking still stops the car before the mark.
-2. **Back in**: reverse at ``REVERSE_LEVEL`` speed steps with full right lock
+2. **Back in**: reverse at ``REVERSE_LEVEL`` speed steps at full right lock
    (phase 1) until a counter-steered arc at full left lock would end at the
-   target depth; then reverse at full left lock (phase 2), going straight
-   whenever the predicted end of the arc is still too shallow, until the car
-   is parallel to the kerb; then (phase 3) creep forward or back to the middle
-   of the gap, steering to hold the heading, and brake to a stop.
+   target depth ``TARGET_DEPTH``; then reverse at full left lock (phase 2),
+   going straight whenever the predicted end of the arc is still too shallow
+   and slowing to ``CREEP_LEVEL`` for the last ``FINAL_TURN`` of heading, until
+   the car is parallel to the kerb; then brake. Braking to a stop in the slot
+   ends the episode (parked). If the car stops outside it, phase 3 creeps to
+   the middle of the gap holding the heading and stops again.
 
-Every decision is a function of the current state, so the controller corrects
-the random steering perturbations as they happen; it plans with the nominal
-turning radius ``L / tan(30 deg)`` and the actual parked cars' poses. It runs
-under exactly the environment's noise: demonstration ``i`` is the episode of
-``ParkingEnv`` reset with ``episode_seeds[i]`` and driven by the controller's
-actions, which :func:`demonstrate` returns with the trajectory and a success
-flag.
+The mark is planned from the parked cars' actual poses with the nominal
+turning radius ``L / tan(30 deg)`` so that the car ends ``REAR_CLEARANCE``
+in front of the rear car (the front car's corner is what a parallel park
+clips). Every decision is a function of the current state, so the controller
+corrects the random steering perturbations as they happen. It runs under
+exactly the environment's noise: demonstration ``i`` is the ``ParkingEnv``
+episode reset with seed ``episode_seeds(seed, n)[i]`` and driven by the
+controller, and :func:`demonstrate` returns its states, actions and outcome.
+Success rate (1000 episodes each, paper's noise 0.1): 99.7% at the default gap
+0.6 m, 100% for gaps 0.65-1.0 m; below 0.6 m the one-manoeuvre back-in fails.
+
+:func:`parking_discretizer` is the grid :mod:`hirl.discretize` uses for this
+domain (see its docstring).
 """
 
 from __future__ import annotations
@@ -33,6 +41,7 @@ import numpy as np
 
 from .envs.parking import (
     CAR_LENGTH,
+    CAR_WIDTH,
     GAP,
     MAX_STEER,
     NOISE,
@@ -40,6 +49,7 @@ from .envs.parking import (
     OBSTACLE_WIDTH,
     REAR_OVERHANG,
     ROOM_YMIN,
+    START,
     SLOT_DEPTH,
     STATE_DIM,
     WHEELBASE,
@@ -50,7 +60,8 @@ from .envs.parking import (
     _step_kernel_streams,
 )
 
-__all__ = ["Demonstration", "demonstrate", "demonstrator_actions", "PHASES"]
+__all__ = ["Demonstration", "demonstrate", "episode_seeds", "demonstrator_actions", "parking_discretizer",
+           "PHASES"]
 
 PHASES = ("pull up", "reverse, right lock", "reverse, left lock", "align and stop")
 
@@ -67,6 +78,7 @@ FINAL_TURN = 0.25  # [rad] heading left when the counter arc slows to CREEP_LEVE
 MAX_ARC_HEADING = 1.2  # [rad] leave the right-lock arc at the latest at this heading
 
 _M_PHASE, _M_XS, _M_YS, _M_XP, _M_YP = range(5)
+CAR_HALF_WIDTH = CAR_WIDTH / 2
 
 
 @nb.njit(cache=True)
@@ -111,7 +123,7 @@ def _plan(s, mem, half_len_car, half_len_obs, half_wid_obs, offset, R, brake_dis
     # the one a parallel park clips), then creep forward to the middle.
     x_arc = min(xp, rear_hi + REAR_CLEARANCE + (half_len_car - offset))
     yp = mem[_M_YP]
-    ys = front_outer + PULL_UP_CLEARANCE + 0.075
+    ys = front_outer + PULL_UP_CLEARANCE + CAR_HALF_WIDTH
     dy = ys - yp
     c = 1.0 - dy / (2.0 * R)
     if c < -1.0:
@@ -232,6 +244,11 @@ class Demonstration:
     seed: int
 
     @property
+    def success(self) -> bool:
+        """Alias of ``parked`` (the name :mod:`hirl.continuous` reads)."""
+        return self.parked
+
+    @property
     def observations(self) -> np.ndarray:
         """(T+1, 4) car states (x, y, theta, v)."""
         return self.states[:, :4]
@@ -251,22 +268,22 @@ def _initial_memory(s, p):
 
 
 def demonstrate(n: int, seed: int = 0, *, gap: float = GAP, noise: float = NOISE,
-                init_sigma: float = 0.0, obstacle_sigma: float = 0.0,
+                init_sigma: float = 0.0, obstacle_sigma: float = 0.0, start=START,
                 successful_only: bool = False, max_tries: int | None = None) -> list[Demonstration]:
     """``n`` demonstrations from the scripted controller, reproducibly.
 
-    Episode ``i`` is ``ParkingEnv(gap, noise, init_sigma, obstacle_sigma)``
+    Episode ``i`` is ``ParkingEnv(gap, noise, init_sigma, obstacle_sigma, start=start)``
     reset with seed ``episode_seeds(seed, .)[i]``, the first ``n`` words of
     ``numpy.random.SeedSequence(seed)``, so ``demonstrate(5, s)`` is a prefix
     of ``demonstrate(40, s)`` and different ``seed`` give independent episodes.
-    With ``successful_only`` failed episodes are skipped (and counted in the
-    caller's eyes by the seeds) until ``n`` parked ones are found, trying at
-    most ``max_tries`` (default ``10 n``) episodes.
+    With ``successful_only``, failed episodes are dropped until ``n`` parked
+    ones are found among the first ``max_tries`` (default ``10 n``) seeds; the
+    seeds of the kept ones stay in ``Demonstration.seed``.
     """
     if isinstance(n, bool) or int(n) != n or n < 1:
         raise ValueError(f"n must be a positive integer, got {n!r}")
     n = int(n)
-    config = ParkingConfig(gap, noise, init_sigma, obstacle_sigma)
+    config = ParkingConfig(gap, noise, init_sigma, obstacle_sigma, start=start)
     tries = n if not successful_only else (10 * n if max_tries is None else int(max_tries))
     if tries < n:
         raise ValueError(f"max_tries ({tries}) must be at least n ({n})")
@@ -327,16 +344,25 @@ def parking_discretizer(gap: float = GAP, *, x_width: float = 0.1, y_bins_in_slo
                         speed_levels: int = 5):
     """A grid over the body-centre (x, y), heading and speed aligned with the parking test.
 
-    Bin edges fall on the boundaries of the parked set: the centre's x range
-    between the parked cars, its y band near the kerb and the +-15 degree
-    heading tolerance, so every cell is either inside or outside it (a cell
-    straddling the boundary would let a model-optimal policy "retry" its luck,
-    as if the position inside a cell were redrawn every step). The speed has one
-    bin per level for |level| < ``speed_levels`` (0.03 m/s each; "stopped" is a
-    bin of its own) and the outermost bins take the faster levels.
+    Coordinates are :meth:`ParkingSimulator.coordinates` (body centre, heading,
+    speed). Bin edges fall on the boundaries of the parked set: the centre's x
+    range between the nominal parked cars (``x_width`` is adjusted so that a
+    whole number of bins spans it), its y band near the kerb
+    (``y_bins_in_slot`` bins) and the +-15 degree heading tolerance
+    (``heading_bins_in_tolerance`` bins), so every cell is wholly inside or
+    wholly outside it: a cell straddling the boundary lets a model-optimal
+    policy "retry" its luck. The speed has one bin per level for
+    |level| < ``speed_levels`` (0.03 m/s each; at rest is a bin of its own,
+    without which the model lets a stopped car drift), and the outermost bins
+    hold the faster levels. The y axis is cut at ``y_top``; edge bins stand for
+    everything beyond them (the estimate samples there, see
+    :class:`hirl.discretize.UniformDiscretizer`'s ``extent_low``).
+
+    Default at gap 0.6 m: 30 x 10 x 24 x 11 = 79,200 cells (0.1 m, 0.075 m,
+    15 degrees, 0.03 m/s).
     """
     from .discretize import UniformDiscretizer
-    from .envs.parking import (CAR_WIDTH, HEADING_TOLERANCE, MAX_SPEED, ROOM_XMAX, ROOM_XMIN, ROOM_YMAX, SLOT_X)
+    from .envs.parking import (HEADING_TOLERANCE, MAX_SPEED, ROOM_XMAX, ROOM_XMIN, ROOM_YMAX, SLOT_X)
 
     cfg = ParkingConfig(gap=gap)
     a = SLOT_X - cfg.gap / 2 + CAR_LENGTH / 2  # centre x range of a car fitting the slot

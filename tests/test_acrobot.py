@@ -232,3 +232,81 @@ def test_epsilon_exploring_demonstrations():
     assert 1 in np.concatenate([d.actions for d in demos])  # random actions were taken
     with pytest.raises(ValueError, match="epsilon must lie in"):
         demonstrations(2, epsilon=1.5)
+
+
+# --- the batch-domain simulator ---------------------------------------------------
+
+from gymnasium.utils import seeding  # noqa: E402
+
+from hirl.envs.acrobot import AcrobotSimulator, acrobot_discretizer, features, known_regions  # noqa: E402
+
+
+@pytest.mark.parametrize("noise", [0.0, 0.2, 1.0])
+def test_simulator_reproduces_the_env_step_for_step(noise):
+    """A batch of one with the env's own generator draws what the env draws."""
+    sim = AcrobotSimulator(noise=noise)
+    for seed in (0, 5):
+        env = AcrobotEnv(noise=noise)
+        _, info = env.reset(seed=seed)
+        rng = seeding.np_random(seed)[0]
+        s = sim.reset_batch(1, rng)
+        np.testing.assert_array_equal(s[0], info["state"])
+        acts = np.random.default_rng(seed).integers(0, 3, 600)
+        for t, a in enumerate(acts):
+            _, r, te, tr, info = env.step(int(a))
+            s, ok, bad = sim.step_batch(s, np.array([a]), rng)
+            np.testing.assert_allclose(s[0], info["state"], rtol=0, atol=1e-9)
+            assert bool(ok[0]) == te and not bad[0]
+            if te:
+                break
+
+
+def test_simulator_success_is_the_tip_test_and_protocol_shapes():
+    sim = AcrobotSimulator(noise=0.0)
+    up = np.array([[np.pi, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0]])
+    nxt, ok, bad = sim.step_batch(up, np.array([1, 1]), np.random.default_rng(0))
+    assert ok.tolist() == [True, False] and bad.tolist() == [False, False]
+    np.testing.assert_array_equal(ok, tip_height(nxt) > 1.0)
+    S = sim.reset_batch(1000, np.random.default_rng(1))
+    assert S.shape == (1000, 4) and np.all(np.abs(S) <= 0.1)
+    np.testing.assert_array_equal(sim.coordinates(S), S)
+    X = np.array([[3 * np.pi / 2, -3 * np.pi / 2, 20.0, -40.0]])
+    Y = sim.from_coordinates(X)
+    np.testing.assert_allclose(Y[0], [-np.pi / 2, np.pi / 2, 4 * np.pi, -9 * np.pi])
+    assert sim.max_steps == MAX_STEPS and sim.n_actions == 3
+
+
+def test_simulator_bad_inputs():
+    sim = AcrobotSimulator()
+    with pytest.raises(ValueError, match="noise must lie in"):
+        AcrobotSimulator(noise=3.0)
+    with pytest.raises(ValueError, match=r"states must have shape \(n, 4\)"):
+        sim.step_batch(np.zeros((2, 3)), np.array([0, 1]), np.random.default_rng(0))
+    with pytest.raises(ValueError, match="actions must lie in"):
+        sim.step_batch(np.zeros((2, 4)), np.array([0, 3]), np.random.default_rng(0))
+    with pytest.raises(ValueError, match="actions must be an integer array"):
+        sim.step_batch(np.zeros((2, 4)), np.array([0.5, 1.0]), np.random.default_rng(0))
+    with pytest.raises(ValueError, match="n must be a positive integer"):
+        sim.reset_batch(0, 0)
+
+
+def test_discretizer_puts_bin_edges_at_zero_and_covers_the_bounds():
+    disc = acrobot_discretizer((6, 6, 4, 4))
+    eps = 1e-9
+    # the sign of each velocity is constant within a cell
+    a = disc.multi_index(np.array([[0, 0, eps, eps], [0, 0, -eps, -eps]]))
+    assert a[0, 2] != a[1, 2] and a[0, 3] != a[1, 3]
+    # angles wrap, velocities beyond the box go to the edge bins
+    np.testing.assert_array_equal(disc.transform(np.array([[np.pi - eps, 0, 0, 0]])),
+                                  disc.transform(np.array([[-np.pi - eps, 0, 0, 0]])))
+    lo, hi = disc.cell_bounds()
+    assert lo[:, 2].min() == pytest.approx(-4 * np.pi) and hi[:, 3].max() == pytest.approx(9 * np.pi)
+
+
+def test_features_and_known_regions():
+    S = np.array([[np.pi, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 2.0], [np.pi / 2, 0.0, 0, 0]])
+    np.testing.assert_allclose(features(S)[1], [1, 0, 1, 0, 1, 2], atol=1e-7)
+    R = known_regions(S)
+    assert R.shape == (3, 3)
+    # tip heights 2, -2, 0 against 0.7, 0.75, 0.8
+    assert R[:, 0].all() and not R[:, 1].any() and not R[:, 2].any()

@@ -8,7 +8,9 @@ Three things live here:
   with numba for many pendulums at once (tests check them against gymnasium
   step for step);
 - :func:`swing_up_action` and :func:`demonstrations`, an energy-pumping
-  demonstrator.
+  demonstrator;
+- :class:`AcrobotSimulator` (the batch-domain protocol of :mod:`hirl.discretize`)
+  and :func:`acrobot_setup`, the tabular representation the chapter learns on.
 """
 
 from __future__ import annotations
@@ -34,6 +36,12 @@ __all__ = [
     "episode_seeds",
     "evaluate",
     "render_rgb",
+    "acrobot_discretizer",
+    "acrobot_setup",
+    "features",
+    "known_regions",
+    "BINS",
+    "VELOCITY_BOX",
     "SUBGOAL_HEIGHTS",
     "TARGET_HEIGHT",
     "TORQUES",
@@ -583,3 +591,61 @@ class AcrobotSimulator:
         X[:, 2] = np.clip(X[:, 2], -_MAX_VEL_1, _MAX_VEL_1)
         X[:, 3] = np.clip(X[:, 3], -_MAX_VEL_2, _MAX_VEL_2)
         return X
+
+
+# --- the tabular representation of the chapter ---------------------------------
+
+#: Bins per coordinate (theta1, theta2, dtheta1, dtheta2). Even counts put a bin edge
+#: at 0 in every coordinate, so the sign of each velocity (what an energy-pumping
+#: policy switches on) is constant within a cell.
+BINS = (6, 6, 4, 4)
+#: Velocity box [rad/s] cut into bins; beyond it the edge bins reach to gymnasium's
+#: bounds (4 pi, 9 pi). About the range swing-up trajectories cover (|dtheta1| < 7,
+#: |dtheta2| < 12 in 25 demonstrations).
+VELOCITY_BOX = (7.0, 12.0)
+
+
+def acrobot_discretizer(bins=BINS, velocity_box=VELOCITY_BOX):
+    """The :class:`hirl.discretize.UniformDiscretizer` of (theta1, theta2, dtheta1, dtheta2):
+    periodic angles on [-pi, pi), velocities on ``+-velocity_box`` with edge bins to the bounds."""
+    from ..discretize import UniformDiscretizer
+
+    v1, v2 = (float(v) for v in velocity_box)
+    return UniformDiscretizer([-_PI, -_PI, -v1, -v2], [_PI, _PI, v1, v2], bins,
+                              periodic=[True, True, False, False],
+                              extent_low=[-_PI, -_PI, -_MAX_VEL_1, -_MAX_VEL_2],
+                              extent_high=[_PI, _PI, _MAX_VEL_1, _MAX_VEL_2])
+
+
+def features(states) -> np.ndarray:
+    """(n, 6) float64 features for segmentation and policy learning: gymnasium's
+    observation (cos t1, sin t1, cos t2, sin t2, dt1, dt2), continuous across the angle wrap."""
+    return observation(states).astype(np.float64)
+
+
+def known_regions(centre_states, heights=SUBGOAL_HEIGHTS[:-1]) -> np.ndarray:
+    """(k, C) bool: the authors' ordered tip-height sub-goals as cell regions.
+
+    Region ``i`` holds the cells whose centre's tip rises above ``heights[i]`` [m]
+    (0.7, 0.75, 0.8); the authors' last sub-goal, 1.0, is the task's success itself
+    (the absorbing success state appended by :mod:`hirl.continuous`).
+    """
+    h = tip_height(np.asarray(centre_states, dtype=np.float64))
+    return np.stack([h > float(x) for x in heights])
+
+
+def acrobot_setup(bins=BINS, samples_per_cell: int = 16, noise: float = NOISE, irl_horizon: int = 200,
+                  demo_epsilon: float = 0.3, tsc_kwargs=None):
+    """The :class:`hirl.continuous.ContinuousSetup` of the acrobot chapter.
+
+    Demonstrations are :func:`demonstrations` with random-action rate ``demo_epsilon``
+    (0.3, the authors' noisy expert, as in the grid chapters).
+    """
+    from functools import partial
+
+    from ..continuous import ContinuousSetup
+
+    return ContinuousSetup("Acrobot", AcrobotSimulator(noise=noise), acrobot_discretizer(bins),
+                           partial(demonstrations, noise=noise, epsilon=_check_epsilon(demo_epsilon)), features,
+                           samples_per_cell=samples_per_cell, known_regions=known_regions,
+                           tsc_kwargs=dict(tsc_kwargs or {}), irl_horizon=irl_horizon)

@@ -1,7 +1,7 @@
 """Parallel parking between two parked cars (paper Sec. VI-B; Figs 1, 3-6).
 
 Three views of one simulation, all driven by the same compiled kernel
-(:func:`_step_kernel`), so they agree bit for bit:
+(:func:`_step_one`), so they agree bit for bit:
 
 - :class:`ParkingEnv`, a gymnasium environment (``hirl/Parking-v0``, and
   ``hirl/ParkingPO-v0`` which hides the speed);
@@ -23,6 +23,7 @@ perturbed scene.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property, lru_cache
 
 import gymnasium as gym
 import numba as nb
@@ -69,7 +70,7 @@ NOISE = 0.1  # probability of the steering perturbation (paper)
 OBSTACLE_LENGTH, OBSTACLE_WIDTH = 0.3, 0.15  # [m] the parked cars are the agent's size
 KERB_CLEARANCE = 0.025  # [m] between the kerb and the parked cars
 SLOT_X = 0.25  # [m] x of the middle of the gap between the parked cars
-SLOT_DEPTH = 0.3  # [m] the parked car must lie within this distance of the kerb
+SLOT_DEPTH = 0.3  # [m] parked: a car parallel to the kerb at the same centre lies this close to it
 HEADING_TOLERANCE = np.deg2rad(15.0)  # [rad] parked heading within 15 degrees (paper)
 GAP = 0.6  # [m] default bumper-to-bumper gap between the parked cars (2 car lengths)
 START = (-1.0, -0.45, 0.0)  # [m, m, rad] nominal start: behind the rear car, in the lane
@@ -79,7 +80,8 @@ MAX_STEPS = 200  # episode cap (paper)
 _P_DT, _P_L, _P_DV, _P_KMAX, _P_STEER, _P_NOISE_ANGLE, _P_NOISE = range(7)
 _P_HALF_LEN, _P_HALF_WID, _P_OFFSET, _P_OBS_HALF_LEN, _P_OBS_HALF_WID = range(7, 12)
 _P_XMIN, _P_XMAX, _P_YMIN, _P_YMAX, _P_SLOT_Y, _P_HEAD_TOL = range(12, 18)
-_N_PARAMS = 18
+_P_TAN = 18  # 9 entries: tan(steer * MAX_STEER + perturbation), steer and perturbation in (-1, 0, 1)
+_N_PARAMS = 27
 
 
 def _check_sigma(name, value):
@@ -109,6 +111,8 @@ class ParkingConfig:
         its heading).
     max_steps : int
         Episode cap (truncation).
+    start : (x, y, theta)
+        Nominal start pose of the rear axle [m, m, rad] (default :data:`START`).
     """
 
     gap: float = GAP
@@ -116,6 +120,7 @@ class ParkingConfig:
     init_sigma: float = 0.0
     obstacle_sigma: float = 0.0
     max_steps: int = MAX_STEPS
+    start: tuple = START
 
     def __post_init__(self):
         gap = float(self.gap)
@@ -134,6 +139,10 @@ class ParkingConfig:
         object.__setattr__(self, "init_sigma", _check_sigma("init_sigma", self.init_sigma))
         object.__setattr__(self, "obstacle_sigma", _check_sigma("obstacle_sigma", self.obstacle_sigma))
         object.__setattr__(self, "max_steps", int(ms))
+        st = tuple(float(v) for v in np.asarray(self.start, dtype=np.float64).ravel())
+        if len(st) != 3 or not np.all(np.isfinite(st)):
+            raise ValueError(f"start must be a finite pose (x, y, theta), got {self.start!r}")
+        object.__setattr__(self, "start", st)
 
     def params(self) -> np.ndarray:
         """The kernels' parameter vector (physics, scene and noise), float64 (18,)."""
@@ -148,6 +157,10 @@ class ParkingConfig:
         p[_P_XMIN], p[_P_XMAX], p[_P_YMIN], p[_P_YMAX] = ROOM_XMIN, ROOM_XMAX, ROOM_YMIN, ROOM_YMAX
         p[_P_SLOT_Y] = ROOM_YMIN + SLOT_DEPTH
         p[_P_HEAD_TOL] = HEADING_TOLERANCE
+        # the steering angle takes 9 values: tabulate their tangents once
+        for i, st in enumerate((-1, 0, 1)):
+            for j, d in enumerate((-1, 0, 1)):
+                p[_P_TAN + 3 * i + j] = np.tan(st * MAX_STEER + d * NOISE_ANGLE)
         return p
 
     def nominal_obstacles(self) -> np.ndarray:
@@ -157,11 +170,17 @@ class ParkingConfig:
         return np.array([[SLOT_X - half, y, 0.0], [SLOT_X + half, y, 0.0]])
 
     def nominal_state(self) -> np.ndarray:
-        """(10,) the unperturbed start state: car at :data:`START` at rest, nominal obstacles."""
+        """(10,) the unperturbed start state: car at ``start`` at rest, nominal obstacles."""
         s = np.zeros(STATE_DIM)
-        s[:3] = START
+        s[:3] = self.start
         s[4:] = self.nominal_obstacles().ravel()
         return s
+
+    @cached_property
+    def _reset_arrays(self):
+        si, so = self.init_sigma, self.obstacle_sigma
+        scale = np.array([si, si, si / CAR_LENGTH] + [so, so, so / OBSTACLE_LENGTH] * 2)
+        return self.nominal_state(), scale
 
     def perturb(self, z: np.ndarray) -> np.ndarray:
         """Start states (n, 10) from standard normal draws ``z`` (n, 9).
@@ -171,13 +190,14 @@ class ParkingConfig:
         so one seed gives the same start pose with and without obstacle noise.
         """
         z = np.asarray(z, dtype=np.float64)
-        s = np.tile(self.nominal_state(), (z.shape[0], 1))
-        si, so = self.init_sigma, self.obstacle_sigma
-        s[:, :3] += z[:, :3] * np.array([si, si, si / CAR_LENGTH])
-        s[:, 4:] += z[:, 3:9] * np.tile([so, so, so / OBSTACLE_LENGTH], 2)
-        s[:, 2] = _wrap_np(s[:, 2])
-        s[:, 6] = _wrap_np(s[:, 6])
-        s[:, 9] = _wrap_np(s[:, 9])
+        if z.ndim != 2 or z.shape[1] != 9:
+            raise ValueError(f"perturbation draws must have shape (n, 9), got {z.shape}")
+        nominal, scale = self._reset_arrays
+        s = np.tile(nominal, (z.shape[0], 1))
+        s[:, :3] += z[:, :3] * scale[:3]
+        s[:, 4:] += z[:, 3:] * scale[3:]
+        for j in (2, 6, 9):
+            s[:, j] = _wrap_np(s[:, j])
         return s
 
 
@@ -193,7 +213,13 @@ def _draw_episode(rng: np.random.Generator, config: ParkingConfig):
     """
     z = rng.standard_normal(9)
     key = rng.integers(0, 2**64, dtype=np.uint64)
-    return config.perturb(z[None, :])[0], np.uint64(key)
+    nominal, scale = config._reset_arrays
+    s = nominal.copy()
+    s[:3] += z[:3] * scale[:3]
+    s[4:] += z[3:] * scale[3:]
+    for j in (2, 6, 9):
+        s[j] = s[j] - 2 * np.pi * np.floor((s[j] + np.pi) / (2 * np.pi))
+    return s, np.uint64(key)
 
 
 # --- random numbers: one splitmix64 stream per car ---------------------------------
@@ -206,12 +232,6 @@ def _next_uniform(streams, i):
     z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
     z = z ^ (z >> np.uint64(31))
     return (z >> np.uint64(11)) * (1.0 / 9007199254740992.0)
-
-
-@nb.njit(cache=True)
-def _draw_uniforms(streams, out):
-    for i in range(streams.shape[0]):
-        out[i] = _next_uniform(streams, i)
 
 
 def noise_streams(seeds) -> np.ndarray:
@@ -312,20 +332,20 @@ def _step_one(s, a, u, p, out):
     u < noise / 2, +NOISE_ANGLE if noise / 2 <= u < noise, none otherwise.
     """
     accel = a // 3 - 1
-    steer = a % 3 - 1
-    dphi = 0.0
+    steer = a % 3  # 0, 1, 2 = right, straight, left
+    d = 1
     if u < 0.5 * p[_P_NOISE]:
-        dphi = -p[_P_NOISE_ANGLE]
+        d = 0  # -NOISE_ANGLE
     elif u < p[_P_NOISE]:
-        dphi = p[_P_NOISE_ANGLE]
-    phi = steer * p[_P_STEER] + dphi
+        d = 2  # +NOISE_ANGLE
+    tan_phi = p[_P_TAN + 3 * steer + d]
     x, y, th, v = s[0], s[1], s[2], s[3]
     dt = p[_P_DT]
     # Explicit Euler on the kinematic bicycle (rear-axle reference), as rlpy RCCar:
     # position and heading move with the speed held during the step.
     out[0] = x + v * np.cos(th) * dt
     out[1] = y + v * np.sin(th) * dt
-    out[2] = _wrap(th + v / p[_P_L] * np.tan(phi) * dt)
+    out[2] = _wrap(th + v / p[_P_L] * tan_phi * dt)
     # The speed lives on a grid of ACCELERATION * DT steps; keeping it there
     # exactly (an integer level times the step) makes "stopped" mean v == 0.
     kmax = p[_P_KMAX]
@@ -387,6 +407,17 @@ def _as_actions(actions, n) -> np.ndarray:
     return a
 
 
+@lru_cache(maxsize=64)
+def _default_params_cached(noise: float) -> np.ndarray:
+    p = ParkingConfig(noise=noise).params()
+    p.flags.writeable = False
+    return p
+
+
+def _default_params(noise: float) -> np.ndarray:
+    return _default_params_cached(noise)
+
+
 def step_batch(state, actions, rng, *, noise: float = NOISE, params=None):
     """Step many cars at once.
 
@@ -409,7 +440,7 @@ def step_batch(state, actions, rng, *, noise: float = NOISE, params=None):
     s = _as_state(state)
     n = s.shape[0]
     a = _as_actions(actions, n)
-    p = ParkingConfig(noise=noise).params() if params is None else np.asarray(params, dtype=np.float64)
+    p = _default_params(float(noise)) if params is None else np.asarray(params, dtype=np.float64)
     out = np.empty_like(s)
     status = np.empty(n, dtype=np.int8)
     if isinstance(rng, np.random.Generator):
@@ -464,15 +495,13 @@ class ParkingSimulator:
     """
 
     n_actions = N_ACTIONS
-    #: names and box of the discretized coordinates (x, y, theta, v)
-    coordinate_names = ("x", "y", "theta", "v")
-    coordinate_low = np.array([ROOM_XMIN, ROOM_YMIN, -np.pi, -MAX_SPEED])
-    coordinate_high = np.array([ROOM_XMAX, ROOM_YMAX, np.pi, MAX_SPEED])
+    #: names of :meth:`coordinates` (body centre [m], heading [rad], speed [m/s])
+    coordinate_names = ("x_centre", "y_centre", "theta", "v")
 
     def __init__(self, gap: float = GAP, noise: float = NOISE, init_sigma: float = 0.0,
                  obstacle_sigma: float = 0.0, max_steps: int = MAX_STEPS,
-                 observe_velocity: bool = True):
-        self.config = ParkingConfig(gap, noise, init_sigma, obstacle_sigma, max_steps)
+                 observe_velocity: bool = True, start=START):
+        self.config = ParkingConfig(gap, noise, init_sigma, obstacle_sigma, max_steps, start)
         self.observe_velocity = bool(observe_velocity)
         self._params = self.config.params()
 
@@ -571,8 +600,13 @@ class ParkingEnv(gym.Env):
     with ``L = 0.3 m``. ``a dt`` is a multiple of 0.03 m/s, so the speed takes
     the 21 values ``k * 0.03 m/s``, k = -10..10, and is kept exactly on them.
     The room is 3 m x 2 m (x in [-1.5, 1.5], y in [-1, 1]); the kerb is the
-    wall y = -1. The car body is 0.3 m x 0.15 m, from 0.05 m behind the rear
-    axle to 0.25 m in front of it; the parked cars have the same size.
+    wall y = -1. The car body is rlpy's 0.3 m x 0.15 m rectangle, from 0.05 m
+    behind the rear axle to 0.25 m in front of it; the parked cars have the
+    same size. The minimum turning radius of the rear axle is
+    0.3 / tan(30 deg) = 0.52 m, so a one-manoeuvre back-in needs a gap of
+    about 0.52 m; the default gap is 0.6 m (two car lengths). With the
+    paper's 15 degree tolerance, an angled forward entry is possible too: the
+    two-step solution (pull up, back in) is the demonstrators', not the only one.
 
     ## Action Space
     ``Discrete(9)``: action ``i`` = acceleration ``i // 3 - 1`` times 0.1 m/s^2
@@ -628,18 +662,20 @@ class ParkingEnv(gym.Env):
 
     1. Termination, reward 0 (*crashed*): the car body touches or overlaps a
        parked car or a wall (leaving the room, including over the kerb).
-    2. Termination, reward 1 (*parked*): the step ends with speed exactly 0,
-       |heading| <= 15 degrees, and the car's axis-aligned bounding box lies
-       between the parked cars' bounding boxes (in x) and within 0.3 m of the
-       kerb (in y). Since the speed only reaches 0 by braking (or already
-       being at rest, which moves nothing), this is "stopped in the slot".
+    2. Termination, reward 1 (*parked*): the step brings the car to a stop
+       (speed nonzero before the step, exactly 0 after it: the braking step
+       from +-0.03 m/s), with |heading| <= 15 degrees, and the car's body
+       centre where a car parallel to the kerb would fit between the parked
+       cars (their axis-aligned bounding boxes) within 0.3 m of the kerb.
+       A car at rest does not move, so it cannot arrive anywhere by staying.
     3. Truncation after 200 steps (the ``TimeLimit`` added at registration).
 
     ## Arguments
     ``gap`` (default 0.6 m = two car lengths, > 0), ``noise`` (probability of
     the steering perturbation, in [0, 1], default 0.1), ``init_sigma`` and
     ``obstacle_sigma`` (>= 0, default 0), ``observe_velocity`` (default True),
-    ``render_mode`` (None or "rgb_array")::
+    ``render_mode`` (None or "rgb_array"), ``start`` (nominal start pose
+    (x, y, theta), default (-1.0, -0.45, 0))::
 
         gym.make("hirl/Parking-v0", gap=0.5, noise=0.0)
         gym.make("hirl/ParkingPO-v0")
@@ -657,13 +693,14 @@ class ParkingEnv(gym.Env):
     * S. M. LaValle. Planning Algorithms, 2006, Sec. 13.1.2 (simple car).
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": round(1 / DT)}  # real time
 
     def __init__(self, gap: float = GAP, noise: float = NOISE, init_sigma: float = 0.0,
-                 obstacle_sigma: float = 0.0, observe_velocity: bool = True, render_mode=None):
+                 obstacle_sigma: float = 0.0, observe_velocity: bool = True, render_mode=None,
+                 start=START):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
-        self.config = ParkingConfig(gap, noise, init_sigma, obstacle_sigma)
+        self.config = ParkingConfig(gap, noise, init_sigma, obstacle_sigma, start=start)
         self.observe_velocity = bool(observe_velocity)
         self.render_mode = render_mode
         self.action_space = spaces.Discrete(N_ACTIONS)
@@ -745,18 +782,19 @@ class ParkingVectorEnv(VectorEnv):
     ``info`` holds ``"parked"`` and ``"crashed"`` (n,) bool arrays.
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 10, "autoreset_mode": AutoresetMode.NEXT_STEP}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": round(1 / DT),
+                "autoreset_mode": AutoresetMode.NEXT_STEP}
 
     def __init__(self, num_envs: int, gap: float = GAP, noise: float = NOISE, init_sigma: float = 0.0,
                  obstacle_sigma: float = 0.0, observe_velocity: bool = True,
                  max_episode_steps: int = MAX_STEPS, autoreset_mode=AutoresetMode.NEXT_STEP,
-                 render_mode=None):
+                 render_mode=None, start=START):
         if isinstance(num_envs, bool) or int(num_envs) != num_envs or num_envs < 1:
             raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.num_envs = int(num_envs)
-        self.config = ParkingConfig(gap, noise, init_sigma, obstacle_sigma, max_episode_steps)
+        self.config = ParkingConfig(gap, noise, init_sigma, obstacle_sigma, max_episode_steps, start)
         self.observe_velocity = bool(observe_velocity)
         self.autoreset_mode = AutoresetMode(autoreset_mode)
         self.metadata = dict(self.metadata, autoreset_mode=self.autoreset_mode)
@@ -826,21 +864,11 @@ class ParkingVectorEnv(VectorEnv):
         resetting = self._done.copy() if mode == AutoresetMode.NEXT_STEP else np.zeros(n, dtype=bool)
         if mode == AutoresetMode.DISABLED and self._done.any():
             raise RuntimeError("stepping a finished car with autoreset disabled; reset it first")
-        # Cars being reset must not advance their noise streams: step the others only.
+        # Every car is stepped; a car being reset then gets a new start state
+        # and a new noise stream, so what the step did to it does not matter.
         live = ~resetting
-        if live.all():
-            _step_kernel_streams(self._state, a, self._streams, self._params, self._next, self._status, self._u)
-            self._state, self._next = self._next, self._state
-        else:
-            idx = np.flatnonzero(live)
-            st = self._streams[idx]
-            nxt = np.empty((idx.size, STATE_DIM))
-            status = np.empty(idx.size, dtype=np.int8)
-            _step_kernel_streams(self._state[idx], a[idx], st, self._params, nxt, status, np.empty(idx.size))
-            self._streams[idx] = st
-            self._state[idx] = nxt
-            self._status[idx] = status
-            self._status[resetting] = 0
+        _step_kernel_streams(self._state, a, self._streams, self._params, self._next, self._status, self._u)
+        self._state, self._next = self._next, self._state
         self._elapsed[live] += 1
         parked = (self._status == 1) & live
         crashed = (self._status == 2) & live

@@ -1,0 +1,547 @@
+"""The paper's methods on continuous domains (acrobot, parking), on a discretized model.
+
+Every method of :mod:`hirl.methods` is rebuilt here for a *batch domain* (the
+protocol of :mod:`hirl.discretize`): the learners act on the tabular model
+estimated from the simulator (:func:`hirl.discretize.estimate_model`), and every
+policy is scored by rollouts in the real simulator
+(:class:`hirl.discretize.RolloutEvaluator`), so a learning curve reports what
+the policy really achieves. The methods follow the grid-world definitions:
+
+``RL``             the natural reward: the task's success reward on the model,
+                   ``R[cell, a] = P(success | cell, a)``. (The paper's "squared
+                   distance to the goal" for continuous tasks is not used: the
+                   paper's own acrobot and parking tasks pay 1 on success, and
+                   their Table 1 Max values are success rates; a shaped distance
+                   would be a different baseline from the one the curves score.)
+``IRL``            causal MaxEnt IRL over cells (one indicator per world state,
+                   L2 0.1), demonstrations mapped to cells; Q-learning on it.
+``TSC+Endpoints``  the augmented state (cell, progress) with the reward
+                   ``-||f(centre) - mu_j||^2`` to the next sub-goal ``j`` (the last
+                   one is the demonstrations' mean final feature vector).
+``HIRL``           causal MaxEnt over (cell, learned progress), one reward per cell
+                   and progress value (local features); ``HIRL [f; v]`` the
+                   paper's ``f^T theta_f + v^T theta_s``.
+``Oracle``         HIRL with a known segmentation (a domain-supplied region test).
+``SVM (linear)``, ``SVM (RBF)``
+                   direct policy learning: scikit-learn ``SVC`` from the
+                   demonstrated (features of the state -> action), standardized
+                   features, acting on the *continuous* state in the simulator.
+
+Sub-goal regions on cells: ``in_region[i, cell]`` is whether sub-goal ``i``
+(a TSC region, tested in feature space) contains the features of the cell's
+centre. A region that contains no centre would never advance the progress, so
+it is given the one cell whose centre is nearest to its mean (Mahalanobis
+distance), the continuous analogue of the grid's snapping. The last region is
+the absorbing success state: the demonstrations' common end point is the
+task's goal, and TSC never marks a transition at the last step.
+
+Demonstrated transitions of probability 0 under the estimated model (a cell
+sampled 16 times need not have produced the demonstrated next cell) make
+MaxEnt's likelihood -inf. The IRL model therefore adds the demonstrations' own
+transitions to the model's sample counts (they are real transitions of the same
+simulator: more data, not a different model). The Q-learners all act on the
+plain estimated model, so every method is scored in the same world and the
+demonstrations inform only the rewards. Skipping those steps instead would drop
+exactly the transitions the model misses, often the demonstration's decisive
+ones (the last swing over the bar).
+
+IRL horizon and discount: the IRL model has the learner's discount and a finite
+horizon ``irl_horizon`` (longer than every demonstration); an infinite-horizon
+discounted fit solves a sparse linear system per soft policy iteration, which on
+thousands of aggregated cells costs minutes per fit.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+import scipy.sparse as sp
+
+from .augment import augment_mdp
+from .discretize import EstimatedModel, RolloutEvaluator, UniformDiscretizer, estimate_model
+from .experiments import ExperimentResult, QLearningSettings
+from .irl import MaxEntIRL, local_features, one_hot_states, progress_features
+from .mdp import TabularMDP
+from .rl import q_learning
+from .segmentation import TransitionStateClustering
+
+__all__ = [
+    "CONTINUOUS_METHODS", "ContinuousSetup", "ContinuousProblem", "demo_cells",
+    "with_demonstrations", "subgoal_regions", "region_advance", "learned_regions",
+    "rl_problem", "irl_problem", "tsc_endpoints_problem", "hirl_problem", "svm_problem",
+    "rollout_policy", "run_problem", "planned_success", "run_continuous_experiment", "IRL_L2",
+]
+
+CONTINUOUS_METHODS = ["RL", "IRL", "TSC+Endpoints", "HIRL", "HIRL [f; v]", "Oracle",
+                      "SVM (linear)", "SVM (RBF)"]
+IRL_L2 = 0.1
+
+
+@dataclass(frozen=True, eq=False)
+class ContinuousSetup:
+    """A continuous domain and the choices that make it tabular.
+
+    domain : a batch domain (:mod:`hirl.discretize` protocol).
+    discretizer : the cells of :func:`estimate_model`.
+    demonstrate : ``(n, seed) -> list`` of demonstrations with ``states`` (T+1, D),
+        ``actions`` (T,) and ``success`` (a module-level function, for joblib).
+    featurize : ``states (n, D) -> (n, p)`` features for TSC, the sub-goal tests,
+        TSC+Endpoints and the SVMs.
+    samples_per_cell : samples per cell and action of the model.
+    known_regions : optional ``centre states (C, D) -> (k, C) bool``: the a-priori
+        known sub-goals (the Oracle); the success state is appended as the last.
+    tsc_kwargs : keyword arguments of :class:`TransitionStateClustering`.
+    irl_horizon : finite horizon of the IRL model [steps] (raised to the longest
+        demonstration when that is longer).
+    """
+
+    name: str
+    domain: Any
+    discretizer: UniformDiscretizer
+    demonstrate: Callable
+    featurize: Callable
+    samples_per_cell: int = 16
+    known_regions: Callable | None = None
+    tsc_kwargs: dict = field(default_factory=dict)
+    irl_horizon: int = 200
+
+    def __post_init__(self):
+        for name in ("samples_per_cell", "irl_horizon"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
+                raise ValueError(f"{name} must be a positive integer, got {v!r}")
+        if not isinstance(self.discretizer, UniformDiscretizer):
+            raise TypeError(f"discretizer must be a UniformDiscretizer, got {type(self.discretizer).__name__}")
+        for name in ("reset_batch", "step_batch", "coordinates", "from_coordinates"):
+            if not hasattr(self.domain, name):
+                raise TypeError(f"domain lacks {name!r}: it must follow the batch-domain protocol")
+
+    def centre_states(self) -> np.ndarray:
+        """(C, D) a state at the centre of every cell."""
+        return np.asarray(self.domain.from_coordinates(self.discretizer.centers()))
+
+    def centre_features(self) -> np.ndarray:
+        return np.asarray(self.featurize(self.centre_states()), dtype=np.float64)
+
+
+@dataclass(eq=False)
+class ContinuousProblem:
+    """What one method hands to the learner and the evaluator.
+
+    mdp : world MDP the Q-learner acts in (the estimated model, possibly augmented).
+    reward : (W, A) learner's reward. observation : (W,) Q-table row of each world state.
+    eval_observation : None or (k+1, C) Q-table row per (progress, cell) for the rollouts.
+    advance : None or (k+1, C) progress after entering a cell (Algorithm 3 on cells).
+    policy : for methods without RL, a callable ``states (n, D) -> actions (n,)``.
+    """
+
+    method: str
+    mdp: TabularMDP | None
+    reward: np.ndarray | None
+    observation: np.ndarray | None
+    eval_observation: np.ndarray | None = None
+    advance: np.ndarray | None = None
+    policy: Callable | None = None
+    info: dict = field(default_factory=dict)
+
+
+# --- demonstrations on the model ---------------------------------------------------
+
+def _check_demos(demos):
+    if len(demos) == 0:
+        raise ValueError("at least one demonstration is needed")
+    for i, d in enumerate(demos):
+        s, a = np.asarray(d.states), np.asarray(d.actions)
+        if s.ndim != 2 or a.ndim != 1 or s.shape[0] != a.shape[0] + 1:
+            raise ValueError(f"demonstration {i} must have states (T+1, D) and actions (T,), "
+                             f"got {s.shape} and {a.shape}")
+        if a.size == 0:
+            raise ValueError(f"demonstration {i} has no steps")
+
+
+def demo_cells(model: EstimatedModel, domain, demos) -> tuple[np.ndarray, np.ndarray]:
+    """Demonstrations as model states: (N, T+1) and actions (N, T), -1 padded.
+
+    States map to their cells; the last state of a successful demonstration is the
+    absorbing success state (the model's end of the episode).
+    """
+    _check_demos(demos)
+    N, T = len(demos), max(len(d.actions) for d in demos)
+    st = np.full((N, T + 1), -1, dtype=np.int64)
+    ac = np.full((N, T), -1, dtype=np.int64)
+    disc = model.discretizer
+    for i, d in enumerate(demos):
+        c = disc.transform(domain.coordinates(np.asarray(d.states)))
+        if d.success:
+            c[-1] = model.success_state
+        st[i, : c.size] = c
+        ac[i, : len(d.actions)] = np.asarray(d.actions, dtype=np.int64)
+    return st, ac
+
+
+def with_demonstrations(model: EstimatedModel, states, actions) -> TabularMDP:
+    """The model's MDP with the demonstrated transitions added to its sample counts.
+
+    Row ``(cell, a)`` had ``n`` valid samples (``model.valid_samples``); its counts
+    ``n P(.|cell, a)`` get one count per demonstrated ``(cell, a) -> s'`` and are
+    renormalised. A cell without valid samples takes the demonstrations' counts alone.
+    """
+    mdp = model.mdp
+    A, W = mdp.n_actions, mdp.n_states
+    st, ac = np.asarray(states), np.asarray(actions)
+    if st.ndim != 2 or ac.ndim != 2 or st.shape[1] != ac.shape[1] + 1 or st.shape[0] != ac.shape[0]:
+        raise ValueError(f"states (N, T+1) and actions (N, T) expected, got {st.shape} and {ac.shape}")
+    ok = ac >= 0
+    s, a, s2 = st[:, :-1][ok], ac[ok], st[:, 1:][ok]
+    if np.any((s < 0) | (s >= W) | (s2 < 0) | (s2 >= W)) or np.any(a >= A):
+        raise ValueError("demonstrated states or actions lie outside the model")
+    n = np.zeros(W)
+    n[: model.n_cells] = model.valid_samples
+    n[model.n_cells:] = 1.0
+    rows = np.repeat(np.arange(W * A), np.diff(mdp.P.indptr))
+    weight = n[rows // A]
+    counts = sp.csr_array((mdp.P.data * weight, mdp.P.indices, mdp.P.indptr), shape=mdp.P.shape)
+    demo = sp.csr_array((np.ones(s.size), (s * A + a, s2)), shape=mdp.P.shape)
+    total = sp.csr_array(counts + demo)
+    total.eliminate_zeros()
+    sums = np.asarray(total.sum(axis=1)).ravel()
+    empty = sums == 0
+    if np.any(empty):  # only rows of unreachable cells never demonstrated: keep the model's row
+        total = sp.csr_array(total + sp.csr_array(mdp.P * empty[:, None]))
+        sums = np.asarray(total.sum(axis=1)).ravel()
+    total = sp.csr_array(sp.diags_array(1.0 / sums) @ total)
+    return TabularMDP.create(total, mdp.initial, mdp.horizon, mdp.discount, mdp.terminal, n_actions=A)
+
+
+# --- sub-goal regions on cells -------------------------------------------------------
+
+def subgoal_regions(subgoals, centre_features, subgoal_cells=None) -> np.ndarray:
+    """(k, C) bool cell regions of the sub-goals (objects with ``contains`` and ``mahalanobis``).
+
+    Cell ``c`` lies in region ``i`` when sub-goal ``i`` contains the features of the
+    cell's centre, or when ``subgoal_cells[i]`` (the cells of the sub-goal's own
+    transition states) lists it: the cells where the demonstrations entered a sub-goal
+    must count as entering it, or Algorithm 3 on the demonstrations' cells would not
+    advance where TSC says they did. A region still empty gets the cell whose centre
+    is nearest to its mean (Mahalanobis distance).
+    """
+    F = np.asarray(centre_features, dtype=np.float64)
+    if F.ndim != 2:
+        raise ValueError(f"centre features must be (C, p), got shape {F.shape}")
+    if subgoal_cells is not None and len(subgoal_cells) != len(subgoals):
+        raise ValueError(f"subgoal_cells must list cells for each of the {len(subgoals)} sub-goals")
+    R = np.zeros((len(subgoals), F.shape[0]), dtype=bool)
+    for i, g in enumerate(subgoals):
+        R[i] = np.asarray(g.contains(F), dtype=bool)
+        if subgoal_cells is not None:
+            c = np.asarray(subgoal_cells[i], dtype=np.int64)
+            if c.size and (c.min() < 0 or c.max() >= F.shape[0]):
+                raise ValueError(f"subgoal_cells[{i}] holds cells outside [0, {F.shape[0]})")
+            R[i, c] = True
+        if not R[i].any():
+            R[i, int(np.argmin(g.mahalanobis(F)))] = True
+    return R
+
+
+def _with_success(model: EstimatedModel, cell_regions) -> np.ndarray:
+    """(k + 1, C + 2) regions on the model's states, the success state appended last."""
+    R = np.asarray(cell_regions, dtype=bool)
+    if R.ndim != 2 or R.shape[1] != model.n_cells:
+        raise ValueError(f"cell regions must have shape (k, {model.n_cells}), got {R.shape}")
+    out = np.zeros((R.shape[0] + 1, model.mdp.n_states), dtype=bool)
+    out[:-1, : model.n_cells] = R
+    out[-1, model.success_state] = True
+    return out
+
+
+def region_advance(in_region) -> np.ndarray:
+    """(k + 1, C) int: the progress after entering cell ``c`` with progress ``j``
+    (Algorithm 3: ``j + 1`` if ``j < k`` and ``c`` lies in region ``j``)."""
+    R = np.asarray(in_region, dtype=bool)
+    k, C = R.shape
+    j = np.arange(k + 1)[:, None]
+    hit = np.vstack([R, np.zeros((1, C), dtype=bool)])
+    return (j + hit).astype(np.int64)
+
+
+def learned_regions(setup: ContinuousSetup, demos, random_state=None):
+    """TSC on the demonstrations' features; returns (estimator, (k, C) cell regions, centres).
+
+    ``centres`` lists the sub-goal means in feature space and, last, the mean final
+    feature vector of the demonstrations (the common end point).
+    """
+    X = [np.asarray(setup.featurize(np.asarray(d.states)), dtype=np.float64) for d in demos]
+    kw = dict(setup.tsc_kwargs)
+    kw.setdefault("random_state", random_state)
+    tsc = TransitionStateClustering(**kw).fit(X)
+    cells = [[] for _ in tsc.subgoals_]
+    for (i, t), j in zip(tsc.transitions_, tsc.transition_subgoal_):
+        if j >= 0:
+            s = np.asarray(demos[i].states)[int(t)][None]
+            cells[j].append(int(setup.discretizer.transform(setup.domain.coordinates(s))[0]))
+    R = subgoal_regions(tsc.subgoals_, setup.centre_features(), cells)
+    centres = [g.mean for g in tsc.subgoals_] + [np.mean([x[-1] for x in X], axis=0)]
+    return tsc, R, centres
+
+
+# --- the methods ----------------------------------------------------------------------
+
+def rl_problem(model: EstimatedModel) -> ContinuousProblem:
+    W = model.mdp.n_states
+    return ContinuousProblem("RL", model.mdp, model.reward, np.arange(W))
+
+
+def _irl_mdp(model, states, actions, discount, horizon):
+    return with_demonstrations(model, states, actions).with_horizon(int(horizon), float(discount))
+
+
+def irl_problem(model: EstimatedModel, states, actions, discount: float, horizon: int) -> ContinuousProblem:
+    """MaxEnt IRL over the model's states (one indicator each); the episode ends at success."""
+    mdp = _irl_mdp(model, states, actions, discount, horizon)
+    est = MaxEntIRL(variant="causal", l2=IRL_L2).fit(mdp, one_hot_states(mdp.n_states), states, actions)
+    r = np.repeat(est.reward_[:, None], mdp.n_actions, axis=1)
+    return ContinuousProblem("IRL", model.mdp, r, np.arange(mdp.n_states),
+                             info={"n_iter": est.n_iter_, "log_likelihood": est.log_likelihood_})
+
+
+def _augmented_world(model: EstimatedModel, regions):
+    """The learner's world (cell, progress) and the rollouts' observation and advance."""
+    world = augment_mdp(model.mdp, regions, terminal_on_completion=True)
+    W, C = model.mdp.n_states, model.n_cells
+    k1 = regions.shape[0] + 1
+    eval_obs = np.arange(k1)[:, None] * W + np.arange(C)[None, :]
+    return world, eval_obs, region_advance(regions[:, :C])
+
+
+def hirl_problem(model: EstimatedModel, states, actions, cell_regions, discount: float, horizon: int,
+                 features: str = "local", name: str | None = None) -> ContinuousProblem:
+    """MaxEnt IRL over (model state, progress) with the regions ``cell_regions`` (k, C)
+    followed by the success state."""
+    if features not in ("local", "progress"):
+        raise ValueError(f"features must be 'local' or 'progress', got {features!r}")
+    regions = _with_success(model, cell_regions)
+    base = _irl_mdp(model, states, actions, discount, horizon)
+    caug = augment_mdp(base, regions, terminal_on_completion=True)
+    aug_states = caug.lift_trajectories(states)
+    build = local_features if features == "local" else progress_features
+    est = MaxEntIRL(variant="causal", l2=IRL_L2).fit(
+        caug.mdp, build(caug, one_hot_states(base.n_states)), aug_states, actions)
+    world, eval_obs, adv = _augmented_world(model, regions)
+    r = np.repeat(est.reward_[:, None], model.mdp.n_actions, axis=1)  # same layout j * W + s
+    name = name or ("HIRL" if features == "local" else "HIRL [f; v]")
+    return ContinuousProblem(name, world.mdp, r, np.arange(world.mdp.n_states), eval_obs, adv,
+                             info={"k": int(regions.shape[0]), "n_iter": est.n_iter_,
+                                   "region_sizes": regions.sum(axis=1).tolist()})
+
+
+def tsc_endpoints_problem(model: EstimatedModel, cell_regions, centres, centre_features) -> ContinuousProblem:
+    """Reward ``-||f(centre) - mu_j||^2`` to the next sub-goal on (cell, progress)."""
+    regions = _with_success(model, cell_regions)
+    k = regions.shape[0]
+    mu = np.asarray(centres, dtype=np.float64)
+    if mu.shape[0] != k:
+        raise ValueError(f"{k} regions need {k} centres (the sub-goals and the end point), got {mu.shape[0]}")
+    world, eval_obs, adv = _augmented_world(model, regions)
+    W, C = model.mdp.n_states, model.n_cells
+    F = np.asarray(centre_features, dtype=np.float64)
+    s, j = world.base_state, world.progress
+    r = np.zeros(world.mdp.n_states)
+    cell = (s < C) & (j < k)
+    r[cell] = -np.sum((F[s[cell]] - mu[j[cell]]) ** 2, axis=1)
+    r = np.repeat(r[:, None], model.mdp.n_actions, axis=1)
+    return ContinuousProblem("TSC+Endpoints", world.mdp, r, np.arange(world.mdp.n_states), eval_obs, adv,
+                             info={"k": int(k)})
+
+
+def svm_problem(demos, featurize, kernel: str = "linear", C: float = 1.0, random_state=None) -> ContinuousProblem:
+    """Direct policy learning: ``SVC`` on standardized features of the demonstrated states."""
+    from sklearn.pipeline import make_pipeline
+    from sklearn.preprocessing import StandardScaler
+    from sklearn.svm import SVC
+
+    if kernel not in ("linear", "rbf"):
+        raise ValueError(f"kernel must be 'linear' or 'rbf', got {kernel!r}")
+    _check_demos(demos)
+    X = np.vstack([np.asarray(featurize(np.asarray(d.states)[:-1]), dtype=np.float64) for d in demos])
+    y = np.concatenate([np.asarray(d.actions, dtype=np.int64) for d in demos])
+    name = "SVM (linear)" if kernel == "linear" else "SVM (RBF)"
+    if np.unique(y).size == 1:  # SVC needs two classes; the policy is then that action
+        a0 = int(y[0])
+        return ContinuousProblem(name, None, None, None, policy=_ConstantPolicy(a0))
+    clf = make_pipeline(StandardScaler(), SVC(kernel=kernel, C=C, random_state=random_state)).fit(X, y)
+    return ContinuousProblem(name, None, None, None, policy=_SVMPolicy(clf, featurize))
+
+
+class _ConstantPolicy:
+    def __init__(self, a):
+        self.a = a
+
+    def __call__(self, states):
+        return np.full(len(states), self.a, dtype=np.int64)
+
+
+class _SVMPolicy:
+    def __init__(self, clf, featurize):
+        self.clf, self.featurize = clf, featurize
+
+    def __call__(self, states):
+        return self.clf.predict(np.asarray(self.featurize(states), dtype=np.float64)).astype(np.int64)
+
+
+def rollout_policy(domain, policy, *, episodes: int, seed: int, horizon: int | None = None) -> np.ndarray:
+    """(episodes,) bool success of a state-feedback ``policy`` in the real simulator.
+
+    Draws start states and noise exactly as :class:`RolloutEvaluator` does with the same
+    ``seed`` (same starts; the same per-episode noise streams if the domain has them).
+    """
+    if isinstance(episodes, bool) or int(episodes) != episodes or episodes < 1:
+        raise ValueError(f"episodes must be a positive integer, got {episodes!r}")
+    T = int(domain.max_steps if horizon is None else horizon)
+    rng = np.random.default_rng(int(seed))
+    S = np.asarray(domain.reset_batch(int(episodes), rng)).copy()
+    crn = hasattr(domain, "noise_streams")
+    noise = domain.noise_streams(rng.integers(0, 2**63 - 1, size=int(episodes))) if crn else rng
+    success = np.zeros(int(episodes), dtype=bool)
+    alive = np.arange(int(episodes))
+    for _ in range(T):
+        if alive.size == 0:
+            break
+        a = np.asarray(policy(S[alive]), dtype=np.int64)
+        if crn:
+            st = noise[alive]
+            nxt, ok, bad = domain.step_batch(S[alive], a, st)
+            noise[alive] = st
+        else:
+            nxt, ok, bad = domain.step_batch(S[alive], a, noise)
+        S[alive] = nxt
+        ok = np.asarray(ok, dtype=bool)
+        success[alive[ok]] = True
+        alive = alive[~(ok | np.asarray(bad, dtype=bool))]
+    return success
+
+
+def run_problem(problem: ContinuousProblem, setup: ContinuousSetup, seed: int, settings: QLearningSettings,
+                eval_episodes: int, eval_seed: int):
+    """Learning curve (n_checks,) of one method: real-simulator success of the greedy policy."""
+    checks = np.arange(settings.eval_every, settings.episodes + 1, settings.eval_every)
+    if problem.policy is not None:
+        v = rollout_policy(setup.domain, problem.policy, episodes=eval_episodes, seed=eval_seed).mean()
+        return np.full(checks.size, v), checks, None
+    ev = RolloutEvaluator(setup.domain, setup.discretizer, episodes=eval_episodes, seed=eval_seed,
+                          observation=problem.eval_observation, advance=problem.advance)
+    res = q_learning(problem.mdp, problem.reward, seeds=[seed], episodes=settings.episodes,
+                     observation=problem.observation, epsilon=settings.epsilon,
+                     learning_rate=settings.learning_rate, decay_n0=settings.decay_n0,
+                     discount=settings.discount, eval_every=settings.eval_every, evaluator=ev)
+    return res.curve[0], res.eval_episodes, res.steps[0]
+
+
+def _sub_seed(seed: int, stream: int) -> int:
+    return int(np.random.SeedSequence([int(seed), int(stream)]).generate_state(1)[0])
+
+
+def planned_success(problem: ContinuousProblem, setup: ContinuousSetup, discount: float, eval_episodes: int,
+                    eval_seed: int) -> float:
+    """Real-simulator success of the optimal policy of the problem's reward on its model.
+
+    Value iteration with the learner's discount on the learner's world: what Q-learning
+    would find if it converged, so a failure here is the reward's (or the model's), not
+    the learner's (REPRODUCTION.md, section 7).
+    """
+    from .mdp import value_iteration
+
+    _, Q, _ = value_iteration(problem.mdp.with_horizon(None, float(discount)), problem.reward)
+    L = int(problem.observation.max()) + 1
+    if L != problem.mdp.n_states or np.any(problem.observation != np.arange(L)):
+        raise ValueError("planning needs a fully observed problem (identity observation)")
+    ev = RolloutEvaluator(setup.domain, setup.discretizer, episodes=eval_episodes, seed=eval_seed,
+                          observation=problem.eval_observation, advance=problem.advance)
+    return float(ev(Q[None])[0])
+
+
+def _continuous_seed(setup: ContinuousSetup, methods, seed: int, n_demos: int, settings: QLearningSettings,
+                     eval_episodes: int, plan: bool = False):
+    demos = setup.demonstrate(n_demos, _sub_seed(seed, 1))
+    model = estimate_model(setup.domain, setup.discretizer, samples_per_cell=setup.samples_per_cell,
+                           seed=_sub_seed(seed, 0))
+    states, actions = demo_cells(model, setup.domain, demos)
+    # the IRL horizon must hold every demonstration (noisy demonstrations can be long)
+    g, H = settings.discount, max(setup.irl_horizon, max(len(d.actions) for d in demos))
+    need_tsc = {"TSC+Endpoints", "HIRL", "HIRL [f; v]"} & set(methods)
+    if need_tsc:
+        tsc, regions, centres = learned_regions(setup, demos, random_state=seed)
+    curves, info, steps = {}, {}, {}
+    for m in methods:
+        if m == "RL":
+            prob = rl_problem(model)
+        elif m == "IRL":
+            prob = irl_problem(model, states, actions, g, H)
+        elif m == "TSC+Endpoints":
+            prob = tsc_endpoints_problem(model, regions, centres, setup.centre_features())
+        elif m == "HIRL":
+            prob = hirl_problem(model, states, actions, regions, g, H)
+        elif m == "HIRL [f; v]":
+            prob = hirl_problem(model, states, actions, regions, g, H, features="progress")
+        elif m == "Oracle":
+            if setup.known_regions is None:
+                raise ValueError(f"{setup.name} has no known segmentation for the Oracle")
+            prob = hirl_problem(model, states, actions, setup.known_regions(setup.centre_states()), g, H,
+                                name="Oracle")
+        elif m in ("SVM (linear)", "SVM (RBF)"):
+            prob = svm_problem(demos, setup.featurize, "linear" if m == "SVM (linear)" else "rbf",
+                               random_state=seed)
+        curves[m], checks, st = run_problem(prob, setup, seed, settings, eval_episodes, _sub_seed(seed, 2))
+        info[m] = dict(prob.info)
+        if plan and prob.mdp is not None:
+            info[m]["planned"] = planned_success(prob, setup, settings.discount, eval_episodes, _sub_seed(seed, 2))
+        if st is not None:
+            info[m]["mean_model_steps"] = float(st.mean())
+            info[m]["model_steps"] = int(st.sum())
+    demo_info = {"lengths": [len(d.actions) for d in demos], "success": [bool(d.success) for d in demos],
+                 "irl_horizon": int(H)}
+    if need_tsc:
+        demo_info["n_subgoals"] = len(tsc.subgoals_)
+    return curves, checks, info, demo_info
+
+
+def run_continuous_experiment(setup: ContinuousSetup, methods=None, n_seeds: int = 10, n_demos: int = 5,
+                              settings: QLearningSettings | None = None, first_seed: int = 0,
+                              eval_episodes: int = 50, n_jobs: int = 2, progress: bool = True,
+                              plan: bool = False) -> ExperimentResult:
+    """Run ``methods`` on ``setup`` over ``n_seeds`` independent replications.
+
+    A replication (seed ``s``) draws its own demonstrations, estimates its own model,
+    segments, fits every reward and runs one Q-learner per method; every
+    ``settings.eval_every`` episodes the greedy policy is rolled out for
+    ``eval_episodes`` episodes in the real simulator (the same start states and
+    noise generator for every method of the replication). ``optimum`` is 1, the
+    largest success rate. With ``plan`` every learned method's ``info`` also holds
+    ``"planned"``, the :func:`planned_success` of its reward.
+    """
+    from joblib import Parallel, delayed
+    from tqdm.auto import tqdm
+
+    methods = list(CONTINUOUS_METHODS if methods is None else methods)
+    unknown = [m for m in methods if m not in CONTINUOUS_METHODS]
+    if unknown:
+        raise ValueError(f"unknown methods {unknown}; choose from {CONTINUOUS_METHODS}")
+    if not methods:
+        raise ValueError("at least one method is needed")
+    for name, v in (("n_seeds", n_seeds), ("n_demos", n_demos), ("eval_episodes", eval_episodes)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
+            raise ValueError(f"{name} must be a positive integer, got {v!r}")
+    settings = QLearningSettings(discount=0.99) if settings is None else settings
+    seeds = np.arange(first_seed, first_seed + n_seeds)
+    jobs = (delayed(_continuous_seed)(setup, methods, int(s), int(n_demos), settings, int(eval_episodes),
+                                      bool(plan))
+            for s in seeds)
+    out = Parallel(n_jobs=n_jobs, return_as="generator")(jobs)
+    if progress:
+        out = tqdm(out, total=int(n_seeds), desc=f"{setup.name}: seeds", leave=False)
+    results = list(out)
+    checks = results[0][1]
+    curves = {m: np.vstack([r[0][m] for r in results]) for m in methods}
+    info = {m: [r[2][m] for r in results] for m in methods}
+    return ExperimentResult(setup.name, curves, checks, seeds, 1.0, info, [r[3] for r in results])

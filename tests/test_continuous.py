@@ -1,0 +1,238 @@
+"""hirl.continuous: the paper's methods on a discretized continuous domain (the acrobot)."""
+
+import numpy as np
+import pytest
+
+from hirl import continuous as C
+from hirl.augment import augment_mdp, encode_progress
+from hirl.discretize import RolloutEvaluator, estimate_model
+from hirl.envs.acrobot import AcrobotSimulator, acrobot_setup, features, swing_up_action, tip_height
+from hirl.experiments import QLearningSettings
+from hirl.segmentation import SubGoal
+
+BINS = (4, 4, 2, 2)  # 64 cells: small enough for fast tests
+
+
+@pytest.fixture(scope="module")
+def setup():
+    return acrobot_setup(bins=BINS, samples_per_cell=8, irl_horizon=200)
+
+
+@pytest.fixture(scope="module")
+def model(setup):
+    return estimate_model(setup.domain, setup.discretizer, samples_per_cell=8, seed=0)
+
+
+@pytest.fixture(scope="module")
+def demos(setup):
+    return setup.demonstrate(3, 11)
+
+
+def _subgoal(mean, cov):
+    return SubGoal(np.asarray(mean, float), np.asarray(cov, float), 0.5, 2.0)
+
+
+def test_subgoal_regions_equal_brute_force_containment(setup):
+    F = setup.centre_features()
+    rng = np.random.default_rng(0)
+    goals = []
+    for i in range(3):
+        A = rng.normal(size=(6, 6))
+        goals.append(_subgoal(F[rng.integers(len(F))] + 0.1 * rng.normal(size=6), A @ A.T * 0.3 + np.eye(6) * 0.2))
+    R = C.subgoal_regions(goals, F)
+    for i, g in enumerate(goals):
+        inv = np.linalg.inv(g.covariance)
+        for c in range(len(F)):
+            d = F[c] - g.mean
+            inside = np.sqrt(d @ inv @ d) <= g.z_alpha
+            assert R[i, c] == inside or (not any(
+                np.sqrt((F[j] - g.mean) @ inv @ (F[j] - g.mean)) <= g.z_alpha for j in range(len(F)))
+                and c == int(np.argmin([(F[j] - g.mean) @ inv @ (F[j] - g.mean) for j in range(len(F))])))
+    # a far, tiny region contains no centre: it gets exactly the nearest one
+    far = _subgoal(F[5] + 0.01, np.eye(6) * 1e-8)
+    R = C.subgoal_regions([far], F)
+    assert R.sum() == 1 and R[0, 5]
+    # the cells of the sub-goal's own transition states are added
+    R = C.subgoal_regions([far], F, subgoal_cells=[[7, 9]])
+    assert np.flatnonzero(R[0]).tolist() == [5, 7, 9] or np.flatnonzero(R[0]).tolist() == [7, 9]
+    with pytest.raises(ValueError, match="subgoal_cells must list cells"):
+        C.subgoal_regions([far], F, subgoal_cells=[[1], [2]])
+    with pytest.raises(ValueError, match="outside"):
+        C.subgoal_regions([far], F, subgoal_cells=[[len(F)]])
+
+
+def test_region_advance_is_algorithm_3():
+    R = np.array([[1, 0, 0, 1], [0, 1, 0, 1]], dtype=bool)
+    adv = C.region_advance(R)
+    assert adv.shape == (3, 4)
+    np.testing.assert_array_equal(adv, [[1, 0, 0, 1], [1, 2, 1, 2], [2, 2, 2, 2]])
+
+
+class _CellRegion:
+    """A region of the continuous state: the states whose cell is in a set."""
+
+    def __init__(self, disc, cells):
+        self.disc, self.cells = disc, np.asarray(cells, dtype=bool)
+
+    def contains(self, X):
+        return self.cells[self.disc.transform(X)]
+
+
+def test_augmented_rollout_progress_is_algorithm_3_on_the_continuous_trajectory(setup):
+    """The evaluator's (progress, cell) policy == a policy that runs Algorithm 3 on the history."""
+    disc, sim = setup.discretizer, setup.domain
+    Cn = disc.n_cells
+    h = tip_height(setup.centre_states())
+    R = np.stack([h > -1.5, h > -0.5, h > 0.5])  # ordered, nested: progress climbs with the swing
+    k = R.shape[0]
+    W = Cn + 2
+    rng = np.random.default_rng(3)
+    Q = rng.normal(size=(1, W * (k + 1), 3))
+    ev_obs = np.arange(k + 1)[:, None] * W + np.arange(Cn)[None, :]
+    ev = RolloutEvaluator(sim, disc, episodes=1, seed=4, observation=ev_obs, advance=C.region_advance(R),
+                          horizon=150)
+    out = ev.rollout(Q.argmax(axis=2))
+    regions = [_CellRegion(disc, r) for r in R]
+    # the same episode, the progress recomputed from the whole history at every step
+    g = np.random.default_rng(4)
+    S = sim.reset_batch(1, g)
+    hist = [S[0]]
+    progress = []
+    for t in range(150):
+        j = int(encode_progress(regions, np.array(hist))[-1].sum())
+        progress.append(j)
+        a = Q[0, j * W + disc.transform(S)[0]].argmax()
+        S, ok, _ = sim.step_batch(S, np.array([a]), g)
+        hist.append(S[0])
+        if ok[0]:
+            break
+    assert out.steps[0, 0] == t + 1 and out.success[0, 0] == bool(ok[0])
+    assert max(progress) >= 1  # the test exercises the progress
+
+
+def test_tabular_policy_as_state_feedback_matches_the_evaluator(setup):
+    disc, sim = setup.discretizer, setup.domain
+    rng = np.random.default_rng(0)
+    Q = rng.normal(size=(1, disc.n_cells + 2, 3))
+    pol = Q[0].argmax(axis=1)
+    ev = RolloutEvaluator(sim, disc, episodes=20, seed=9, horizon=300)
+    direct = C.rollout_policy(sim, lambda s: pol[disc.transform(s)], episodes=20, seed=9, horizon=300)
+    np.testing.assert_array_equal(ev.rollout(Q.argmax(axis=2)).success[0], direct)
+    # and the demonstrator swings up in the simulator
+    assert C.rollout_policy(sim, swing_up_action, episodes=20, seed=1).all()
+
+
+def test_demo_cells_and_added_demonstrated_transitions(setup, model, demos):
+    st, ac = C.demo_cells(model, setup.domain, demos)
+    for i, d in enumerate(demos):
+        T = len(d.actions)
+        assert st[i, T] == model.success_state and np.all(st[i, T + 1:] == -1) and np.all(ac[i, T:] == -1)
+        np.testing.assert_array_equal(st[i, :T], setup.discretizer.transform(d.states[:T]))
+    mdp = C.with_demonstrations(model, st, ac)
+    P, P0, A = mdp.P, model.mdp.P, 3
+    np.testing.assert_allclose(P.sum(axis=1), 1.0)
+    ok = ac >= 0
+    s, a, s2 = st[:, :-1][ok], ac[ok], st[:, 1:][ok]
+    assert np.all(P[s * A + a, s2] > 0)  # every demonstrated transition is possible now
+    # one row by hand: (8 P0 + demo counts) / (8 + n_demo)
+    row = s[0] * A + a[0]
+    n_demo = np.zeros(mdp.n_states)
+    np.add.at(n_demo, s2[(s * A + a) == row], 1.0)
+    expect = (8 * P0[[row], :].toarray().ravel() + n_demo) / (8 + n_demo.sum())
+    np.testing.assert_allclose(P[[row], :].toarray().ravel(), expect, atol=1e-12)
+    # rows nobody demonstrated are unchanged
+    untouched = np.setdiff1d(np.arange(model.n_cells * A), s * A + a)[:50]
+    np.testing.assert_allclose(P[untouched].toarray(), P0[untouched].toarray())
+
+
+def test_hirl_problem_lifts_demonstrations_through_their_own_subgoals(setup, model, demos):
+    st, ac = C.demo_cells(model, setup.domain, demos)
+    T0 = len(demos[0].actions)
+    # regions: three cells demonstration 0 visits, in its order, each entered from elsewhere
+    entries = [t for t in range(1, T0) if st[0, t] != st[0, t - 1]]
+    picks = [entries[len(entries) // 4], entries[len(entries) // 2], entries[3 * len(entries) // 4]]
+    R = np.zeros((3, model.n_cells), dtype=bool)
+    for i, t in enumerate(picks):
+        R[i, st[0, t]] = True
+    prob = C.hirl_problem(model, st, ac, R, 0.99, 200)
+    k = R.shape[0] + 1  # the success state is the last region
+    assert prob.info["k"] == k and prob.eval_observation.shape == (k + 1, model.n_cells)
+    assert prob.reward.shape == (model.mdp.n_states * (k + 1), 3)
+    aug = augment_mdp(model.mdp, C._with_success(model, R))
+    lifted = aug.lift_trajectories(st)
+    j = aug.progress[lifted[0, : T0 + 1]]
+    assert np.all(np.diff(j) >= 0) and j[-1] == k  # demonstration 0 completes the sequence
+    assert j[picks[0]] >= 1 and j[picks[0] - 1] == 0 or R[0, st[0, : picks[0]]].any()
+    # the learner's world is the plain model times progress: same dynamics in every block
+    W = model.mdp.n_states
+    np.testing.assert_allclose(prob.mdp.P[:W * 3, :].sum(axis=1), 1.0)
+
+
+def test_tsc_endpoints_reward_is_minus_squared_distance_to_the_next_subgoal(setup, model):
+    F = setup.centre_features()
+    R = np.zeros((1, model.n_cells), dtype=bool)
+    R[0, 3] = True
+    mu = [F[3], F[10]]
+    prob = C.tsc_endpoints_problem(model, R, mu, F)
+    W = model.mdp.n_states
+    r = prob.reward[:, 0]
+    assert r[0 * W + 7] == pytest.approx(-np.sum((F[7] - F[3]) ** 2))
+    assert r[1 * W + 7] == pytest.approx(-np.sum((F[7] - F[10]) ** 2))
+    assert r[2 * W + 7] == 0.0 and r[model.success_state] == 0.0
+    with pytest.raises(ValueError, match="need 2 centres"):
+        C.tsc_endpoints_problem(model, R, mu[:1], F)
+
+
+def test_svm_learns_the_demonstrator(setup, demos):
+    prob = C.svm_problem(demos, features, "linear", random_state=0)
+    S = np.random.default_rng(0).uniform(-2, 2, size=(200, 4))
+    assert np.mean(prob.policy(S) == swing_up_action(S)) > 0.9
+    with pytest.raises(ValueError, match="kernel must be"):
+        C.svm_problem(demos, features, "poly")
+
+
+def test_runner_is_deterministic_and_scores_success_rates(setup):
+    settings = QLearningSettings(episodes=40, eval_every=20, discount=0.99)
+    kw = dict(methods=["RL", "IRL", "TSC+Endpoints", "HIRL", "Oracle", "SVM (RBF)"], n_seeds=2, n_demos=3,
+              settings=settings, eval_episodes=5, n_jobs=1, progress=False)
+    a = C.run_continuous_experiment(setup, **kw)
+    b = C.run_continuous_experiment(setup, **kw)
+    assert a.eval_episodes.tolist() == [20, 40]
+    for m in kw["methods"]:
+        assert a.curves[m].shape == (2, 2)
+        assert np.all((a.curves[m] >= 0) & (a.curves[m] <= 1))
+        np.testing.assert_array_equal(a.curves[m], b.curves[m])
+    assert set(a.metrics()) == set(kw["methods"])
+
+
+def test_bad_inputs(setup, model, demos):
+    with pytest.raises(ValueError, match="unknown methods"):
+        C.run_continuous_experiment(setup, methods=["RL", "DQN"], progress=False)
+    with pytest.raises(ValueError, match="n_seeds must be a positive integer"):
+        C.run_continuous_experiment(setup, methods=["RL"], n_seeds=0, progress=False)
+    with pytest.raises(ValueError, match="samples_per_cell must be a positive integer"):
+        C.ContinuousSetup("x", AcrobotSimulator(), setup.discretizer, setup.demonstrate, features,
+                          samples_per_cell=0)
+    with pytest.raises(TypeError, match="batch-domain protocol"):
+        C.ContinuousSetup("x", object(), setup.discretizer, setup.demonstrate, features)
+    with pytest.raises(ValueError, match="at least one demonstration"):
+        C.demo_cells(model, setup.domain, [])
+    with pytest.raises(ValueError, match="cell regions must have shape"):
+        C.hirl_problem(model, *C.demo_cells(model, setup.domain, demos), np.ones((2, 5), bool), 0.99, 200)
+    with pytest.raises(ValueError, match="episodes must be a positive integer"):
+        C.rollout_policy(setup.domain, swing_up_action, episodes=0, seed=0)
+
+
+def test_planned_success_of_the_true_reward_matches_value_iteration_policy(setup, model):
+    from hirl.mdp import value_iteration
+
+    prob = C.rl_problem(model)
+    v = C.planned_success(prob, setup, 0.99, 20, 3)
+    _, Q, _ = value_iteration(model.mdp.with_horizon(None, 0.99), model.reward)
+    ev = RolloutEvaluator(setup.domain, setup.discretizer, episodes=20, seed=3)
+    assert v == float(ev(Q[None])[0])
+    # the runner records it per method when asked
+    res = C.run_continuous_experiment(setup, ["RL", "SVM (linear)"], n_seeds=1, n_demos=2,
+                                      settings=QLearningSettings(episodes=20, eval_every=20, discount=0.99),
+                                      eval_episodes=5, n_jobs=1, progress=False, plan=True)
+    assert 0.0 <= res.info["RL"][0]["planned"] <= 1.0 and "planned" not in res.info["SVM (linear)"][0]
