@@ -6,6 +6,12 @@ parts:
   - caption: Background
     chapters:
       - file: book/mdp
+  - caption: Finding sub-goals
+    chapters:
+      - file: book/locally_linear
+      - file: book/gmm_proof
+      - file: book/feedback_controllers
+      - file: book/tsc
   - caption: Experiments
     chapters:
       - file: book/motion_planning

@@ -379,6 +379,8 @@ class TransitionStateClustering(BaseEstimator):
         The states ``x_t`` of the transitions.
     transition_times_ : ndarray of shape (n_transitions,)
         Their normalised times ``t / (T_i - 1)``.
+    transition_cluster_ : ndarray of shape (n_transitions,)
+        Stage-2 mixture component of each transition, before pruning.
     transition_subgoal_ : ndarray of shape (n_transitions,)
         Index into ``subgoals_`` of each transition's cluster, -1 if it was pruned.
     subgoal_transitions_ : list of (demonstration index, time) pairs
@@ -402,15 +404,22 @@ class TransitionStateClustering(BaseEstimator):
 
     A transition at ``t`` means the window ending at ``t`` and the one ending at
     ``t + 1`` fall in different components; ``x_t`` is the last state of the old
-    regime (the convention of :mod:`hirl.synthetic` and of the authors' code).
+    regime (the convention of :mod:`hirl.synthetic`). For ``l = 2`` this is the
+    authors' time too; for longer windows they reported the first step of the new
+    window, ``t - l + 2`` here. Windows that straddle a switch may fall on either
+    side, so with ``l > 2`` a transition can be reported up to ``l - 2`` steps late.
 
     Examples
     --------
     >>> from hirl.synthetic import feedback_controllers
     >>> data = feedback_controllers(5, random_state=0)
     >>> tsc = TransitionStateClustering(random_state=0).fit(data.demonstrations)
-    >>> tsc.transitions_[:3]            # (demonstration, time) pairs
-    >>> tsc.subgoals_[0].contains(data.subgoals[0])
+    >>> tsc.transitions_[:3]                      # (demonstration, time) pairs
+    [(0, 23), (0, 44), (0, 67)]
+    >>> [round(g.time, 2) for g in tsc.subgoals_]  # ordered by normalised time
+    [0.26, 0.5, 0.75]
+    >>> bool(tsc.subgoals_[0].contains(data.demonstrations[0][23]))
+    True
     """
 
     def __init__(
@@ -608,12 +617,13 @@ class TransitionStateClustering(BaseEstimator):
         self.embedding_ = None
         if self.kernel == "rbf":
             n_kc = self.n_kernel_components or G.shape[1]
-            self.embedding_ = KernelPCA(
-                n_components=min(n_kc, G.shape[0] - 1),
-                kernel="rbf",
-                gamma=self.kernel_gamma,
-                random_state=seed_kernel,
-            ).fit((G - self.window_loc_) / self.window_scale_)
+            with threadpool_limits(1):
+                self.embedding_ = KernelPCA(
+                    n_components=min(n_kc, G.shape[0] - 1),
+                    kernel="rbf",
+                    gamma=self.kernel_gamma,
+                    random_state=seed_kernel,
+                ).fit((G - self.window_loc_) / self.window_scale_)
         self.segment_mixture_, self.kept_components_ = self._fit_mixture(
             self._embed(G), seed_segment, "segmentation (Algorithm 1)", self.prior_weight
         )
@@ -642,6 +652,7 @@ class TransitionStateClustering(BaseEstimator):
         Y = self.transition_states_
         n = Y.shape[0]
         self.transition_subgoal_ = np.full(n, -1, dtype=np.int64)
+        self.transition_cluster_ = np.full(n, -1, dtype=np.int64)
         self.subgoals_ = []
         self.subgoal_transitions_ = []
         self.subgoal_mixture_ = None
@@ -654,6 +665,7 @@ class TransitionStateClustering(BaseEstimator):
             Ys, seed, "transition-state (Algorithm 2)", self.subgoal_prior_weight
         )
         cluster = self._assign(self.subgoal_mixture_, kept, Ys)
+        self.transition_cluster_ = cluster
         z = float(np.sqrt(stats.chi2.ppf(1.0 - self.alpha, p)))
         ridge = 1e-3 * np.diag(np.var(Y, axis=0) + 1e-12)
         demo_of = np.array([i for i, _ in self.transitions_])

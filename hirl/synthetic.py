@@ -233,7 +233,7 @@ def feedback_controllers(
     Defaults (:func:`agent`): a 2-D velocity-controlled agent (``dt = 0.1`` s,
     gain 1 /s, noise 5 mm per step) climbing a staircase of waypoints 1 m apart
     (:data:`AGENT_TARGETS`), regions of std 4 cm (radius 9.8 cm at ``alpha = 0.05``);
-    about 22 steps per segment, 70 per demonstration. They were chosen so that the
+    about 23 steps per leg, 90 per demonstration. They were chosen so that the
     paper's assumptions hold: each regime is a straight exponential approach, the
     transition states of a switch lie within 10 cm of each other while the targets are
     1 m apart (separable clusters). :func:`point_mass` with :func:`lqr_gain` gives a
@@ -526,7 +526,10 @@ def evaluate_segmentation(tsc, data: SyntheticDemonstrations, tolerance: int = 3
     - ``subgoal_precision``: fraction of reported sub-goals within the stated distance
       of some true sub-goal (1.0 when none is reported);
     - ``subgoal_error``: mean distance from each true sub-goal to the nearest reported
-      one, in feature units (NaN when none is reported).
+      one, in feature units (NaN when none is reported);
+    - ``mean_offset``: mean signed lag (steps) of the detections that lie within
+      ``tolerance`` of a true switch of their demonstration, to the nearest one
+      (positive: late; NaN when there is none).
     """
     from .segmentation import transition_precision_recall
 
@@ -543,6 +546,11 @@ def evaluate_segmentation(tsc, data: SyntheticDemonstrations, tolerance: int = 3
         radius = tolerance * (data.step_length or 0.0)
         near = np.linalg.norm(means[:, None, :] - true[None, :, :], axis=2) <= radius
     dist = np.linalg.norm(means[:, None, :] - true[None, :, :], axis=2)
+    lags = []
+    for n, t in tsc.transitions_:
+        d = int(t) - np.asarray(data.switch_times[n])
+        if d.size and np.min(np.abs(d)) <= tolerance:
+            lags.append(int(d[np.argmin(np.abs(d))]))
     return {
         "precision": float(p),
         "recall": float(r),
@@ -553,6 +561,7 @@ def evaluate_segmentation(tsc, data: SyntheticDemonstrations, tolerance: int = 3
         "subgoal_recall": float(near.any(axis=0).mean()) if len(true) else 1.0,
         "subgoal_precision": float(near.any(axis=1).mean()) if len(means) else 1.0,
         "subgoal_error": float(dist.min(axis=0).mean()) if len(means) else float("nan"),
+        "mean_offset": float(np.mean(lags)) if lags else float("nan"),
     }
 
 

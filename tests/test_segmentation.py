@@ -322,8 +322,10 @@ def test_sklearn_estimator_protocol():
 
 def test_nonconvergence_is_reported():
     data = feedback_controllers(2, random_state=0)
-    with pytest.warns(ConvergenceWarning, match="segmentation .* did not converge"):
+    with pytest.warns(ConvergenceWarning) as record:
         TransitionStateClustering(max_iter=1, random_state=0).fit(data.demonstrations)
+    messages = [str(w.message) for w in record]
+    assert any(m.startswith("the segmentation (Algorithm 1) DP-GMM did not converge") for m in messages)
     with pytest.raises(RuntimeError, match="did not converge in max_iter=1"):
         TransitionStateClustering(max_iter=1, on_nonconvergence="raise", random_state=0).fit(data.demonstrations)
 
