@@ -15,8 +15,9 @@ parts:
   - caption: Experiments
     chapters:
       - file: book/motion_planning
-      - file: book/maze_two_rooms
+      - file: book/parking
       - file: book/acrobot
+      - file: book/maze_two_rooms
   - caption: Results
     chapters:
       - file: book/summary

@@ -1,0 +1,373 @@
+"""Tabular Q-learning from *real* simulator experience, many seeds at once.
+
+:mod:`hirl.rl` learns on a tabular model; on the parking task a model estimated
+by :func:`hirl.discretize.estimate_model` aggregates the dynamics within each
+cell, and Q-learning on it learns policies that exploit the aggregation errors
+(they succeed on the model and fail in the simulator). Here the learner instead
+steps the *real* simulator: every seed is one car stream, the continuous state is
+exact, and only the agent's *view* of it is tabular: the cell of the state
+(:class:`hirl.discretize.UniformDiscretizer` of the domain's coordinates),
+optionally projected (partial observation) and augmented with the sub-task
+progress of Algorithm 3.
+
+What one learner run needs
+--------------------------
+- a compiled domain (:class:`CompiledDomain`): a numba step
+  ``step(s, a, u, params, out) -> status`` (0 running, 1 success, 2 failure;
+  ``u`` in [0, 1) the step's noise draw), a numba ``coordinates(s, params, out)``
+  (the point the discretizer sees), the parameter vector, the start-state
+  sampler and the horizon. :func:`parking_domain` builds it for
+  :class:`hirl.envs.parking.ParkingSimulator` from the environment's own kernel,
+  so learner and evaluator step bit-identical dynamics.
+- ``advance`` (P, C) int: the progress after entering cell ``c`` with progress
+  ``j`` (:func:`region_advance`, Algorithm 3 on cells: bit ``j`` turns on when the
+  car's cell lies in region ``j`` and bit ``j - 1`` is already on). Progress
+  starts at ``advance[0, cell(s_0)]`` and is updated after every step, on the
+  continuous state's cell, exactly as :class:`hirl.discretize.RolloutEvaluator`
+  updates it, so the policy is evaluated in the state space it was learned in.
+- ``observation`` (P, C) int: the Q-table row read in (progress, cell).
+- the reward: ``reward`` (P, C), paid for every step taken from (progress, cell)
+  (a state reward, e.g. a MaxEnt reward learned over (cell, progress)), plus
+  ``success_reward`` on the step that ends in success and ``failure_reward`` on
+  one that ends in failure. The natural reward is ``reward = 0``,
+  ``success_reward = 1``.
+
+Update: ``Q[o, a] += alpha (r + gamma max_a' Q[o', a'] - Q[o, a])`` with no
+bootstrap after success or failure; reaching the episode cap is a time limit,
+not a terminal state, so it bootstraps. Epsilon-greedy with greedy ties broken
+uniformly at random (as :func:`hirl.rl.q_learning`).
+
+Randomness: seed ``i`` owns a splitmix64 stream (from
+``numpy.random.SeedSequence(seed)``) that draws its exploration and its
+process noise, and a start-state generator; so a seed's run does not depend on
+the seeds beside it and the same seeds give bit-identical results.
+
+Evaluation: every ``eval_every`` episodes the greedy policies of all seeds are
+scored together by an ``evaluator`` (default :class:`RolloutEvaluator` in the
+same simulator, with common random numbers across policies and checks).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import numba as nb
+import numpy as np
+
+from .discretize import RolloutEvaluator, UniformDiscretizer
+
+__all__ = ["CompiledDomain", "parking_domain", "SimulatedQResult", "simulated_q_learning",
+           "region_advance", "track_progress"]
+
+
+@dataclass(frozen=True, eq=False)
+class CompiledDomain:
+    """A batch domain with numba kernels for the learner's inner loop.
+
+    step : njit ``(s (D,), a int, u float, params, out (D,)) -> int`` status.
+    coordinates : njit ``(s (D,), params, out (d,)) -> None``.
+    params : float64 parameter vector passed to both.
+    n_actions, max_steps, coord_dim : ints.
+    reset_batch : ``(n, rng) -> (n, D)`` start states (Python).
+    simulator : the batch domain the evaluator rolls out in (``RolloutEvaluator``).
+    """
+
+    step: Any
+    coordinates: Any
+    params: np.ndarray
+    n_actions: int
+    max_steps: int
+    coord_dim: int
+    reset_batch: Callable
+    simulator: Any
+
+
+@nb.njit(cache=True)
+def _parking_coordinates(s, p, out):
+    # body centre (x, y), heading, speed: ParkingSimulator.coordinates
+    off = p[9]  # _P_OFFSET
+    out[0] = s[0] + off * np.cos(s[2])
+    out[1] = s[1] + off * np.sin(s[2])
+    out[2] = s[2]
+    out[3] = s[3]
+
+
+def parking_domain(simulator) -> CompiledDomain:
+    """:class:`CompiledDomain` of a :class:`hirl.envs.parking.ParkingSimulator`."""
+    from .envs.parking import _P_OFFSET, ParkingSimulator, _step_one
+
+    if not isinstance(simulator, ParkingSimulator):
+        raise TypeError(f"parking_domain needs a ParkingSimulator, got {type(simulator).__name__}")
+    assert _P_OFFSET == 9  # the layout _parking_coordinates reads
+    return CompiledDomain(_step_one, _parking_coordinates, simulator.params, simulator.n_actions,
+                          simulator.max_steps, 4, simulator.reset_batch, simulator)
+
+
+def region_advance(in_region) -> np.ndarray:
+    """(k + 1, C) int: progress after entering cell ``c`` with progress ``j`` (Algorithm 3).
+
+    ``in_region`` (k, C) bool: cell ``c`` lies in sub-goal region ``i``. Bit ``j``
+    (progress ``j -> j + 1``) turns on only when region ``j`` is entered while the
+    bits before it are on; later regions entered early do nothing.
+    """
+    R = np.asarray(in_region)
+    if R.ndim != 2 or R.dtype != bool:
+        raise ValueError(f"in_region must be a (k, C) bool array, got {R.dtype} {R.shape}")
+    k, C = R.shape
+    hit = np.vstack([R, np.zeros((1, C), dtype=bool)])
+    return (np.arange(k + 1)[:, None] + hit).astype(np.int64)
+
+
+def track_progress(cells, advance) -> np.ndarray:
+    """(T,) progress along a cell sequence ``cells`` (T,), starting from 0 (as the learner)."""
+    adv = np.asarray(advance, dtype=np.int64)
+    c = np.asarray(cells, dtype=np.int64)
+    out = np.empty(c.size, dtype=np.int64)
+    j = 0
+    for t, ct in enumerate(c):
+        j = adv[j, ct]
+        out[t] = j
+    return out
+
+
+# --- random numbers ----------------------------------------------------------------
+
+@nb.njit(cache=True, inline="always")
+def _uniform(streams, i):
+    streams[i] = streams[i] + np.uint64(0x9E3779B97F4A7C15)
+    z = streams[i]
+    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    z = z ^ (z >> np.uint64(31))
+    return (z >> np.uint64(11)) * (1.0 / 9007199254740992.0)
+
+
+@nb.njit(cache=True, inline="always")
+def _cell(x, low, width, bins, periodic, strides):
+    c = 0
+    for j in range(x.shape[0]):
+        k = int(np.floor((x[j] - low[j]) / width[j]))
+        if periodic[j]:
+            k %= bins[j]
+        elif k < 0:
+            k = 0
+        elif k >= bins[j]:
+            k = bins[j] - 1
+        c += k * strides[j]
+    return c
+
+
+@nb.njit(cache=True)
+def _learn(step, coords, params, starts, e0, e1, Q, streams, obs, advance, reward, r_succ, r_fail,
+           epsilon, alpha, gamma, T, low, width, bins, periodic, strides, coord_dim, steps_out,
+           outcome_out):
+    n, L, A = Q.shape
+    D = starts.shape[2]
+    s = np.empty(D)
+    s2 = np.empty(D)
+    x = np.empty(coord_dim)
+    for i in range(n):
+        for e in range(e0, e1):
+            for d in range(D):
+                s[d] = starts[i, e, d]
+            coords(s, params, x)
+            c = _cell(x, low, width, bins, periodic, strides)
+            j = advance[0, c]
+            t = 0
+            outcome = 0
+            while t < T:
+                o = obs[j, c]
+                if _uniform(streams, i) < epsilon:
+                    a = int(_uniform(streams, i) * A)
+                    if a >= A:
+                        a = A - 1
+                else:
+                    best = Q[i, o, 0]
+                    a = 0
+                    ties = 1
+                    for b in range(1, A):
+                        q = Q[i, o, b]
+                        if q > best:
+                            best = q
+                            a = b
+                            ties = 1
+                        elif q == best:
+                            ties += 1
+                            if _uniform(streams, i) * ties < 1.0:
+                                a = b
+                u = _uniform(streams, i)
+                status = step(s, a, u, params, s2)
+                c2 = c
+                j2 = j
+                r = reward[j, c]
+                t += 1
+                if status == 1:
+                    target = r + r_succ
+                elif status == 2:
+                    target = r + r_fail
+                else:
+                    coords(s2, params, x)
+                    c2 = _cell(x, low, width, bins, periodic, strides)
+                    j2 = advance[j, c2]
+                    o2 = obs[j2, c2]
+                    m = Q[i, o2, 0]
+                    for b in range(1, A):
+                        if Q[i, o2, b] > m:
+                            m = Q[i, o2, b]
+                    target = r + gamma * m
+                Q[i, o, a] += alpha * (target - Q[i, o, a])
+                if status != 0:
+                    outcome = status
+                    break
+                for d in range(D):
+                    s[d] = s2[d]
+                c = c2
+                j = j2
+            steps_out[i, e] = t
+            outcome_out[i, e] = outcome
+
+
+@dataclass
+class SimulatedQResult:
+    """What :func:`simulated_q_learning` returns.
+
+    Q : (n_seeds, L, A) final Q tables. curve : (n_seeds, n_evals) evaluator scores
+    (success rates) of the greedy policies. eval_episodes : (n_evals,) episodes
+    completed at each check. steps : (n_seeds, episodes) simulator steps per
+    learning episode. outcome : (n_seeds, episodes) 0 time-out, 1 success, 2 failure.
+    """
+
+    Q: np.ndarray
+    curve: np.ndarray
+    eval_episodes: np.ndarray
+    steps: np.ndarray
+    outcome: np.ndarray
+
+    def greedy(self) -> np.ndarray:
+        return self.Q.argmax(axis=2)
+
+
+def _int_table(name, x, shape=None):
+    a = np.asarray(x)
+    if a.dtype.kind not in "iu":
+        raise ValueError(f"{name} must be an integer array, got dtype {a.dtype}")
+    if shape is not None and a.shape != shape:
+        raise ValueError(f"{name} must have shape {shape}, got {a.shape}")
+    return np.ascontiguousarray(a, dtype=np.int64)
+
+
+def simulated_q_learning(domain: CompiledDomain, discretizer: UniformDiscretizer, *, seeds, episodes: int,
+                         reward=None, success_reward: float = 1.0, failure_reward: float = 0.0,
+                         advance=None, observation=None, epsilon: float = 0.3,
+                         learning_rate: float = 0.1, discount: float = 0.9, eval_every: int = 100,
+                         eval_episodes: int = 100, eval_seed: int = 12345, evaluator=None,
+                         q_init: float = 0.0, progress: bool = False) -> SimulatedQResult:
+    """Epsilon-greedy tabular Q-learning stepping the real simulator, one car per seed.
+
+    Parameters
+    ----------
+    domain : :class:`CompiledDomain` (e.g. :func:`parking_domain`).
+    discretizer : cells of ``domain``'s coordinates (C cells).
+    seeds : ints, one independent learner each.
+    episodes : learning episodes per seed.
+    reward : None (zeros), (C,) or (P, C): reward per step taken from (progress, cell).
+    success_reward, failure_reward : paid on the step that ends the episode so.
+    advance : (P, C) int progress update (:func:`region_advance`); None: no progress (P = 1).
+    observation : (C,) or (P, C) int Q-table row; default ``j * C + c`` (full observation).
+    epsilon, learning_rate, discount : the usual (the authors': 0.3, 0.1, 0.9).
+    eval_every : the greedy policies are scored after every this many episodes.
+    eval_episodes, eval_seed : of the default evaluator (:class:`RolloutEvaluator`).
+    evaluator : optional callable ``Q (n, L, A) -> (n,)`` replacing the default.
+    q_init : initial Q value.
+    """
+    if not isinstance(domain, CompiledDomain):
+        raise TypeError(f"domain must be a CompiledDomain (see parking_domain), got {type(domain).__name__}")
+    if not isinstance(discretizer, UniformDiscretizer):
+        raise TypeError(f"discretizer must be a UniformDiscretizer, got {type(discretizer).__name__}")
+    if discretizer.n_dims != domain.coord_dim:
+        raise ValueError(f"the discretizer has {discretizer.n_dims} dimensions, the domain's coordinates {domain.coord_dim}")
+    seeds = np.atleast_1d(np.asarray(seeds))
+    if seeds.size == 0 or seeds.dtype.kind not in "iu" or seeds.ndim != 1:
+        raise ValueError("seeds must be a non-empty 1-d sequence of integers")
+    for name, v in (("episodes", episodes), ("eval_every", eval_every), ("eval_episodes", eval_episodes)):
+        if isinstance(v, bool) or int(v) != v or v < 1:
+            raise ValueError(f"{name} must be a positive integer, got {v!r}")
+    if not 0.0 <= epsilon <= 1.0:
+        raise ValueError(f"epsilon must lie in [0, 1], got {epsilon}")
+    if not 0.0 < learning_rate <= 1.0:
+        raise ValueError(f"learning_rate must lie in (0, 1], got {learning_rate}")
+    if not 0.0 <= discount <= 1.0:
+        raise ValueError(f"discount must lie in [0, 1], got {discount}")
+    C, A = discretizer.n_cells, int(domain.n_actions)
+    if advance is None:
+        adv = np.zeros((1, C), dtype=np.int64)
+    else:
+        adv = _int_table("advance", advance)
+        if adv.ndim != 2 or adv.shape[1] != C:
+            raise ValueError(f"advance must have shape (P, {C}), got {adv.shape}")
+        if adv.min() < 0 or adv.max() >= adv.shape[0]:
+            raise ValueError(f"advance values must lie in [0, {adv.shape[0]})")
+    P = adv.shape[0]
+    if observation is None:
+        obs = np.arange(P)[:, None] * C + np.arange(C)[None, :]
+    else:
+        obs = _int_table("observation", observation)
+        if obs.ndim == 1:
+            if obs.shape != (C,):
+                raise ValueError(f"a 1-d observation must have shape ({C},), got {obs.shape}")
+            obs = np.tile(obs, (P, 1))
+        elif obs.shape != (P, C):
+            raise ValueError(f"observation must have shape ({P}, {C}), got {obs.shape}")
+        if obs.min() < 0:
+            raise ValueError("observation rows must be non-negative")
+    obs = np.ascontiguousarray(obs, dtype=np.int64)
+    L = int(obs.max()) + 1
+    if reward is None:
+        R = np.zeros((P, C))
+    else:
+        R = np.asarray(reward, dtype=np.float64)
+        if R.ndim == 1:
+            R = np.tile(R, (P, 1))
+        if R.shape != (P, C):
+            raise ValueError(f"reward must have shape ({C},) or ({P}, {C}), got {np.shape(reward)}")
+        if not np.all(np.isfinite(R)):
+            raise ValueError("reward must be finite")
+    R = np.ascontiguousarray(R)
+    if evaluator is None:
+        evaluator = RolloutEvaluator(domain.simulator, discretizer, episodes=int(eval_episodes),
+                                     seed=int(eval_seed), observation=obs if P > 1 else obs[0],
+                                     advance=adv if P > 1 else None, horizon=domain.max_steps)
+    n, E = seeds.size, int(episodes)
+    starts = np.stack([np.asarray(domain.reset_batch(E, np.random.default_rng([int(s), 1])), dtype=np.float64)
+                       for s in seeds])
+    streams = np.array([np.random.SeedSequence([int(s), 2]).generate_state(1, np.uint64)[0] for s in seeds],
+                       dtype=np.uint64)
+    Q = np.full((n, L, A), float(q_init))
+    steps = np.zeros((n, E), dtype=np.int64)
+    outcome = np.zeros((n, E), dtype=np.int8)
+    checks = np.arange(int(eval_every), E + 1, int(eval_every))
+    curve = np.zeros((n, checks.size))
+    d = discretizer
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+        bar = tqdm(total=checks.size, desc="checks", leave=False)
+    e0 = 0
+    for k, e1 in enumerate(checks):
+        _learn(domain.step, domain.coordinates, domain.params, starts, e0, int(e1), Q, streams, obs, adv, R,
+               float(success_reward), float(failure_reward), float(epsilon), float(learning_rate),
+               float(discount), int(domain.max_steps), d.low, d.width, d.bins, d.periodic, d.strides,
+               int(domain.coord_dim), steps, outcome)
+        curve[:, k] = np.asarray(evaluator(Q), dtype=np.float64)
+        e0 = int(e1)
+        if bar is not None:
+            bar.update(1)
+    if e0 < E:  # episodes after the last check
+        _learn(domain.step, domain.coordinates, domain.params, starts, e0, E, Q, streams, obs, adv, R,
+               float(success_reward), float(failure_reward), float(epsilon), float(learning_rate),
+               float(discount), int(domain.max_steps), d.low, d.width, d.bins, d.periodic, d.strides,
+               int(domain.coord_dim), steps, outcome)
+    if bar is not None:
+        bar.close()
+    return SimulatedQResult(Q, curve, checks, steps, outcome)
