@@ -18,6 +18,7 @@ parts:
       - file: book/parking
       - file: book/acrobot
       - file: book/maze_two_rooms
+      - file: book/pinball
   - caption: Results
     chapters:
       - file: book/summary

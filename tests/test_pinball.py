@@ -293,3 +293,171 @@ def test_epsilon_exploring_demonstrations():
     assert np.mean([d.success for d in demos]) >= 0.9  # measured: 1.0 on 200
     with pytest.raises(ValueError, match="epsilon must lie in"):
         demonstrations(2, epsilon=-0.1)
+
+
+# --- the batch simulator (hirl.discretize protocol) and the collision bookkeeping ----------
+
+import copy  # noqa: E402
+
+from hirl.envs.pinball import (  # noqa: E402
+    BINS, PinballDemonstration, PinballSimulator, features, pinball_discretizer, pinball_setup,
+    transitions_at_collisions,
+)
+
+
+@pytest.mark.parametrize("noise", [0.0, 0.1, 0.5])
+def test_simulator_reproduces_the_env_step_for_step(noise):
+    """Same seeds, same actions: the batch of one equals PinballEnv bit for bit,
+    including the target test and the collision flag."""
+    env, sim = PinballEnv(noise=noise), PinballSimulator(noise=noise)
+    n_coll = 0
+    for ep in range(3):
+        obs, _ = env.reset(seed=ep)
+        rng = copy.deepcopy(env.np_random)  # the env's generator, in the same state
+        s = sim.reset_batch(1, rng)
+        assert np.array_equal(s[0], obs)
+        pol = np.random.default_rng(100 + ep)
+        for _ in range(400):
+            a = int(pol.integers(5))
+            obs, _, term, trunc, info = env.step(a)
+            s, ok, bad = sim.step_batch(s, np.array([a]), rng)
+            assert np.array_equal(s[0], obs)
+            assert bool(ok[0]) == term and not bad[0]
+            assert bool(sim.last_collision[0]) == info["collision"]
+            n_coll += info["collision"]
+            if term:
+                break
+    assert n_coll > 0  # the runs did exercise bounces
+
+
+def test_simulator_batch_equals_balls_one_at_a_time_without_noise():
+    sim = PinballSimulator(noise=0.0)
+    r = np.random.default_rng(0)
+    S = np.column_stack([r.uniform(0, 1, (400, 2)), r.uniform(-2, 2, (400, 2))])
+    S = S[sim.valid(S)][:100]
+    A = r.integers(0, 5, len(S))
+    nxt, ok, _ = sim.step_batch(S, A, r)
+    for i in range(len(S)):
+        n1, o1, _ = sim.step_batch(S[i:i + 1], A[i:i + 1], r)
+        assert np.array_equal(n1[0], nxt[i]) and o1[0] == ok[i]
+
+
+def test_reused_body_equals_a_fresh_body():
+    """The ball re-enters the space every step; that must equal a new pymunk body."""
+    from hirl.envs.pinball import _advance
+
+    e1, e2 = PinballEnv(noise=0.0), PinballEnv(noise=0.0)
+    sim = PinballSimulator()
+    r = np.random.default_rng(1)
+    S = np.column_stack([r.uniform(0, 1, (600, 2)), r.uniform(-2, 2, (600, 2))])
+    S = S[sim.valid(S)]
+    e2._place_ball(*S[0], fresh=True)
+    for s in S:
+        a = int(r.integers(5))
+        e1._place_ball(*s, fresh=True)
+        e2._place_ball(*s)
+        o1 = _advance(e1.space, e1._body, e1.config, s, a, e1.dt, e1._max_substep)
+        o2 = _advance(e2.space, e2._body, e2.config, s, a, e2.dt, e2._max_substep)
+        assert np.array_equal(o1[0], o2[0]) and o1[1:] == o2[1:]
+
+
+def test_simulator_protocol_parts():
+    sim = PinballSimulator()
+    cfg = sim.config
+    s0 = sim.reset_batch(3, np.random.default_rng(0))
+    assert s0.shape == (3, 4) and np.allclose(s0, [*cfg.start, 0, 0])
+    X = np.array([[-0.1, 1.2, 3.0, -5.0], [0.5, 0.5, 0.1, 0.2]])
+    S = sim.from_coordinates(X)
+    assert np.allclose(S[0], [0.0, 1.0, 2.0, -2.0]) and np.allclose(S[1], X[1])
+    assert np.array_equal(sim.coordinates(S), S)
+    # valid: the start is free; a ball centred on a border or just touching one is not
+    assert sim.valid(s0).all()
+    touching = [0.5, 0.01 + 0.5 * cfg.ball_radius, 0, 0]
+    clear = [0.5, 0.01 + 1.5 * cfg.ball_radius, 0, 0]
+    assert list(sim.valid(np.array([[0.005, 0.5, 0, 0], touching, clear]))) == [False, False, True]
+    # a ball started in the target succeeds at once
+    nxt, ok, bad = sim.step_batch(np.array([[*cfg.target, 0.0, 0.0]]), np.array([4]), np.random.default_rng(0))
+    assert ok[0] and not bad[0]
+
+
+def test_model_estimation_and_setup_run_on_the_simulator():
+    from hirl.discretize import estimate_model
+
+    setup = pinball_setup(bins=(4, 4, 2, 2), samples_per_cell=2)
+    assert setup.discretizer.n_cells == 64 and BINS == (10, 10, 3, 3)
+    model = estimate_model(setup.domain, setup.discretizer, samples_per_cell=2, seed=0)
+    assert np.allclose(model.mdp.P.sum(axis=1), 1.0)
+    # cells fully inside an obstacle or border have no valid sample
+    assert (model.valid_samples == 0).any() and (model.valid_samples > 0).any()
+    assert features(np.zeros((2, 4))).shape == (2, 4)
+    c = setup.discretizer.transform(np.array([[0.2, 0.9, 0.0, 0.0]]))
+    assert 0 <= c[0] < 64
+
+
+def test_demonstrations_record_collisions_as_the_env_reports_them():
+    demos = demonstrations(2, seed=3, epsilon=0.3)
+    env = PinballEnv()
+    from hirl.envs.acrobot import episode_seeds
+    for d, s in zip(demos, episode_seeds(2, 3)):
+        assert isinstance(d, PinballDemonstration)
+        assert d.collisions.shape == d.actions.shape and d.collisions.dtype == bool
+        # replay the executed actions: the env reports the same collisions
+        env.reset(seed=s)
+        flags = [env.step(int(a))[4]["collision"] for a in d.actions]
+        assert np.array_equal(flags, d.collisions)
+        assert np.array_equal(d.collision_times, np.flatnonzero(d.collisions) + 1)
+    assert sum(int(d.collisions.sum()) for d in demos) > 0
+
+
+def test_transitions_at_collisions_known_answer():
+    T = 10
+    coll = np.zeros(T, dtype=bool)
+    coll[3] = True  # collision time 4
+    d = PinballDemonstration(np.zeros((T + 1, 4)), np.zeros(T, dtype=np.int64), True, coll)
+    hit, chance = transitions_at_collisions([(0, 2), (0, 4), (0, 6), (0, 7), (0, 9)], [d], tolerance=2)
+    assert list(hit) == [True, True, True, False, False]
+    # states 1..9 near time 4 (+-2): 2, 3, 4, 5, 6 -> 5 of 9
+    assert chance == pytest.approx(5 / 9)
+    hit0, chance0 = transitions_at_collisions([(0, 4), (0, 5)], [d], tolerance=0)
+    assert list(hit0) == [True, False] and chance0 == pytest.approx(1 / 9)
+
+
+def test_bad_inputs_raise_clear_errors():
+    sim = PinballSimulator()
+    rng = np.random.default_rng(0)
+    s = sim.reset_batch(2)
+    with pytest.raises(ValueError, match="shape \\(n, 4\\)"):
+        sim.step_batch(np.zeros((2, 3)), np.array([0, 1]), rng)
+    with pytest.raises(ValueError, match="integer array of shape"):
+        sim.step_batch(s, np.array([0.0, 1.0]), rng)
+    with pytest.raises(ValueError, match="actions must lie in"):
+        sim.step_batch(s, np.array([0, 5]), rng)
+    with pytest.raises(TypeError, match="numpy Generator"):
+        sim.step_batch(s, np.array([0, 1]), 7)
+    with pytest.raises(ValueError, match="finite"):
+        sim.step_batch(np.full((1, 4), np.nan), np.array([0]), rng)
+    with pytest.raises(ValueError, match="positive integer"):
+        sim.reset_batch(0)
+    with pytest.raises(ValueError, match="noise"):
+        PinballSimulator(noise=1.5)
+    with pytest.raises(ValueError, match="coordinates must have shape"):
+        sim.from_coordinates(np.zeros(4))
+    with pytest.raises(ValueError, match="velocity_box"):
+        pinball_discretizer(velocity_box=3.0)
+    d = PinballDemonstration(np.zeros((3, 4)), np.zeros(2, dtype=np.int64), True, np.zeros(2, dtype=bool))
+    with pytest.raises(ValueError, match="outside the demonstrations"):
+        transitions_at_collisions([(0, 5)], [d])
+    with pytest.raises(ValueError, match="tolerance"):
+        transitions_at_collisions([], [d], tolerance=-1)
+    from hirl.envs.acrobot import Demonstration
+    with pytest.raises(ValueError, match="no collision record"):
+        transitions_at_collisions([], [Demonstration(np.zeros((3, 4)), np.zeros(2, dtype=np.int64), True)])
+
+
+def test_simulator_pickles_for_joblib():
+    import pickle
+
+    sim = pickle.loads(pickle.dumps(PinballSimulator(noise=0.2, max_steps=50)))
+    assert sim.noise == 0.2 and sim.max_steps == 50
+    nxt, _, _ = sim.step_batch(sim.reset_batch(1), np.array([0]), np.random.default_rng(0))
+    assert nxt.shape == (1, 4)

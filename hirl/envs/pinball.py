@@ -5,7 +5,12 @@
 - :class:`PinballEnv`: the registered environment (``hirl/Pinball-v0``).
 - :func:`draw_table`: the table on a matplotlib Axes, for figures.
 - :class:`PinballPlanner` and :func:`demonstrations`: a demonstrator that
-  follows a shortest-path distance field to the target.
+  follows a shortest-path distance field to the target; its demonstrations
+  (:class:`PinballDemonstration`) keep the env's collision flags, and
+  :func:`transitions_at_collisions` tests segmentations against them.
+- :class:`PinballSimulator`, :func:`pinball_discretizer`, :func:`features` and
+  :func:`pinball_setup`: the batch-domain protocol of :mod:`hirl.discretize` and
+  the tabular representation of the Pinball chapter.
 """
 
 from __future__ import annotations
@@ -26,6 +31,14 @@ __all__ = [
     "PinballConfig",
     "PinballEnv",
     "PinballPlanner",
+    "PinballSimulator",
+    "PinballDemonstration",
+    "transitions_at_collisions",
+    "pinball_discretizer",
+    "pinball_setup",
+    "features",
+    "BINS",
+    "VELOCITY_BOX",
     "free_space",
     "Demonstration",
     "read_config",
@@ -246,6 +259,44 @@ def _check_unit(name, value) -> float:
     return float(value)
 
 
+def _in_target(config: PinballConfig, p) -> bool:
+    tx, ty = config.target
+    return (p.x - tx) ** 2 + (p.y - ty) ** 2 < config.target_radius ** 2
+
+
+def _advance(space, body, config: PinballConfig, state, a: int, dt: float, max_substep: float):
+    """One step of the ball ``body`` (already placed at ``state``) under executed action ``a``.
+
+    Returns ``(next_state (4,), reached, collision)``; see :class:`PinballEnv`
+    ("Transition"). Shared by the environment and :class:`PinballSimulator`, so the
+    two integrate exactly the same way.
+    """
+    vx = min(max(state[2] + ACTIONS[a, 0], -MAX_VELOCITY), MAX_VELOCITY)
+    vy = min(max(state[3] + ACTIONS[a, 1], -MAX_VELOCITY), MAX_VELOCITY)
+    body.velocity = (vx, vy)
+    n = max(MIN_SUBSTEPS, math.ceil(math.hypot(vx, vy) * dt / max_substep))
+    h = dt / n
+    reached = False
+    for k in range(n + 1):
+        v0 = body.velocity
+        space.step(h)
+        if _in_target(config, body.position):
+            reached = True
+            break
+        if k == n - 1 and body.velocity == v0:
+            break
+        # else the ball bounced in the last substep: move it once more, as
+        # RLPy does, or the next push could cancel the unintegrated bounce
+    v = body.velocity
+    collision = (v.x - vx) ** 2 + (v.y - vy) ** 2 > 1e-18
+    vx = min(max(v.x * DRAG, -MAX_VELOCITY), MAX_VELOCITY)
+    vy = min(max(v.y * DRAG, -MAX_VELOCITY), MAX_VELOCITY)
+    body.velocity = (vx, vy)
+    p = body.position
+    nxt = np.array([min(max(p.x, 0.0), 1.0), min(max(p.y, 0.0), 1.0), vx, vy])
+    return nxt, reached, collision
+
+
 class PinballEnv(gym.Env):
     """
     ## Description
@@ -300,7 +351,11 @@ class PinballEnv(gym.Env):
     step (its velocity changed other than by the push and the drag).
 
     ## Transition
-    Each step: (noise) -> add the push, clip each velocity component to
+    Each step starts from the observed state: the ball re-enters the pymunk
+    space there, so no cached contact impulse of the last step carries over and
+    the next state depends only on (x, y, xdot, ydot) and the action (the
+    system is Markov in its observation, which :class:`PinballSimulator` and the
+    tabular models rely on). Then: (noise) -> add the push, clip each velocity component to
     [-2, 2] -> advance the pymunk space by ``ball_radius`` in
     ``max(4, ceil(speed / 0.25))`` equal substeps (the ball travels at most a
     quarter of its radius per substep, so it cannot tunnel through the
@@ -387,17 +442,26 @@ class PinballEnv(gym.Env):
                 space.add(shape)
         return space
 
-    def _place_ball(self, x, y, vx, vy):
-        # A fresh body per episode: no contact cache survives from the last
-        # episode, so an episode depends only on its seed and start.
+    def _place_ball(self, x, y, vx, vy, fresh: bool = False):
+        # The ball leaves the space and re-enters it at (x, y, vx, vy): Chipmunk
+        # drops every cached contact (arbiter) of a removed shape, so no
+        # warm-started impulse survives and the step depends only on the state.
+        # Reusing the body is bit-identical to a new one (tested) and cheaper;
+        # ``fresh`` builds a new body (reset does, and the test compares the two).
         if self._body is not None:
             self.space.remove(self._body, self._ball)
-        body = pymunk.Body(1.0, float("inf"))
+        if fresh or self._body is None:
+            body = pymunk.Body(1.0, float("inf"))
+            ball = pymunk.Circle(body, self.config.ball_radius)
+            ball.elasticity = 1.0
+            ball.friction = 0.0
+        else:
+            body, ball = self._body, self._ball
+            body.angular_velocity = 0.0
+            body.angle = 0.0
+            body.force = (0.0, 0.0)
         body.position = (x, y)
         body.velocity = (vx, vy)
-        ball = pymunk.Circle(body, self.config.ball_radius)
-        ball.elasticity = 1.0
-        ball.friction = 0.0
         self.space.add(body, ball)
         self._body, self._ball = body, ball
         return ball
@@ -414,7 +478,7 @@ class PinballEnv(gym.Env):
                 raise ValueError(f"options['state'] must be 4 finite numbers, got {state!r}")
             x, y, vx, vy = (float(v) for v in s)
             vx, vy = (min(max(v, -MAX_VELOCITY), MAX_VELOCITY) for v in (vx, vy))
-        ball = self._place_ball(x, y, vx, vy)
+        ball = self._place_ball(x, y, vx, vy, fresh=True)
         if state is not None and self.space.shape_query(ball):
             raise ValueError(f"options['state'] puts the ball at ({x}, {y}), overlapping the table's polygons")
         self._t = 0
@@ -422,8 +486,7 @@ class PinballEnv(gym.Env):
         return self._state.copy(), {"collision": False}
 
     def _in_target(self, p) -> bool:
-        tx, ty = self.config.target
-        return (p.x - tx) ** 2 + (p.y - ty) ** 2 < self.config.target_radius ** 2
+        return _in_target(self.config, p)
 
     def step(self, action):
         if not self.action_space.contains(action):
@@ -433,30 +496,13 @@ class PinballEnv(gym.Env):
         a = int(action)
         if self.noise > 0 and self.np_random.random() < self.noise:
             a = int(self.np_random.integers(len(ACTIONS)))
-        body = self._body
-        vx = min(max(self._state[2] + ACTIONS[a, 0], -MAX_VELOCITY), MAX_VELOCITY)
-        vy = min(max(self._state[3] + ACTIONS[a, 1], -MAX_VELOCITY), MAX_VELOCITY)
-        body.velocity = (vx, vy)
-        n = max(MIN_SUBSTEPS, math.ceil(math.hypot(vx, vy) * self.dt / self._max_substep))
-        h = self.dt / n
-        reached = False
-        for k in range(n + 1):
-            v0 = body.velocity
-            self.space.step(h)
-            if self._in_target(body.position):
-                reached = True
-                break
-            if k == n - 1 and body.velocity == v0:
-                break
-            # else the ball bounced in the last substep: move it once more, as
-            # RLPy does, or the next push could cancel the unintegrated bounce
-        v = body.velocity
-        collision = (v.x - vx) ** 2 + (v.y - vy) ** 2 > 1e-18
-        vx = min(max(v.x * DRAG, -MAX_VELOCITY), MAX_VELOCITY)
-        vy = min(max(v.y * DRAG, -MAX_VELOCITY), MAX_VELOCITY)
-        body.velocity = (vx, vy)
-        p = body.position
-        self._state = np.array([min(max(p.x, 0.0), 1.0), min(max(p.y, 0.0), 1.0), vx, vy])
+        # A fresh body at the observed state every step: no contact cache (pymunk's
+        # warm-started impulses) survives between steps, so the next state depends
+        # on the observation and the action only. The system is then Markov in
+        # (x, y, xdot, ydot), which the tabular model and PinballSimulator assume.
+        self._place_ball(*self._state)
+        self._state, reached, collision = _advance(self.space, self._body, self.config, self._state, a,
+                                                   self.dt, self._max_substep)
         self._t += 1
         if reached:
             reward = self.goal_reward
@@ -655,34 +701,272 @@ class PinballPlanner:
         return int(np.argmin(((v - want) ** 2).sum(axis=1)))
 
 
+@dataclass(frozen=True, eq=False)
+class PinballDemonstration(Demonstration):
+    """A demonstration with its collisions.
+
+    ``collisions`` : (T,) bool, ``collisions[t]`` is ``info["collision"]`` of step
+    ``t`` (the move from ``states[t]`` to ``states[t + 1]``).
+    """
+
+    collisions: np.ndarray = None
+
+    @property
+    def collision_times(self) -> np.ndarray:
+        """Indices ``t + 1`` of the first state after each colliding step ``t``."""
+        return np.flatnonzero(np.asarray(self.collisions, dtype=bool)) + 1
+
+
 def demonstrations(n: int, seed: int = 0, noise: float = NOISE, max_steps: int = MAX_STEPS,
-                   config=None, policy=None, epsilon: float = 0.0) -> list[Demonstration]:
+                   config=None, policy=None, epsilon: float = 0.0) -> list[PinballDemonstration]:
     """``n`` noisy demonstrations by ``policy`` (default :class:`PinballPlanner`).
 
     Episode ``i`` runs :class:`PinballEnv` reset with ``episode_seeds(n, seed)[i]``
     (the first ``m`` demonstrations do not depend on ``n``). ``states`` are the
     (T + 1, 4) observations, ``actions`` the demonstrator's actions before the
-    environment's action noise. With probability ``epsilon`` the demonstrator
+    environment's action noise, ``collisions`` the (T,) ``info["collision"]``
+    flags. With probability ``epsilon`` the demonstrator
     itself acts at random (the authors' experts kept epsilon = 0.3). Failed
     episodes are kept, with ``success`` False.
     """
     epsilon = _check_epsilon(epsilon)
     env = PinballEnv(config=config, noise=noise, max_steps=max_steps)
     if policy is None:
-        policy = PinballPlanner(env.config)
+        policy = _planner(env.config)
     out = []
     for s in episode_seeds(n, seed):
         obs, _ = env.reset(seed=s)
         explore = np.random.default_rng([s, 1])  # apart from the env's own draws
-        S, A = [obs], []
+        S, A, C = [obs], [], []
         done = success = False
         while not done:
             a = int(policy(obs))
             if epsilon > 0 and explore.random() < epsilon:
                 a = int(explore.integers(len(ACTIONS)))
-            obs, _, success, truncated, _ = env.step(a)
+            obs, _, success, truncated, info = env.step(a)
             S.append(obs)
             A.append(a)
+            C.append(bool(info["collision"]))
             done = success or truncated
-        out.append(Demonstration(np.array(S), np.array(A, dtype=np.int64), bool(success)))
+        out.append(PinballDemonstration(np.array(S), np.array(A, dtype=np.int64), bool(success),
+                                        np.array(C, dtype=bool)))
     return out
+
+
+_PLANNERS: dict = {}
+
+
+def _planner(config: PinballConfig) -> "PinballPlanner":
+    # The Dijkstra field costs ~0.1 s; demonstrations are drawn once per replication.
+    key = id(config)
+    if key not in _PLANNERS or _PLANNERS[key][0] is not config:
+        _PLANNERS[key] = (config, PinballPlanner(config))
+    return _PLANNERS[key][1]
+
+
+def transitions_at_collisions(transitions, demos, tolerance: int = 2):
+    """Which TSC transitions fall at a collision, and the rate expected by chance.
+
+    ``transitions`` : (demonstration index, state index t) pairs (TSC's
+    ``transitions_``); ``demos`` : :class:`PinballDemonstration` list. A transition
+    at ``t`` *coincides* with a collision if a collision time ``c`` (first state
+    after a colliding step, :attr:`PinballDemonstration.collision_times`) has
+    ``|t - c| <= tolerance``. Returns ``(hit, chance)``: ``hit`` (n_transitions,)
+    bool; ``chance`` the fraction of the times a transition can take (states 1 .. T-1
+    of every demonstration, TSC never marks the first or last) that lie within
+    ``tolerance`` of a collision, i.e. the rate of a segmentation blind to collisions.
+    """
+    if isinstance(tolerance, bool) or not isinstance(tolerance, (int, np.integer)) or tolerance < 0:
+        raise ValueError(f"tolerance must be a non-negative integer, got {tolerance!r}")
+    for i, d in enumerate(demos):
+        if getattr(d, "collisions", None) is None:
+            raise ValueError(f"demonstration {i} has no collision record (use pinball.demonstrations)")
+        if len(d.collisions) != len(d.actions):
+            raise ValueError(f"demonstration {i}: {len(d.collisions)} collision flags for {len(d.actions)} steps")
+    near = []
+    for d in demos:
+        T = len(d.actions)
+        m = np.zeros(T + 1, dtype=bool)
+        for c in d.collision_times:
+            m[max(0, c - tolerance): c + tolerance + 1] = True
+        near.append(m)
+    hit = np.zeros(len(transitions), dtype=bool)
+    for k, (i, t) in enumerate(transitions):
+        i, t = int(i), int(t)
+        if not (0 <= i < len(demos)) or not (0 <= t < len(near[i])):
+            raise ValueError(f"transition {k} = ({i}, {t}) lies outside the demonstrations")
+        hit[k] = near[i][t]
+    inner = np.concatenate([m[1:-1] for m in near])
+    chance = float(inner.mean()) if inner.size else 0.0
+    return hit, chance
+
+
+# --- the batch-domain protocol (hirl.discretize) ------------------------------
+
+class PinballSimulator:
+    """Stateless batched Pinball for model estimation and evaluation.
+
+    Follows the batch-domain protocol of :mod:`hirl.discretize`: the physics, action
+    noise, target test and step cap of :class:`PinballEnv`, on states (x, y, xdot,
+    ydot) [table units, velocity units]. Each ball of a batch is stepped in turn in one
+    pymunk space, placed as a fresh body exactly as the environment does every step, so
+    the two integrate identically (:func:`_advance`).
+
+    - :meth:`reset_batch`: the table's first start at rest (deterministic; ``rng``
+      is not drawn from, like :meth:`PinballEnv.reset`);
+    - :meth:`step_batch`: action noise as the environment's, drawn from ``rng``:
+      ``u = rng.random(n)``, then one ``rng.integers(5)`` per ball with ``u < noise``
+      in batch order; success = the centre entered the target; there is no failure
+      state. With a batch of one and the env's generator the draws are the env's, so
+      the simulator reproduces the env step for step.
+    - :meth:`valid`: the ball does not overlap a polygon (and lies in the unit square).
+
+    Cost: about as many pymunk steps as the environment (tens of thousands of
+    simulator steps per second).
+    """
+
+    n_actions = len(ACTIONS)
+    coordinate_names = ("x", "y", "xdot", "ydot")
+
+    def __init__(self, config=None, noise: float = NOISE, max_steps: int = MAX_STEPS):
+        env = PinballEnv(config=config, noise=noise, max_steps=max_steps)  # validates the arguments
+        self.config, self.noise, self.max_steps = env.config, env.noise, env.max_steps
+        self._env = env
+
+    def __repr__(self):
+        return f"PinballSimulator(noise={self.noise}, max_steps={self.max_steps})"
+
+    def __getstate__(self):  # pymunk spaces do not pickle (joblib workers rebuild them)
+        return {"config": self.config, "noise": self.noise, "max_steps": self.max_steps}
+
+    def __setstate__(self, st):
+        self.__init__(st["config"], st["noise"], st["max_steps"])
+
+    @staticmethod
+    def _check_states(states) -> np.ndarray:
+        s = np.asarray(states, dtype=np.float64)
+        if s.ndim != 2 or s.shape[1] != 4:
+            raise ValueError(f"states must have shape (n, 4), got {s.shape}")
+        if not np.all(np.isfinite(s)):
+            raise ValueError("states must be finite")
+        return s
+
+    def reset_batch(self, n: int, rng=None) -> np.ndarray:
+        """(n, 4) start states: the table's first start, at rest."""
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+            raise ValueError(f"n must be a positive integer, got {n!r}")
+        x, y = self.config.start
+        return np.tile(np.array([x, y, 0.0, 0.0]), (int(n), 1))
+
+    def step_batch(self, states, actions, rng):
+        """One step of every ball: ``(next_states (n, 4), success (n,), failure (n,))``."""
+        s = self._check_states(states)
+        n = s.shape[0]
+        a = np.asarray(actions)
+        if a.shape != (n,) or a.dtype.kind not in "iu":
+            raise ValueError(f"actions must be an integer array of shape ({n},), got {a.dtype} {a.shape}")
+        if n and (a.min() < 0 or a.max() >= len(ACTIONS)):
+            raise ValueError(f"actions must lie in 0..{len(ACTIONS) - 1}")
+        if not isinstance(rng, np.random.Generator):
+            raise TypeError(f"rng must be a numpy Generator, got {type(rng).__name__}")
+        a = a.astype(np.int64).copy()
+        if self.noise > 0 and n:
+            flip = np.flatnonzero(rng.random(n) < self.noise)
+            for i in flip:  # one draw per ball, in batch order (the env's order for n = 1)
+                a[i] = rng.integers(len(ACTIONS))
+        env = self._env
+        nxt = np.empty_like(s)
+        success = np.zeros(n, dtype=bool)
+        self.last_collision = np.zeros(n, dtype=bool)
+        for i in range(n):
+            env._place_ball(*s[i])
+            nxt[i], success[i], self.last_collision[i] = _advance(
+                env.space, env._body, self.config, s[i], int(a[i]), env.dt, env._max_substep)
+        return nxt, success, np.zeros(n, dtype=bool)
+
+    @staticmethod
+    def coordinates(states) -> np.ndarray:
+        """(n, 4) what the discretizer sees: the state (x, y, xdot, ydot) itself."""
+        return PinballSimulator._check_states(states).copy()
+
+    @staticmethod
+    def from_coordinates(X) -> np.ndarray:
+        """States (n, 4) for points ``X`` (n, 4): position clipped to the unit square,
+        each velocity component to [-2, 2]."""
+        X = np.array(X, dtype=np.float64)
+        if X.ndim != 2 or X.shape[1] != 4:
+            raise ValueError(f"coordinates must have shape (n, 4), got {X.shape}")
+        X[:, :2] = np.clip(X[:, :2], 0.0, 1.0)
+        X[:, 2:] = np.clip(X[:, 2:], -MAX_VELOCITY, MAX_VELOCITY)
+        return X
+
+    def valid(self, states) -> np.ndarray:
+        """(n,) bool: the ball (its disc) overlaps no polygon."""
+        s = self._check_states(states)
+        return _clearance(self.config, s[:, :2]) >= self.config.ball_radius
+
+
+def _clearance(config: PinballConfig, pts) -> np.ndarray:
+    """Distance from each point (n, 2) to the nearest polygon; 0 inside one."""
+    from matplotlib.path import Path
+
+    pts = np.asarray(pts, dtype=np.float64)
+    d = np.full(len(pts), np.inf)
+    for poly in config.polygons:
+        for (ax_, ay), (bx, by) in zip(poly, np.roll(poly, -1, axis=0)):
+            ex, ey = bx - ax_, by - ay
+            u = np.clip(((pts[:, 0] - ax_) * ex + (pts[:, 1] - ay) * ey) / (ex * ex + ey * ey), 0.0, 1.0)
+            d = np.minimum(d, np.hypot(pts[:, 0] - ax_ - u * ex, pts[:, 1] - ay - u * ey))
+        if len(pts):
+            d[Path(poly).contains_points(pts)] = 0.0
+    return d
+
+
+# --- the tabular representation of the chapter ---------------------------------
+
+#: Default bins per coordinate (x, y, xdot, ydot) of :func:`pinball_discretizer`.
+BINS = (10, 10, 3, 3)
+#: Velocity box cut into bins [velocity units]; beyond it the edge bins reach the
+#: +-2 bounds. With 3 bins the middle one is |v| < 0.5 (about at rest: 2.5 pushes),
+#: the outer ones moving either way; the demonstrator flies at speed 1.
+VELOCITY_BOX = 1.5
+
+
+def pinball_discretizer(bins=BINS, velocity_box: float = VELOCITY_BOX):
+    """The :class:`hirl.discretize.UniformDiscretizer` of (x, y, xdot, ydot): the unit
+    square, velocities on ``+-velocity_box`` with edge bins reaching +-2."""
+    from ..discretize import UniformDiscretizer
+
+    v = float(velocity_box)
+    if not (0 < v <= MAX_VELOCITY):
+        raise ValueError(f"velocity_box must lie in (0, {MAX_VELOCITY}], got {velocity_box!r}")
+    return UniformDiscretizer([0.0, 0.0, -v, -v], [1.0, 1.0, v, v], bins,
+                              extent_low=[0.0, 0.0, -MAX_VELOCITY, -MAX_VELOCITY],
+                              extent_high=[1.0, 1.0, MAX_VELOCITY, MAX_VELOCITY])
+
+
+def features(states) -> np.ndarray:
+    """(n, 4) float64 features for segmentation and policy learning: the state itself
+    (x, y, xdot, ydot). Under a constant push the window (x_{t-1}, x_t) is linear in
+    free flight; a bounce changes the regime, which is what the paper's C13 is about."""
+    return PinballSimulator._check_states(states).copy()
+
+
+def pinball_setup(bins=BINS, samples_per_cell: int = 8, noise: float = NOISE, irl_horizon: int = 200,
+                  demo_epsilon: float = 0.3, max_steps: int = MAX_STEPS, tsc_kwargs=None,
+                  velocity_box: float = VELOCITY_BOX):
+    """The :class:`hirl.continuous.ContinuousSetup` of the pinball chapter.
+
+    Demonstrations are :func:`demonstrations` (the planner) with random-action rate
+    ``demo_epsilon`` (0.3, the authors' noisy expert, as in the other chapters).
+    """
+    from functools import partial
+
+    from ..continuous import ContinuousSetup
+
+    return ContinuousSetup("Pinball", PinballSimulator(noise=noise, max_steps=max_steps),
+                           pinball_discretizer(bins, velocity_box),
+                           partial(demonstrations, noise=noise, max_steps=max_steps,
+                                   epsilon=_check_epsilon(demo_epsilon)),
+                           features, samples_per_cell=samples_per_cell, known_regions=None,
+                           tsc_kwargs=dict(tsc_kwargs or {}), irl_horizon=irl_horizon)
