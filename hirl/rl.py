@@ -27,6 +27,7 @@ import numba as nb
 import numpy as np
 
 from .mdp import TabularMDP, as_state_action_reward
+from .streams import epsilon_greedy, next_uniform, seed_streams
 
 __all__ = ["QLearningResult", "q_learning", "learning_rate_schedule", "evaluate_greedy"]
 
@@ -67,25 +68,6 @@ class QLearningResult:
         return self.Q.argmax(axis=2)
 
 
-# --- random numbers: one splitmix64 stream per seed --------------------------
-
-@nb.njit(cache=True, inline="always")
-def _next_uniform(state, i):
-    state[i] = (state[i] + np.uint64(0x9E3779B97F4A7C15))
-    z = state[i]
-    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
-    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
-    z = z ^ (z >> np.uint64(31))
-    return (z >> np.uint64(11)) * (1.0 / 9007199254740992.0)
-
-
-def _seed_states(seeds) -> np.ndarray:
-    return np.array(
-        [np.random.SeedSequence(int(s)).generate_state(1, np.uint64)[0] for s in seeds],
-        dtype=np.uint64,
-    )
-
-
 @nb.njit(cache=True)
 def _row_cumsum(data, indptr):
     """Cumulative sums within each CSR row (a Python loop over rows took seconds
@@ -121,33 +103,15 @@ def _run_episodes(Q, rng, alphas, e0, e1, epsilon, gamma, horizon,
         alpha = alphas[e]
         for i in range(n):
             # initial state
-            u = _next_uniform(rng, i) * init_cum[W - 1]
+            u = next_uniform(rng, i) * init_cum[W - 1]
             w = 0
             while w < W - 1 and init_cum[w] <= u:
                 w += 1
             t = 0
             while t < horizon:
                 o = obs[w]
-                if _next_uniform(rng, i) < epsilon:
-                    a = int(_next_uniform(rng, i) * A)
-                    if a >= A:
-                        a = A - 1
-                else:
-                    # greedy, ties broken uniformly at random (reservoir)
-                    best = Q[i, o, 0]
-                    a = 0
-                    ties = 1
-                    for b in range(1, A):
-                        q = Q[i, o, b]
-                        if q > best:
-                            best = q
-                            a = b
-                            ties = 1
-                        elif q == best:
-                            ties += 1
-                            if _next_uniform(rng, i) * ties < 1.0:
-                                a = b
-                w2 = _sample_row(cum, indptr, indices, w * A + a, _next_uniform(rng, i))
+                a = epsilon_greedy(Q, i, o, epsilon, rng)
+                w2 = _sample_row(cum, indptr, indices, w * A + a, next_uniform(rng, i))
                 target = reward[w, a]
                 if not terminal[w2] and segment[w2] == segment[w]:
                     o2 = obs[w2]
@@ -319,7 +283,7 @@ def q_learning(
 
     n = seeds.size
     Q = np.full((n, L, A), float(q_init))
-    rng = _seed_states(seeds)
+    rng = seed_streams(seeds)
     steps = np.zeros((n, episodes), dtype=np.int64)
     checks = np.arange(eval_every, episodes + 1, eval_every)
     curve = np.zeros((n, checks.size))

@@ -56,6 +56,7 @@ import numba as nb
 import numpy as np
 
 from .discretize import RolloutEvaluator, UniformDiscretizer
+from .streams import epsilon_greedy, next_uniform, seed_streams
 
 __all__ = ["CompiledDomain", "parking_domain", "SimulatedQResult", "simulated_q_learning",
            "region_advance", "track_progress"]
@@ -131,18 +132,6 @@ def track_progress(cells, advance) -> np.ndarray:
     return out
 
 
-# --- random numbers ----------------------------------------------------------------
-
-@nb.njit(cache=True, inline="always")
-def _uniform(streams, i):
-    streams[i] = streams[i] + np.uint64(0x9E3779B97F4A7C15)
-    z = streams[i]
-    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
-    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
-    z = z ^ (z >> np.uint64(31))
-    return (z >> np.uint64(11)) * (1.0 / 9007199254740992.0)
-
-
 @nb.njit(cache=True, inline="always")
 def _cell(x, low, width, bins, periodic, strides):
     c = 0
@@ -178,25 +167,8 @@ def _learn(step, coords, params, starts, e0, e1, Q, streams, obs, advance, rewar
             outcome = 0
             while t < T:
                 o = obs[j, c]
-                if _uniform(streams, i) < epsilon:
-                    a = int(_uniform(streams, i) * A)
-                    if a >= A:
-                        a = A - 1
-                else:
-                    best = Q[i, o, 0]
-                    a = 0
-                    ties = 1
-                    for b in range(1, A):
-                        q = Q[i, o, b]
-                        if q > best:
-                            best = q
-                            a = b
-                            ties = 1
-                        elif q == best:
-                            ties += 1
-                            if _uniform(streams, i) * ties < 1.0:
-                                a = b
-                u = _uniform(streams, i)
+                a = epsilon_greedy(Q, i, o, epsilon, streams)
+                u = next_uniform(streams, i)
                 status = step(s, a, u, params, s2)
                 c2 = c
                 j2 = j
@@ -341,8 +313,7 @@ def simulated_q_learning(domain: CompiledDomain, discretizer: UniformDiscretizer
     n, E = seeds.size, int(episodes)
     starts = np.stack([np.asarray(domain.reset_batch(E, np.random.default_rng([int(s), 1])), dtype=np.float64)
                        for s in seeds])
-    streams = np.array([np.random.SeedSequence([int(s), 2]).generate_state(1, np.uint64)[0] for s in seeds],
-                       dtype=np.uint64)
+    streams = seed_streams(seeds, 2)
     Q = np.full((n, L, A), float(q_init))
     steps = np.zeros((n, E), dtype=np.int64)
     outcome = np.zeros((n, E), dtype=np.int8)

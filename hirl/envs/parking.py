@@ -32,6 +32,8 @@ from gymnasium import spaces
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 
+from ..streams import next_uniform, seed_streams
+
 __all__ = [
     "ParkingEnv",
     "ParkingVectorEnv",
@@ -224,14 +226,7 @@ def _draw_episode(rng: np.random.Generator, config: ParkingConfig):
 
 # --- random numbers: one splitmix64 stream per car ---------------------------------
 
-@nb.njit(cache=True, inline="always")
-def _next_uniform(streams, i):
-    streams[i] = streams[i] + np.uint64(0x9E3779B97F4A7C15)
-    z = streams[i]
-    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
-    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
-    z = z ^ (z >> np.uint64(31))
-    return (z >> np.uint64(11)) * (1.0 / 9007199254740992.0)
+_next_uniform = next_uniform  # the package's splitmix64 stream (hirl.streams)
 
 
 def noise_streams(seeds) -> np.ndarray:
@@ -243,10 +238,7 @@ def noise_streams(seeds) -> np.ndarray:
     seeds = np.atleast_1d(np.asarray(seeds))
     if seeds.dtype.kind not in "iu":
         raise ValueError("noise stream seeds must be integers")
-    return np.array(
-        [np.random.SeedSequence(int(s)).generate_state(1, np.uint64)[0] for s in seeds],
-        dtype=np.uint64,
-    )
+    return seed_streams(seeds)
 
 
 # --- geometry ----------------------------------------------------------------------
