@@ -12,6 +12,10 @@ parts:
       - file: book/gmm_proof
       - file: book/feedback_controllers
       - file: book/tsc
+  - caption: Rewards over the augmented state
+    chapters:
+      - file: book/augmentation
+      - file: book/maxent_irl
   - caption: Experiments
     chapters:
       - file: book/motion_planning

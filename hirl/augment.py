@@ -38,6 +38,7 @@ from .mdp import TabularMDP
 
 __all__ = [
     "BoxRegion",
+    "region_membership",
     "progress_counts",
     "encode_progress",
     "progress_vectors",
@@ -86,8 +87,15 @@ class BoxRegion:
         return np.asarray(inside[0]) if single else inside
 
 
-def _membership(regions: Sequence, X: np.ndarray) -> np.ndarray:
-    """(k, T) bool: whether point t lies in region i."""
+def region_membership(regions: Sequence, X) -> np.ndarray:
+    """(k, n) bool: whether point ``X[t]`` (features, shape (n, p)) lies in region ``i``.
+
+    With the features of every state of a tabular MDP as ``X`` this is the
+    ``in_region`` argument of :func:`augment_mdp`.
+    """
+    X = np.asarray(X, dtype=np.float64)
+    if X.ndim == 1:
+        X = X[:, None]
     if len(regions) == 0:
         raise ValueError("at least one sub-goal region is needed")
     rows = []
@@ -144,7 +152,7 @@ def encode_progress(regions: Sequence, history) -> np.ndarray:
         raise ValueError(f"a history must have shape (T, p), got {X.shape}")
     if not np.all(np.isfinite(X)):
         raise ValueError("the history contains NaN or infinite values")
-    inside = _membership(regions, X)
+    inside = region_membership(regions, X)
     return progress_vectors(progress_counts(inside), len(regions))
 
 

@@ -62,10 +62,12 @@ from __future__ import annotations
 import warnings
 from dataclasses import dataclass, field
 
+import numba as nb
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.optimize import minimize
+from threadpoolctl import threadpool_limits
 
 from .mdp import TabularMDP, as_state_action_reward
 
@@ -88,10 +90,9 @@ __all__ = [
 
 VARIANTS = ("causal", "trajectory", "2008")
 OBJECTIVES = ("likelihood", "feature_matching")
-_STORE_Q_MAX = 4_000_000  # keep Q_t of every step below this many floats; else recompute
 
 
-# --- the MDP, checked once ------------------------------------------------------
+# --- numerics -------------------------------------------------------------------
 
 
 def logsumexp_rows(Q: np.ndarray) -> np.ndarray:
@@ -116,6 +117,175 @@ def logsumexp_rows(Q: np.ndarray) -> np.ndarray:
         for a in range(1, A):
             acc += np.exp(Q[:, a] - m)
         return np.log(acc, out=acc) + m
+
+
+# --- compiled finite-horizon passes -------------------------------------------
+# One sweep over the CSR transitions per step, with no per-step Python overhead:
+# small MDPs over long horizons are dominated by it otherwise. mode 0 is "causal"
+# (Q = r + g E[V']), modes 1 ("trajectory") and 2 ("2008") use Q = r + log E[exp V'];
+# the forward pass tilts the transitions by exp(V') / E[exp V'] in mode 1 only.
+
+
+@nb.njit(cache=True, inline="always")
+def _q_row(indptr, indices, data, Vm, r, g, mode, s, q):
+    A = q.shape[0]
+    for a in range(A):
+        row = s * A + a
+        lo, hi = indptr[row], indptr[row + 1]
+        if mode == 0:
+            acc = 0.0
+            for k in range(lo, hi):
+                acc += data[k] * Vm[indices[k]]
+            q[a] = r[s, a] + g * acc
+        else:
+            mx = -np.inf
+            for k in range(lo, hi):
+                v = Vm[indices[k]]
+                if v > mx:
+                    mx = v
+            acc = 0.0
+            for k in range(lo, hi):
+                acc += data[k] * np.exp(Vm[indices[k]] - mx)
+            q[a] = r[s, a] + mx + np.log(acc)
+
+
+@nb.njit(cache=True, inline="always")
+def _lse(q):
+    m = q[0]
+    for a in range(1, q.shape[0]):
+        if q[a] > m:
+            m = q[a]
+    if not np.isfinite(m):
+        return m
+    acc = 0.0
+    for a in range(q.shape[0]):
+        acc += np.exp(q[a] - m)
+    return m + np.log(acc)
+
+
+@nb.njit(cache=True)
+def _backward_kernel(indptr, indices, data, alive, r, g, T, mode, V):
+    """Fill V[0..T-1] (V[T] given). Returns t_s: V_t is the same array for all t <= t_s
+    (-1 if the recursion never reaches an exact fixed point).
+
+    Once V_t equals V_{t+1} bit for bit, every earlier step repeats the same arithmetic on
+    the same numbers: the remaining steps are copies, exactly. With a terminal state and
+    a long horizon this happens after a few dozen steps (the values converge
+    geometrically), which saves most of the work without any approximation.
+    """
+    S, A = r.shape
+    Vm = np.empty(S)
+    q = np.empty(A)
+    for t in range(T - 1, -1, -1):
+        for s in range(S):
+            Vm[s] = V[t + 1, s] if alive[s] else 0.0
+        same = True
+        for s in range(S):
+            _q_row(indptr, indices, data, Vm, r, g, mode, s, q)
+            v = _lse(q)
+            V[t, s] = v
+            if v != V[t + 1, s]:
+                same = False
+        if same:
+            for u in range(t):
+                for s in range(S):
+                    V[u, s] = V[t, s]
+            return t
+    return -1
+
+
+@nb.njit(cache=True)
+def _demo_log_policy(indptr, indices, data, alive, r, g, mode, V, dt, ds, da, w):
+    """sum_i w_i log pi_{t_i}(a_i | s_i) over demonstrated decisions."""
+    S, A = r.shape
+    q = np.empty(A)
+    Vm = np.empty(S)
+    total = 0.0
+    last_t = -1
+    for i in range(dt.shape[0]):  # decisions sorted by step
+        t = dt[i]
+        if t != last_t:
+            for s in range(S):
+                Vm[s] = V[t + 1, s] if alive[s] else 0.0
+            last_t = t
+        _q_row(indptr, indices, data, Vm, r, g, mode, ds[i], q)
+        total += w[i] * (q[da[i]] - V[t, ds[i]])
+    return total
+
+
+@nb.njit(cache=True)
+def _forward_kernel(indptr, indices, data, alive, r, g, c, T, mode, V, t_s,
+                    src_indptr, src_indices, src_data, per_step, D_t):
+    S, A = r.shape
+    nnz = data.shape[0]
+    rho = np.zeros((S, A))
+    D_tot = np.zeros(S)
+    D = np.zeros(S)
+    inflow = np.zeros(S)
+    Vm = np.empty(S)
+    q = np.empty(A)
+    # For t <= t_s the policy (and the tilt) are the same at every step: computed once.
+    pi_s = np.empty((S, A))
+    tilt_s = np.empty(nnz if mode == 1 else 0)
+    have_s = False
+    for t in range(T + 1):
+        for s in range(S):
+            D[s] = inflow[s]
+        for k in range(src_indptr[t], src_indptr[t + 1]):
+            D[src_indices[k]] += src_data[k]
+        for s in range(S):
+            D_tot[s] += D[s]
+        if per_step:
+            for s in range(S):
+                D_t[t, s] = D[s]
+        if t == T:
+            break
+        for s in range(S):
+            inflow[s] = 0.0
+        stationary = t <= t_s
+        if stationary and not have_s:
+            for s in range(S):
+                Vm[s] = V[t + 1, s] if alive[s] else 0.0
+            for s in range(S):
+                _q_row(indptr, indices, data, Vm, r, g, mode, s, q)
+                for a in range(A):
+                    pi_s[s, a] = np.exp(q[a] - V[t, s])
+                    if mode == 1:
+                        row = s * A + a
+                        log_e = q[a] - r[s, a]
+                        for k in range(indptr[row], indptr[row + 1]):
+                            tilt_s[k] = data[k] * np.exp(Vm[indices[k]] - log_e)
+            have_s = True
+        if not stationary:
+            for s in range(S):
+                Vm[s] = V[t + 1, s] if alive[s] else 0.0
+        for s in range(S):
+            if not alive[s] or D[s] == 0.0:
+                continue
+            if not stationary:
+                _q_row(indptr, indices, data, Vm, r, g, mode, s, q)
+            vs = V[t, s]
+            for a in range(A):
+                p = pi_s[s, a] if stationary else np.exp(q[a] - vs)
+                x = D[s] * p
+                rho[s, a] += x
+                row = s * A + a
+                if mode == 1:
+                    if stationary:
+                        for k in range(indptr[row], indptr[row + 1]):
+                            inflow[indices[k]] += c * x * tilt_s[k]
+                    else:
+                        log_e = q[a] - r[s, a]  # log E[exp V(s')]
+                        for k in range(indptr[row], indptr[row + 1]):
+                            j = indices[k]
+                            inflow[j] += c * x * data[k] * np.exp(Vm[j] - log_e)
+                else:
+                    for k in range(indptr[row], indptr[row + 1]):
+                        inflow[indices[k]] += c * x * data[k]
+    return rho, D_tot
+
+
+# --- the MDP, checked once ------------------------------------------------------
 
 
 class _Problem:
@@ -160,12 +330,14 @@ class _Problem:
         self.mdp, self.variant = mdp, variant
         self.S, self.A, self.T, self.g = S, A, (None if T is None else int(T)), g
         self.P = P
-        self.PT = sp.csr_array(P.T)
         self.alive = ~np.asarray(mdp.terminal, dtype=bool)
         self.cols = P.indices.astype(np.int64)
         self.row_of_nnz = np.repeat(np.arange(S * A), np.diff(P.indptr))
         self.starts = P.indptr[:-1].astype(np.int64)
         self._V_warm = None  # warm start of discounted soft value iteration
+        # what the compiled finite-horizon passes take
+        self.mode = {"causal": 0, "trajectory": 1, "2008": 2}[variant]
+        self.kernel_args = (P.indptr.astype(np.int64), self.cols, P.data, self.alive)
 
     # one soft Bellman backup: Q from the next step's values
     def q_from(self, r: np.ndarray, V_next: np.ndarray):
@@ -181,14 +353,6 @@ class _Problem:
         m = np.maximum.reduceat(Vi, self.starts)
         s = np.add.reduceat(self.P.data * np.exp(Vi - m[self.row_of_nnz]), self.starts)
         return m + np.log(s)
-
-    def flow(self, rho: np.ndarray, V_next=None, logE=None) -> np.ndarray:
-        """Where state-action mass rho (S, A) goes: (S,), tilted for 'trajectory'."""
-        if self.variant != "trajectory":
-            return self.PT @ rho.ravel()
-        Vm = np.where(self.alive, V_next, 0.0)
-        w = self.P.data * np.exp(Vm[self.cols] - logE[self.row_of_nnz]) * rho.ravel()[self.row_of_nnz]
-        return np.bincount(self.cols, weights=w, minlength=self.S)
 
 
 @dataclass
@@ -206,16 +370,14 @@ class SoftValues:
     variant: str
     reward: np.ndarray
     problem: _Problem = field(repr=False)
-    Q: np.ndarray | None = field(default=None, repr=False)  # (T, S, A) or (S, A) when kept
-    logE: np.ndarray | None = field(default=None, repr=False)
+    Q: np.ndarray | None = field(default=None, repr=False)  # (S, A), discounted only
     n_iter: int = 0
+    stationary_until: int = -1  # V_t is identical for all t <= this step (finite horizon)
 
     def q(self, t: int | None = None) -> np.ndarray:
-        """Q_t (S, A) (t ignored when discounted)."""
+        """Q_t (S, A) (t ignored when discounted), recomputed from V_{t+1}."""
         if self.problem.T is None:
             return self.Q
-        if self.Q is not None:
-            return self.Q[t]
         return self.problem.q_from(self.reward, self.V[t + 1])[0]
 
     def log_policy(self, t: int | None = None) -> np.ndarray:
@@ -273,25 +435,15 @@ def _backward(prob: _Problem, r: np.ndarray, tol: float = 1e-12, max_iter: int =
         V = logsumexp_rows(Q)
         prob._V_warm = V.copy()
         if demo_at is not None:
-            s, a, w = demo_at
+            _, s, a, w = demo_at
             ll = float(np.sum(w * (Q[s, a] - V[s])))
         return SoftValues(V, prob.variant, r, prob, Q=Q, n_iter=it), ll
-    V = np.empty((T + 1, S))
-    V[T] = 0.0
-    keep = T * S * A <= _STORE_Q_MAX
-    Qs = np.empty((T, S, A)) if keep else None
-    logEs = np.empty((T, S * A)) if (keep and prob.variant == "trajectory") else None
-    for t in range(T - 1, -1, -1):
-        Q, logE = prob.q_from(r, V[t + 1])
-        V[t] = logsumexp_rows(Q)
-        if keep:
-            Qs[t] = Q
-            if logEs is not None:
-                logEs[t] = logE
-        if demo_at is not None and demo_at[t] is not None:
-            s, a, w = demo_at[t]
-            ll += float(np.sum(w * (Q[s, a] - V[t, s])))
-    return SoftValues(V, prob.variant, r, prob, Q=Qs, logE=logEs, n_iter=T), ll
+    V = np.zeros((T + 1, S))
+    t_s = _backward_kernel(*prob.kernel_args, r, prob.g, T, prob.mode, V)
+    if demo_at is not None:
+        dt, ds, da, w = demo_at
+        ll = _demo_log_policy(*prob.kernel_args, r, prob.g, prob.mode, V, dt, ds, da, w)
+    return SoftValues(V, prob.variant, r, prob, n_iter=T, stationary_until=int(t_s)), ll
 
 
 def _forward(sv: SoftValues, sources, discounted: bool = True, per_step: bool = False):
@@ -331,43 +483,30 @@ def _forward(sv: SoftValues, sources, discounted: bool = True, per_step: bool = 
         return rho, D, None
     if sp.issparse(sources):
         src = sp.csr_array(sources)
-        if src.shape != (T + 1, S):
-            raise ValueError(f"sources must have shape ({T + 1}, {S})")
     else:
-        src = np.asarray(sources, dtype=np.float64)
-    rho_tot = np.zeros((S, A))
-    D_tot = np.zeros(S)
-    D_t = np.zeros((T + 1, S)) if per_step else None
-    inflow = np.zeros(S)
-    for t in range(T + 1):
-        if sp.issparse(src):
-            lo, hi = src.indptr[t], src.indptr[t + 1]
-            D = inflow.copy()
-            np.add.at(D, src.indices[lo:hi], src.data[lo:hi])
-        else:
-            D = inflow + src if t == 0 else inflow
-        D_tot += D
-        if per_step:
-            D_t[t] = D
-        if t == T:
-            break
-        logpi = sv.log_policy(t)
-        rho = np.where(alive, D, 0.0)[:, None] * np.exp(logpi)
-        rho_tot += rho
-        if sv.variant == "trajectory":
-            logE = sv.logE[t] if sv.logE is not None else prob.q_from(sv.reward, sv.V[t + 1])[1]
-            inflow = c * prob.flow(rho, sv.V[t + 1], logE)
-        else:
-            inflow = c * prob.flow(rho)
-    return rho_tot, D_tot, D_t
+        x = np.asarray(sources, dtype=np.float64)
+        nz = np.flatnonzero(x)
+        src = sp.csr_array((x[nz], (np.zeros(nz.size, dtype=np.int64), nz)), shape=(T + 1, S))
+    if src.shape != (T + 1, S):
+        raise ValueError(f"sources must have shape ({T + 1}, {S})")
+    D_t = np.zeros((T + 1, S) if per_step else (1, S))
+    rho, D = _forward_kernel(*prob.kernel_args, sv.reward, prob.g, c, T, prob.mode, sv.V,
+                             sv.stationary_until,
+                             src.indptr.astype(np.int64), src.indices.astype(np.int64),
+                             src.data.astype(np.float64), per_step, D_t)
+    return rho, D, (D_t if per_step else None)
 
 
 # --- public passes --------------------------------------------------------------
 
 
-def soft_values(mdp: TabularMDP, reward, variant: str = "causal", tol: float = 1e-10,
-                max_iter: int = 100_000) -> SoftValues:
-    """The soft backward pass for ``reward`` (S,) or (S, A): soft values and policy."""
+def soft_values(mdp: TabularMDP, reward, variant: str = "causal", tol: float = 1e-12,
+                max_iter: int = 1000) -> SoftValues:
+    """The soft backward pass for ``reward`` (S,) or (S, A): soft values and policy.
+
+    ``tol`` and ``max_iter`` apply to the discounted (infinite-horizon) case, solved by
+    soft policy iteration to a relative change of ``tol``.
+    """
     prob = _Problem(mdp, variant)
     r = as_state_action_reward(mdp, reward)
     return _backward(prob, r, tol, max_iter)[0]
@@ -380,7 +519,7 @@ def soft_policy(mdp: TabularMDP, reward, variant: str = "causal", **kw) -> np.nd
 
 def expected_state_visitation(mdp: TabularMDP, reward, *, variant: str = "causal", initial=None,
                               state_action: bool = False, per_step: bool = False,
-                              discounted: bool = True, tol: float = 1e-10) -> np.ndarray:
+                              discounted: bool = True, tol: float = 1e-12) -> np.ndarray:
     """Expected visitation of the MaxEnt policy of ``reward`` (backward then forward pass).
 
     Parameters
@@ -505,17 +644,9 @@ class Demonstrations:
         np.add.at(c, (self.s, self.a), discount ** self.t / self.n)
         return c
 
-    def by_step(self, T: int | None):
-        """Per-step (s, a, w) of the decisions (finite horizon), or all at once."""
-        w = np.full(self.s.shape, 1.0 / self.n)
-        if T is None:
-            return (self.s, self.a, w)
-        bounds = np.searchsorted(self.t, np.arange(T + 1))
-        out = []
-        for t in range(T):
-            lo, hi = bounds[t], bounds[t + 1]
-            out.append((self.s[lo:hi], self.a[lo:hi], w[lo:hi]) if hi > lo else None)
-        return out
+    def decisions(self):
+        """(t, s, a, w) of every decision, sorted by step; w = 1/N."""
+        return self.t, self.s, self.a, np.full(self.s.shape, 1.0 / self.n)
 
 
 def _sources(prob: _Problem, demos: Demonstrations, objective: str):
@@ -570,7 +701,7 @@ def _objective(prob: _Problem, r: np.ndarray, demos: Demonstrations, objective: 
     if objective == "feature_matching" and prob.variant != "causal":
         raise ValueError("objective 'feature_matching' is the dual of maximum causal entropy: use variant='causal'")
     causal_ll = objective == "likelihood" and prob.variant == "causal"
-    demo_at = demos.by_step(prob.T) if causal_ll else None
+    demo_at = demos.decisions() if causal_ll else None
     sv, ll = _backward(prob, r, tol, demo_at=demo_at)
     if src is None:
         src = _sources(prob, demos, objective)
@@ -678,8 +809,7 @@ def _base(aug, base_features):
 
 def plain_features(aug, base_features):
     """Base state features on the augmented states, blind to progress: (S(k+1), d)."""
-    F = _base(aug, base_features)
-    return F[aug.base_state] if sp.issparse(F) else F[aug.base_state]
+    return _base(aug, base_features)[aug.base_state]
 
 
 def progress_features(aug, base_features):
@@ -767,8 +897,13 @@ class MaxEntIRL:
             f = -value + 0.5 * l2 * float(theta @ theta)
             return f, -g + l2 * theta
 
-        res = minimize(fun, theta0, jac=True, method="L-BFGS-B",
-                       options={"maxiter": int(self.max_iter), "gtol": float(self.tol), "ftol": 1e-12})
+        # L-BFGS-B makes many tiny BLAS calls; a multi-threaded BLAS spends far longer
+        # waking its threads than computing them (14 ms instead of 0.1 ms per iteration
+        # measured on 2 cores), so the fit runs with one BLAS thread.
+        with threadpool_limits(limits=1, user_api="blas"):
+            res = minimize(fun, theta0, jac=True, method="L-BFGS-B",
+                           options={"maxiter": int(self.max_iter), "gtol": float(self.tol),
+                                    "ftol": 1e-12})
         self.theta_ = res.x
         value, g_r, _ = _objective(prob, feats.reward(res.x), demos, self.objective)
         emp = demos.counts(prob.S, prob.A, 1.0 if (self.objective == "likelihood" and self.variant == "causal")

@@ -9,7 +9,8 @@ import scipy.sparse as sp
 from gymnasium.utils.env_checker import check_env
 
 from hirl.augment import (AugmentedMDP, BoxRegion, ProgressWrapper, augment_mdp, encode_progress,
-                          grid_cell_mdp, progress_counts, progress_vectors)
+                          grid_cell_mdp, progress_counts, progress_vectors,
+                          region_membership)
 from hirl.envs import GridWorldEnv
 from hirl.envs.gridworld import ACTIONS
 from hirl.mdp import TabularMDP, sample_trajectories
@@ -85,6 +86,9 @@ def _goal_regions(env, model):
     R = np.zeros((len(env.goals), model.n_cells), dtype=bool)
     for i, g in enumerate(env.goals):
         R[i, model.cell_index(g)] = True
+    # the same from regions over the cells' (row, col) features
+    regions = [BoxRegion.around(g, 0.5) for g in env.goals]
+    np.testing.assert_array_equal(region_membership(regions, model.cells), R)
     return R
 
 

@@ -436,3 +436,32 @@ def test_non_stochastic_transitions_and_zero_horizon_are_rejected():
         expected_state_visitation(zero, np.zeros(3))
     with pytest.raises(ValueError, match="reward has shape"):
         expected_state_visitation(good, np.zeros(4))
+
+
+@pytest.mark.parametrize("variant", ["causal", "trajectory"])
+def test_long_horizon_passes_equal_a_plain_recursion(variant):
+    """The compiled passes (which copy V once it stops changing) against a numpy loop."""
+    mdp, F, theta = room_problem(0.1)
+    mdp = mdp.with_horizon(120)
+    r = F @ theta - 2.0  # costly enough that the soft values converge (log 4 < 2.7)
+    sv = soft_values(mdp, r, variant)
+    assert 0 <= sv.stationary_until < 100  # the shortcut was taken
+    R = np.repeat(r[:, None], 4, axis=1)
+    for t in range(mdp.horizon):
+        q = sv.problem.q_from(R, sv.V[t + 1])[0]
+        np.testing.assert_allclose(sv.V[t], logsumexp_rows(q), rtol=1e-13, atol=1e-13)
+    pi = sv.policy()
+    P = mdp.dense()
+    D = np.zeros((mdp.horizon + 1, mdp.n_states))
+    D[0] = mdp.initial
+    for t in range(mdp.horizon):
+        rho = (D[t] * ~mdp.terminal)[:, None] * pi[t]
+        if variant == "trajectory":  # tilted transitions
+            Vm = np.where(mdp.terminal, 0.0, sv.V[t + 1])
+            tilt = P * np.exp(Vm)[None, None, :]
+            tilt /= tilt.sum(axis=2, keepdims=True)
+            D[t + 1] = np.einsum("sa,sax->x", rho, tilt)
+        else:
+            D[t + 1] = np.einsum("sa,sax->x", rho, P)
+    np.testing.assert_allclose(expected_state_visitation(mdp, r, variant=variant, per_step=True), D,
+                               atol=1e-12)
