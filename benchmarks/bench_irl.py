@@ -28,6 +28,11 @@ The problem, chosen so that both implementations compute exactly the same model:
   its default stopping rule (largest parameter change below eps = 1e-5); hirl uses
   L-BFGS-B to a gradient of 1e-8.
 
+The ratio per fit mixes two things, the cost of one gradient (a backward and a forward
+pass: sparse, compiled and exact-shortcut here, dense in irl-maxent) and the number of
+gradients each optimizer needs; the column "/eval" gives the first alone (time per
+gradient evaluation of the peer over ours).
+
 Agreement is checked on the fitted parameters (largest absolute difference) and on
 the expected state visitation of the two fitted rewards. hirl's time is the median of
 three fits (it is short); the peer's is one fit.
@@ -123,7 +128,7 @@ def main():
     rows = []
     last_peer = None
     print(f"{'grid':>6} {'S':>5} {'T':>5} {'demos':>5} | {'hirl s':>8} {'evals':>5} | "
-          f"{'peer s':>9} {'steps':>6} | {'ratio':>6} | {'max |dtheta|':>12} {'max |dD|':>9}")
+          f"{'peer s':>9} {'steps':>6} | {'ratio':>6} {'/eval':>6} | {'max |dtheta|':>12} {'max |dD|':>9}")
     for n in SIZES:
         mdp, F, goal, st, ac, L = problem(n)
         times = []
@@ -134,6 +139,7 @@ def main():
         t_hirl = float(np.median(times))
         row = dict(n=n, S=mdp.n_states, T=mdp.horizon, demos=len(L), hirl_s=t_hirl,
                    hirl_evals=est.n_evals_, peer_s=np.nan, peer_steps=0, ratio=np.nan,
+                   ratio_per_eval=np.nan,
                    dtheta=np.nan, dD=np.nan, peer_note="")
         projected = None if last_peer is None else last_peer[1] * (mdp.n_states / last_peer[0]) ** 3
         if projected is None or projected <= args.peer_budget:
@@ -141,13 +147,15 @@ def main():
             D_h = expected_state_visitation(mdp, F @ est.theta_)
             D_p = expected_state_visitation(mdp, F @ theta_p)
             row.update(peer_s=t_peer, peer_steps=steps, ratio=t_peer / t_hirl,
+                       ratio_per_eval=(t_peer / steps) / (t_hirl / est.n_evals_),
                        dtheta=float(np.max(np.abs(theta_p - est.theta_))),
                        dD=float(np.max(np.abs(D_h - D_p))))
             last_peer = (mdp.n_states, t_peer)
         else:
             row["peer_note"] = f"not run (projected {projected:.0f} s)"
         rows.append(row)
-        peer = (f"{row['peer_s']:9.2f} {row['peer_steps']:6d} | {row['ratio']:5.1f}x | "
+        peer = (f"{row['peer_s']:9.2f} {row['peer_steps']:6d} | {row['ratio']:5.1f}x "
+                f"{row['ratio_per_eval']:5.1f}x | "
                 f"{row['dtheta']:12.2e} {row['dD']:9.2e}") if row["peer_steps"] else \
             f"{row['peer_note']:>40}"
         print(f"{n:>3}x{n:<2} {row['S']:5d} {row['T']:5d} {row['demos']:5d} | {t_hirl:8.3f} "
@@ -180,7 +188,7 @@ def main():
     print(f"answers agree (max |dtheta| < 1e-2 wherever both ran): {agree}")
     r20 = [r for r in rows if r["n"] == 20 and r["peer_steps"]]
     if r20:
-        print(f"ratio at 20x20: {r20[0]['ratio']:.1f}x")
+        print(f"ratio at 20x20: {r20[0]['ratio']:.1f}x per fit, {r20[0]['ratio_per_eval']:.1f}x per gradient")
     print(f"plot: {OUT / 'bench_irl.png'}; table: {OUT / 'bench_irl.csv'}")
 
 

@@ -40,11 +40,12 @@ Objectives (``objective``, for fitting)
     :func:`log_likelihood`). For ``"trajectory"`` it is ``log P(d | s_0)`` up to the
     dynamics' log-probabilities, with gradient empirical minus (tilted) expected counts.
 ``"feature_matching"`` (``"causal"`` only) -- Ziebart's (2010) dual of maximum causal
-    entropy, ``sum_t gamma^t r(s_t,a_t) - V_0(s_0)``: the causal log-likelihood with each
-    realised ``V_{t+1}(s_{t+1})`` replaced by its expectation given ``(s_t, a_t)``. It is
+    entropy, ``sum_t gamma^t r(s_t,a_t) - V_0(s_0)`` (plus ``gamma^L V_L(s_L)`` for a
+    demonstration cut short at step L). With discount 1 it is the causal log-likelihood
+    with each realised ``V_{t+1}(s_{t+1})`` replaced by its expectation given
+    ``(s_t, a_t)``, so it equals the likelihood when the dynamics are deterministic. It is
     concave and its gradient is exactly the classical empirical minus expected
-    (discounted) feature counts from the demonstrated start states; it equals the
-    likelihood when the dynamics are deterministic.
+    (discounted) feature counts from the demonstrated start states.
 
 Conventions
 -----------
