@@ -175,6 +175,16 @@ def evaluate_greedy(mdp: TabularMDP, Q: np.ndarray, true_reward, observation=Non
                      mdp.terminal, T, mdp.n_actions)
 
 
+def check_learner_settings(epsilon: float, learning_rate: float, discount: float) -> None:
+    """The checks every Q-learner of the package makes on its settings."""
+    if not 0.0 <= epsilon <= 1.0:
+        raise ValueError(f"epsilon must lie in [0, 1], got {epsilon}")
+    if not 0.0 < learning_rate <= 1.0:
+        raise ValueError(f"learning_rate must lie in (0, 1], got {learning_rate}")
+    if not 0.0 <= discount <= 1.0:
+        raise ValueError(f"discount must lie in [0, 1], got {discount}")
+
+
 def _observation(mdp, observation, n_obs=None):
     if observation is None:
         obs = np.arange(mdp.n_states, dtype=np.int64)
@@ -254,12 +264,7 @@ def q_learning(
         raise ValueError(f"episodes must be a positive integer, got {episodes!r}")
     if isinstance(eval_every, bool) or int(eval_every) != eval_every or eval_every < 1:
         raise ValueError(f"eval_every must be a positive integer, got {eval_every!r}")
-    if not 0.0 <= epsilon <= 1.0:
-        raise ValueError(f"epsilon must lie in [0, 1], got {epsilon}")
-    if not 0.0 < learning_rate <= 1.0:
-        raise ValueError(f"learning_rate must lie in (0, 1], got {learning_rate}")
-    if not 0.0 <= discount <= 1.0:
-        raise ValueError(f"discount must lie in [0, 1], got {discount}")
+    check_learner_settings(epsilon, learning_rate, discount)
     if decay_n0 is not None and decay_n0 < 0:
         raise ValueError(f"decay_n0 must be non-negative, got {decay_n0}")
     episodes = int(episodes)

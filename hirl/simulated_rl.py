@@ -56,6 +56,7 @@ import numba as nb
 import numpy as np
 
 from .discretize import RolloutEvaluator, UniformDiscretizer
+from .rl import check_learner_settings
 from .streams import epsilon_greedy, next_uniform, seed_streams
 
 __all__ = ["CompiledDomain", "parking_domain", "SimulatedQResult", "simulated_q_learning",
@@ -265,12 +266,7 @@ def simulated_q_learning(domain: CompiledDomain, discretizer: UniformDiscretizer
     for name, v in (("episodes", episodes), ("eval_every", eval_every), ("eval_episodes", eval_episodes)):
         if isinstance(v, bool) or int(v) != v or v < 1:
             raise ValueError(f"{name} must be a positive integer, got {v!r}")
-    if not 0.0 <= epsilon <= 1.0:
-        raise ValueError(f"epsilon must lie in [0, 1], got {epsilon}")
-    if not 0.0 < learning_rate <= 1.0:
-        raise ValueError(f"learning_rate must lie in (0, 1], got {learning_rate}")
-    if not 0.0 <= discount <= 1.0:
-        raise ValueError(f"discount must lie in [0, 1], got {discount}")
+    check_learner_settings(epsilon, learning_rate, discount)
     C, A = discretizer.n_cells, int(domain.n_actions)
     if advance is None:
         adv = np.zeros((1, C), dtype=np.int64)
