@@ -70,7 +70,7 @@ import scipy.sparse.linalg as spla
 from scipy.optimize import minimize
 from threadpoolctl import threadpool_limits
 
-from .mdp import TabularMDP, as_state_action_reward
+from .mdp import TabularMDP, as_state_action_reward, check_transitions
 
 __all__ = [
     "VARIANTS",
@@ -303,16 +303,7 @@ class _Problem:
             raise ValueError(f"transitions have shape {P.shape}, expected (S*A, S) = ({S * A}, {S})")
         P.eliminate_zeros()
         # A TabularMDP built by hand (not by create) may hold anything: check the basics.
-        if P.nnz and (not np.all(np.isfinite(P.data)) or P.data.min() < 0):
-            raise ValueError("transitions contain negative, NaN or infinite probabilities")
-        sums = np.asarray(P.sum(axis=1)).ravel()
-        bad = np.flatnonzero(np.abs(sums - 1.0) > 1e-6)
-        if bad.size:
-            s, a = divmod(int(bad[0]), A)
-            raise ValueError(
-                f"transitions are not stochastic: P(.|s={s}, a={a}) sums to {sums[bad[0]]:.6g} "
-                f"(transition rows must sum to 1; {bad.size} rows do not)"
-            )
+        check_transitions(P, A)
         T = mdp.horizon
         if T is not None and (isinstance(T, bool) or int(T) != T or T < 1):
             raise ValueError(f"horizon must be a positive integer (or None), got {T!r}")

@@ -26,6 +26,7 @@ __all__ = [
     "greedy_policy",
     "sample_trajectories",
     "as_state_action_reward",
+    "check_transitions",
 ]
 
 _ATOL = 1e-8
@@ -34,6 +35,21 @@ _ATOL = 1e-8
 def _check_finite(name: str, x: np.ndarray) -> None:
     if not np.all(np.isfinite(x)):
         raise ValueError(f"{name} contains NaN or infinite values")
+
+
+def check_transitions(P, n_actions: int) -> None:
+    """Raise if the CSR rows (S*A, S) are not probability distributions."""
+    _check_finite("transitions", P.data)
+    if P.data.size and P.data.min() < 0:
+        raise ValueError("transitions contain negative probabilities")
+    row_sums = np.asarray(P.sum(axis=1)).ravel()
+    bad = np.flatnonzero(np.abs(row_sums - 1.0) > 1e-6)
+    if bad.size:
+        s, a = divmod(int(bad[0]), n_actions)
+        raise ValueError(
+            f"transitions are not stochastic: rows must sum to 1, but P(.|s={s}, a={a}) sums to "
+            f"{row_sums[bad[0]]:.6g} ({bad.size} rows do not)"
+        )
 
 
 def _as_csr(transitions, n_states: int | None = None, n_actions: int | None = None):
@@ -107,17 +123,7 @@ class TabularMDP:
         n_actions: int | None = None,
     ) -> "TabularMDP":
         P, S, A = _as_csr(transitions, n_actions=n_actions)
-        _check_finite("transitions", P.data)
-        if P.data.size and P.data.min() < 0:
-            raise ValueError("transitions contain negative probabilities")
-        row_sums = np.asarray(P.sum(axis=1)).ravel()
-        bad = np.flatnonzero(np.abs(row_sums - 1.0) > 1e-6)
-        if bad.size:
-            s, a = divmod(int(bad[0]), A)
-            raise ValueError(
-                f"transition rows must sum to 1: P(.|s={s}, a={a}) sums to "
-                f"{row_sums[bad[0]]:.6g} ({bad.size} rows are not stochastic)"
-            )
+        check_transitions(P, A)
         p0 = np.asarray(initial, dtype=np.float64)
         if p0.shape != (S,):
             raise ValueError(f"initial distribution has shape {p0.shape}, expected ({S},)")
