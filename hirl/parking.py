@@ -61,6 +61,7 @@ from .envs.parking import (
 )
 
 __all__ = ["Demonstration", "demonstrate", "episode_seeds", "demonstrator_actions", "parking_discretizer",
+           "ParkingCondition", "run_parking_condition", "svm_success", "PARKING_METHODS",
            "PHASES"]
 
 PHASES = ("pull up", "reverse, right lock", "reverse, left lock", "align and stop")
@@ -391,3 +392,166 @@ def parking_discretizer(gap: float = GAP, *, x_width: float = 0.1, y_bins_in_slo
     extent_high = [ROOM_XMAX, ROOM_YMAX, lo_t + 2 * np.pi, MAX_SPEED + dv / 2]
     return UniformDiscretizer(low, high, bins, periodic=[False, False, True, False],
                               extent_low=extent_low, extent_high=extent_high)
+
+
+# --- one experimental condition ---------------------------------------------------------
+
+PARKING_METHODS = ("RL", "IRL", "TSC+Endpoints", "HIRL")
+SVM_KERNELS = ("linear", "rbf")
+
+
+@dataclass(eq=False)
+class ParkingCondition:
+    """What :func:`run_parking_condition` returns for one (gap, noise, demonstrations) setting.
+
+    runs : (observation, method) -> :class:`hirl.simulated_rl.SimulatedQResult`,
+        observation "FO" (x, y, theta, v) or "PO" (x, y, theta).
+    svm : (observation, kernel) -> (n_seeds,) success rates of the direct policy
+        learners (one fresh demonstration set per seed).
+    rewards : method -> (reward, success_reward, advance) handed to the learner.
+    demos : the demonstrations the rewards were learned from.
+    tsc : the fitted :class:`hirl.segmentation.TransitionStateClustering` (None if no
+        method needed it). regions : (k, C) bool sub-goal cells, the success set last.
+    fit_seconds : method -> wall time of its reward fit.
+    """
+
+    gap: float
+    noise: float
+    n_demos: int
+    runs: dict
+    svm: dict
+    rewards: dict
+    demos: list
+    tsc: object
+    regions: np.ndarray | None
+    checks: np.ndarray
+    fit_seconds: dict
+
+
+def _po_map(disc):
+    """(C,) index of each cell's (x, y, theta) sub-cell: the PO learner's view."""
+    _, po = disc.project([0, 1, 2])
+    return po
+
+
+def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: int = 5, demo_seed: int = 0,
+                          seeds=range(10), episodes: int = 2000, methods=PARKING_METHODS,
+                          observations=("FO", "PO"), svm_kernels=SVM_KERNELS, svm_demos: int | None = None,
+                          grid=None, samples_per_cell: int = 8, irl_horizon: int = 80, discount: float = 0.9,
+                          epsilon: float = 0.3, learning_rate: float = 0.1, eval_every: int = 50,
+                          eval_episodes: int = 100, eval_seed: int = 2016, model=None) -> ParkingCondition:
+    """Every method of the parking chapter on one task setting, in the real simulator.
+
+    The learned rewards (IRL, TSC+Endpoints, HIRL) come from one demonstration set,
+    ``demonstrate(n_demos, demo_seed, gap=gap, noise=noise)``; the Q-learners
+    (:func:`hirl.simulated_rl.simulated_q_learning`) are independent per seed; the
+    direct policy learners get ``demonstrate(svm_demos or n_demos, 1000 + seed)`` per
+    seed. MaxEnt needs a model of the cells, estimated from this setting's simulator
+    (``samples_per_cell``; pass ``model`` to reuse one) — the learners never act on
+    it. ``grid`` are the keyword arguments of :func:`parking_discretizer`. The
+    sub-goals are found by TSC on the body-centre (x, y, theta) of the
+    demonstrations and hold for every speed, so the PO learner is not handed the
+    speed it must not see (the chapter "Parallel parking" explains each choice).
+    """
+    import time
+
+    from . import continuous as HC
+    from .discretize import estimate_model
+    from .envs.parking import ParkingSimulator
+    from .simulated_rl import parking_domain, region_advance, simulated_q_learning
+
+    methods = tuple(methods)
+    unknown = set(methods) - set(PARKING_METHODS)
+    if unknown:
+        raise ValueError(f"unknown methods {sorted(unknown)}; choose from {PARKING_METHODS}")
+    bad_obs = set(observations) - {"FO", "PO"}
+    if bad_obs:
+        raise ValueError(f"observations must be 'FO' and/or 'PO', got {sorted(bad_obs)}")
+    bad_k = set(svm_kernels) - set(SVM_KERNELS)
+    if bad_k:
+        raise ValueError(f"svm_kernels must be among {SVM_KERNELS}, got {sorted(bad_k)}")
+    seeds = np.atleast_1d(np.asarray(list(seeds) if not isinstance(seeds, np.ndarray) else seeds))
+    if seeds.size == 0 or seeds.dtype.kind not in "iu":
+        raise ValueError("seeds must be a non-empty sequence of integers")
+    sim = ParkingSimulator(gap=gap, noise=noise)     # validates gap and noise
+    disc = parking_discretizer(gap, **(grid or {}))
+    po_map = _po_map(disc)
+    C = disc.n_cells
+    learned = [m for m in methods if m != "RL"]
+    demos, tsc, regions, fit_seconds = [], None, None, {}
+    rewards = {}
+    if "RL" in methods:
+        rewards["RL"] = (None, 1.0, None)
+    if learned:
+        demos = demonstrate(n_demos, seed=demo_seed, gap=gap, noise=noise)
+        if model is None:
+            model = estimate_model(sim, disc, samples_per_cell=samples_per_cell, seed=0)
+        feat = lambda S: sim.coordinates(np.asarray(S))[:, :3]
+        setup = HC.ContinuousSetup("parking", sim, disc, None, feat, irl_horizon=irl_horizon)
+        st, ac = HC.demo_cells(model, sim, demos)
+        W = model.mdp.n_states
+        if "IRL" in methods:
+            t0 = time.perf_counter()
+            irl = HC.irl_problem(model, st, ac, discount, irl_horizon)
+            fit_seconds["IRL"] = time.perf_counter() - t0
+            rewards["IRL"] = (irl.reward[:C, 0], 0.0, None)
+        if "TSC+Endpoints" in methods or "HIRL" in methods:
+            tsc, R_full, centres = HC.learned_regions(setup, demos, random_state=demo_seed)
+            # the same regions for every speed: membership of the (x, y, theta) sub-cell
+            R_po = np.zeros((R_full.shape[0], po_map.max() + 1), dtype=bool)
+            for i in range(R_full.shape[0]):
+                R_po[i, po_map[R_full[i]]] = True
+            regions = R_po[:, po_map]
+            adv = region_advance(regions)                 # (k + 1, C)
+            P = adv.shape[0]
+            table = lambda r: np.stack([r[j * W: j * W + C, 0] for j in range(P)])
+            if "TSC+Endpoints" in methods:
+                tsce = HC.tsc_endpoints_problem(model, regions, centres, setup.centre_features())
+                rewards["TSC+Endpoints"] = (table(tsce.reward), 0.0, adv)
+            if "HIRL" in methods:
+                t0 = time.perf_counter()
+                hirl = HC.hirl_problem(model, st, ac, regions, discount, irl_horizon)
+                fit_seconds["HIRL"] = time.perf_counter() - t0
+                rewards["HIRL"] = (table(hirl.reward), 0.0, adv)
+        rewards = {m: rewards[m] for m in methods}
+    dom = parking_domain(sim)
+    runs = {}
+    for o in observations:
+        base = np.arange(C) if o == "FO" else po_map
+        L0 = int(base.max()) + 1
+        for m, (r, succ, a) in rewards.items():
+            P_m = 1 if a is None else a.shape[0]
+            obs = np.arange(P_m)[:, None] * L0 + base[None, :]
+            runs[o, m] = simulated_q_learning(
+                dom, disc, seeds=seeds, episodes=episodes, reward=r, success_reward=succ, advance=a,
+                observation=obs if a is not None else obs[0], epsilon=epsilon, learning_rate=learning_rate,
+                discount=discount, eval_every=eval_every, eval_episodes=eval_episodes, eval_seed=eval_seed)
+    svm = {}
+    n_svm = n_demos if svm_demos is None else int(svm_demos)
+    for o in observations:
+        for kern in svm_kernels:
+            svm[o, kern] = np.array([svm_success(kern, o == "FO", n_svm, gap=gap, noise=noise, seed=int(s),
+                                                 eval_episodes=eval_episodes, eval_seed=eval_seed)
+                                     for s in seeds])
+    checks = np.arange(int(eval_every), int(episodes) + 1, int(eval_every))
+    return ParkingCondition(float(gap), float(noise), int(n_demos), runs, svm, rewards, demos, tsc, regions,
+                            checks, fit_seconds)
+
+
+def svm_success(kernel: str, observe_velocity: bool, n_demos: int, *, gap: float = GAP, noise: float = NOISE,
+                seed: int = 0, eval_episodes: int = 100, eval_seed: int = 2016, init_sigma: float = 0.0,
+                obstacle_sigma: float = 0.0) -> float:
+    """Success rate of direct policy learning (``SVC``) from ``demonstrate(n_demos, 1000 + seed)``.
+
+    The policy maps the car's (x, y, theta[, v]) to an action and is rolled out in a
+    simulator with the same gap and noise (and, for Fig. 6, perturbed poses).
+    """
+    from . import continuous as HC
+    from .envs.parking import ParkingSimulator
+
+    sim = ParkingSimulator(gap=gap, noise=noise, init_sigma=init_sigma, obstacle_sigma=obstacle_sigma)
+    d = demonstrate(n_demos, seed=1000 + int(seed), gap=gap, noise=noise)
+    nd = 4 if observe_velocity else 3
+    prob = HC.svm_problem(d, lambda S: sim.coordinates(np.asarray(S))[:, :nd], kernel=kernel,
+                          random_state=int(seed))
+    return float(HC.rollout_policy(sim, prob.policy, episodes=eval_episodes, seed=eval_seed).mean())
