@@ -221,6 +221,20 @@ class SimulatedQResult:
         return self.Q.argmax(axis=2)
 
 
+def reward_table(reward, P: int, C: int) -> np.ndarray:
+    """The (P, C) float reward per (progress, cell): None -> zeros, (C,) -> the same for every progress."""
+    if reward is None:
+        return np.zeros((P, C))
+    R = np.asarray(reward, dtype=np.float64)
+    if R.shape == (C,):
+        R = np.tile(R, (P, 1))
+    if R.shape != (P, C):
+        raise ValueError(f"reward must have shape ({C},) or ({P}, {C}), got {np.shape(reward)}")
+    if not np.all(np.isfinite(R)):
+        raise ValueError("reward must be finite")
+    return np.ascontiguousarray(R)
+
+
 def _int_table(name, x, shape=None):
     a = np.asarray(x)
     if a.dtype.kind not in "iu":
@@ -291,17 +305,7 @@ def simulated_q_learning(domain: CompiledDomain, discretizer: UniformDiscretizer
             raise ValueError("observation rows must be non-negative")
     obs = np.ascontiguousarray(obs, dtype=np.int64)
     L = int(obs.max()) + 1
-    if reward is None:
-        R = np.zeros((P, C))
-    else:
-        R = np.asarray(reward, dtype=np.float64)
-        if R.ndim == 1:
-            R = np.tile(R, (P, 1))
-        if R.shape != (P, C):
-            raise ValueError(f"reward must have shape ({C},) or ({P}, {C}), got {np.shape(reward)}")
-        if not np.all(np.isfinite(R)):
-            raise ValueError("reward must be finite")
-    R = np.ascontiguousarray(R)
+    R = reward_table(reward, P, C)
     if evaluator is None:
         evaluator = RolloutEvaluator(domain.simulator, discretizer, episodes=int(eval_episodes),
                                      seed=int(eval_seed), observation=obs if P > 1 else obs[0],

@@ -1,0 +1,814 @@
+"""Q-learning with linear function approximation (normalized RBFs) in the real simulator.
+
+The tabular learners of :mod:`hirl.simulated_rl` see the parking car through a
+grid of ~13k cells, and with a few thousand episodes most cells are visited too
+rarely to learn in. The authors learned the car with Q-learning on RBF
+features. This module is that representation, built so that it is an
+*ablation* of :func:`hirl.simulated_rl.simulated_q_learning`: the same
+simulator kernel, rewards, progress tracking, exploration, random streams and
+update semantics; only ``Q(s, a)`` changes from a table row to a linear
+function ``w[a] . phi(s)`` of features of the continuous coordinates.
+
+Feature maps
+------------
+:class:`RBFFeatures` -- Gaussian RBFs on a uniform grid of centres over the
+domain's coordinates (:attr:`CompiledDomain.coordinates`; for parking: body
+centre x, y [m], heading theta [rad], speed v [m/s]):
+
+- per dimension ``n_centres[d]`` centres. A bounded dimension has them at
+  ``linspace(low, high, n)`` (spacing ``h = (high - low) / (n - 1)``); a
+  periodic one (heading) at ``low + (k + 1/2) h`` with ``h = (high - low) / n``,
+  and distances are wrapped to the nearest image. The width (standard
+  deviation) is the spacing ``h``: ``g_d(k) = exp(-((x_d - c_k) / h)^2 / 2)``.
+- a bounded coordinate outside ``[low, high]`` is first clamped to it (as the
+  edge bins of :class:`hirl.discretize.UniformDiscretizer` stand for
+  everything beyond them).
+- the feature of centre ``k = (k_1, ..., k_D)`` is the normalized product
+  ``phi_k(x) = prod_d g_d(k_d) / sum_k' prod_d g_d(k'_d)`` (C order of ``k``,
+  last dimension fastest), so ``sum_k phi_k(x) = 1``. Why normalized: ``Q(s, a)``
+  is then a weighted *average* of the weights near ``s``, the initial weight is
+  the initial Q value, and the change a step makes to ``Q(s, a)`` itself,
+  ``alpha * delta * |phi(s)|^2 <= alpha * delta``, is at most the tabular one
+  (equal for one-hot features), so the tabular learning rate 0.1 keeps its
+  meaning.
+- ``dims`` keeps a subset of the coordinates (partial observation drops the
+  speed: ``dims=[0, 1, 2]``).
+- truncation, for speed: only the centres within ``cutoff`` widths of the point
+  in every dimension are evaluated (a product of per-dimension windows of at
+  most ``floor(2 cutoff) + 1`` centres) and the kept ones are renormalized.
+  Because the Gaussian and the normalization factorize over dimensions, the
+  truncated features are exactly ``phi`` restricted to the window and divided
+  by ``prod_d (1 - eps_d)``, where ``eps_d`` is the share of dimension ``d``'s
+  Gaussian mass beyond the cutoff. The cost: ``|phi_trunc - phi|_1 =
+  2 (1 - prod_d (1 - eps_d))``, and with ``eps_d <= beta(cutoff) = T / (T + 1 +
+  exp(-1/2))``, ``T = 2 sum_{m >= 0} exp(-(cutoff + m)^2 / 2)`` (the omitted
+  centres are beyond ``cutoff`` widths on either side; the kept ones include
+  the two neighbours of the point, of mass >= 1 + exp(-1/2)), this is at most
+  :meth:`RBFFeatures.truncation_bound` (0.056 for cutoff 3 when two dimensions
+  are truncated, as for parking: y and v have fewer centres than a window).
+  Every Q value then moves by at most ``bound * max |w|``.
+
+:class:`CellFeatures` -- the exact one-hot feature of the cell of a
+:class:`hirl.discretize.UniformDiscretizer` (optionally of the sub-grid of
+``dims``). With it the linear learner *is* the tabular one, bit for bit (tested).
+
+:func:`parking_features` -- the book's fixed choice for the car (decided
+before any result): x and y every 0.2 m over the parking discretizer's bounds,
+12 headings (30 degrees apart, one at 0), 3 speeds over [-0.3, 0.3] m/s.
+
+Learner: :func:`rbf_q_learning`
+-------------------------------
+The augmented state (progress ``j`` of Algorithm 3, from an ``advance`` (P, C)
+table over cells) has one weight block per progress value:
+``Q(s, j, a) = w[j, :, a] . phi(s)``; weights ``(n_seeds, P, F, A)``. Linear
+semi-gradient Q-learning, ``w[j, :, a] += alpha (target - Q(s, j, a)) phi(s)``
+with ``target = r + gamma max_a' Q(s', j', a')``; no bootstrap after success or
+failure, and the episode cap (a time limit) bootstraps. Per step the reward
+``reward[j, c]`` of (progress, cell of s) plus ``success_reward`` /
+``failure_reward`` on the step that ends so; the progress is updated on the cell
+of the continuous state after every step. Exploration, start states and
+process noise use the same streams in the same order as
+:func:`hirl.simulated_rl.simulated_q_learning`.
+
+Evaluation: :class:`LinearRolloutEvaluator` rolls out the greedy linear
+policies (ties to the lowest action) in the real simulator on the same start
+states and common random numbers as :class:`hirl.discretize.RolloutEvaluator`
+with the same ``seed``, so its curves are comparable with the tabular ones.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numba as nb
+import numpy as np
+
+from .discretize import RolloutResult, UniformDiscretizer
+from .rl import check_learner_settings
+from .simulated_rl import CompiledDomain, _cell, reward_table  # shared with the tabular learner
+from .streams import epsilon_greedy, next_uniform, seed_streams
+
+__all__ = ["RBFFeatures", "CellFeatures", "parking_features", "RBFQResult", "rbf_q_learning",
+           "LinearRolloutEvaluator"]
+
+
+# --- feature kernels ----------------------------------------------------------------
+# A feature kernel is an njit function
+#     kernel(x (d,), ip int64[:], fp float64[:], iwork int64[:], fwork float64[:],
+#            idx int64[:], val float64[:]) -> m
+# writing the m active features of the coordinate point x (indices into 0..F-1 and
+# values) to idx[:m], val[:m]; ip and fp are the map's packed parameters and
+# iwork/fwork scratch space. The learner and the evaluator take any such kernel.
+
+
+@nb.njit(cache=True)
+def _rbf_kernel(x, ip, fp, iwork, fwork, idx, val):
+    # ip: [D, dims(D), n(D), periodic(D), strides(D), maxwin]; fp: [low(D), high(D), h(D), cutoff]
+    D = ip[0]
+    maxwin = ip[1 + 4 * D]
+    cutoff = fp[3 * D]
+    wins = iwork[D * maxwin:]  # window sizes
+    for d in range(D):
+        xd = x[ip[1 + d]]
+        n = ip[1 + D + d]
+        per = ip[1 + 2 * D + d]
+        lo = fp[d]
+        hi = fp[D + d]
+        h = fp[2 * D + d]
+        base = d * maxwin
+        w = 0
+        if n == 1:
+            iwork[base] = 0
+            fwork[base] = 1.0
+            w = 1
+        elif per != 0:
+            u = (xd - lo) / h - 0.5  # centre k sits at u = k
+            u = u - n * np.floor(u / n)
+            if cutoff <= 0.0 or 2.0 * cutoff + 1.0 >= n:
+                half = 0.5 * n
+                for k in range(n):
+                    dd = u - k
+                    if dd >= half:
+                        dd -= n
+                    elif dd < -half:
+                        dd += n
+                    iwork[base + w] = k
+                    fwork[base + w] = np.exp(-0.5 * dd * dd)
+                    w += 1
+            else:
+                k0 = int(np.ceil(u - cutoff))
+                k1 = int(np.floor(u + cutoff))
+                for k in range(k0, k1 + 1):
+                    dd = u - k
+                    kk = k % n
+                    iwork[base + w] = kk
+                    fwork[base + w] = np.exp(-0.5 * dd * dd)
+                    w += 1
+        else:
+            if xd < lo:
+                xd = lo
+            elif xd > hi:
+                xd = hi
+            u = (xd - lo) / h
+            k0 = 0
+            k1 = n - 1
+            if cutoff > 0.0:
+                a = int(np.ceil(u - cutoff))
+                b = int(np.floor(u + cutoff))
+                if a > k0:
+                    k0 = a
+                if b < k1:
+                    k1 = b
+            for k in range(k0, k1 + 1):
+                dd = u - k
+                iwork[base + w] = k
+                fwork[base + w] = np.exp(-0.5 * dd * dd)
+                w += 1
+        s = 0.0
+        for q in range(w):
+            s += fwork[base + q]
+        for q in range(w):
+            fwork[base + q] /= s
+        wins[d] = w
+    # Expand the product, last dimension first (C order: dimension 0 varies slowest).
+    # In place: the copies for q >= 1 go beyond the m entries so far, then q = 0 scales them.
+    m = 1
+    idx[0] = 0
+    val[0] = 1.0
+    for d in range(D - 1, -1, -1):
+        w = wins[d]
+        base = d * maxwin
+        stride = ip[1 + 3 * D + d]
+        for q in range(w - 1, 0, -1):
+            kk = iwork[base + q] * stride
+            g = fwork[base + q]
+            off = q * m
+            for p in range(m):
+                idx[off + p] = idx[p] + kk
+                val[off + p] = val[p] * g
+        kk = iwork[base] * stride
+        g = fwork[base]
+        for p in range(m):
+            idx[p] += kk
+            val[p] *= g
+        m *= w
+    return m
+
+
+@nb.njit(cache=True)
+def _cell_kernel(x, ip, fp, iwork, fwork, idx, val):
+    # ip: [D, dims(D), bins(D), periodic(D), strides(D)]; fp: [low(D), width(D)].
+    # The same arithmetic as UniformDiscretizer.transform, so the cell is the same.
+    D = ip[0]
+    c = 0
+    for d in range(D):
+        bins = ip[1 + D + d]
+        k = int(np.floor((x[ip[1 + d]] - fp[d]) / fp[D + d]))
+        if ip[1 + 2 * D + d] != 0:
+            k %= bins
+        elif k < 0:
+            k = 0
+        elif k >= bins:
+            k = bins - 1
+        c += k * ip[1 + 3 * D + d]
+    idx[0] = c
+    val[0] = 1.0
+    return 1
+
+
+@nb.njit(cache=True)
+def _dense(kernel, X, ip, fp, iwork, fwork, idx, val, out):
+    for i in range(X.shape[0]):
+        m = kernel(X[i], ip, fp, iwork, fwork, idx, val)
+        for k in range(m):
+            out[i, idx[k]] += val[k]
+
+
+class _FeatureMap:
+    """What the learner needs from a feature map (see the kernel protocol above)."""
+
+    kernel: Callable
+    ip: np.ndarray
+    fp: np.ndarray
+    n_inputs: int      # length of the coordinate vector the map reads
+    n_features: int    # F
+    max_active: int    # an upper bound on the active features of a point
+    iwork_size: int
+    fwork_size: int
+
+    def _buffers(self):
+        return (np.zeros(self.iwork_size, dtype=np.int64), np.zeros(self.fwork_size),
+                np.zeros(self.max_active, dtype=np.int64), np.zeros(self.max_active))
+
+    def _check_points(self, X):
+        X = np.asarray(X, dtype=np.float64)
+        if X.ndim == 1:
+            X = X[None, :]
+        if X.ndim != 2 or X.shape[1] != self.n_inputs:
+            raise ValueError(f"points must have shape (n, {self.n_inputs}), got {X.shape}")
+        if not np.all(np.isfinite(X)):
+            raise ValueError("points must be finite")
+        return np.ascontiguousarray(X)
+
+    def active(self, x):
+        """The active features of one point ``x`` (n_inputs,): (indices (m,), values (m,))."""
+        X = self._check_points(x)
+        if X.shape[0] != 1:
+            raise ValueError("active() takes one point")
+        iw, fw, idx, val = self._buffers()
+        m = self.kernel(X[0], self.ip, self.fp, iw, fw, idx, val)
+        return idx[:m].copy(), val[:m].copy()
+
+    def transform(self, X) -> np.ndarray:
+        """(n, F) dense features of points ``X`` (n, n_inputs)."""
+        X = self._check_points(X)
+        out = np.zeros((X.shape[0], self.n_features))
+        _dense(self.kernel, X, self.ip, self.fp, *self._buffers(), out)
+        return out
+
+
+def _as_int_vector(name, v, d):
+    a = np.asarray(v)
+    if a.ndim == 0:
+        a = np.full(d, a)
+    a = a.ravel()
+    if a.size != d:
+        raise ValueError(f"{name} must have length {d}, got {a.size}")
+    if a.dtype.kind not in "iu":
+        raise ValueError(f"{name} must be integers, got dtype {a.dtype}")
+    return a.astype(np.int64)
+
+
+def _check_dims(dims, d):
+    if dims is None:
+        return np.arange(d, dtype=np.int64)
+    dd = np.atleast_1d(np.asarray(dims))
+    if dd.ndim != 1 or dd.size == 0 or dd.dtype.kind not in "iu":
+        raise ValueError(f"dims must be a non-empty sequence of coordinate indices, got {dims!r}")
+    dd = dd.astype(np.int64)
+    if len(set(dd.tolist())) != dd.size or dd.min() < 0 or dd.max() >= d:
+        raise ValueError(f"dims must be distinct indices in [0, {d}), got {dd.tolist()}")
+    return dd
+
+
+class RBFFeatures(_FeatureMap):
+    """Normalized Gaussian RBFs on a uniform grid of centres (see the module docstring).
+
+    Parameters
+    ----------
+    low, high : (d,) bounds per coordinate (units of the coordinates; for a
+        periodic one, ``high - low`` is the period).
+    n_centres : (d,) positive ints, centres per coordinate.
+    periodic : (d,) bool, optional.
+    dims : the coordinates used (default all); the others are ignored.
+    cutoff : only the centres within ``cutoff`` widths per dimension are
+        evaluated (>= 1; None: all centres, exact).
+
+    Attributes: ``centres`` (list of (n_d,) arrays of the used dims), ``spacing``
+    (D,) = the widths, ``n_features`` F = prod of the used ``n_centres``.
+    """
+
+    kernel = staticmethod(_rbf_kernel)
+
+    def __init__(self, low, high, n_centres, periodic=None, *, dims=None, cutoff: float | None = 3.0):
+        low = np.asarray(low, dtype=np.float64).ravel()
+        high = np.asarray(high, dtype=np.float64).ravel()
+        d = low.size
+        if d == 0 or high.size != d:
+            raise ValueError(f"low and high must have the same positive length, got {low.size} and {high.size}")
+        if not (np.all(np.isfinite(low)) and np.all(np.isfinite(high))):
+            raise ValueError("low and high must be finite")
+        if np.any(high <= low):
+            bad = np.flatnonzero(high <= low).tolist()
+            raise ValueError(f"every dimension needs low < high, not so in dimensions {bad}")
+        n = _as_int_vector("n_centres", n_centres, d)
+        if np.any(n < 1):
+            raise ValueError(f"n_centres must be at least 1 per dimension, got {n.tolist()}")
+        per = np.zeros(d, dtype=bool) if periodic is None else np.asarray(periodic, dtype=bool).ravel()
+        if per.size != d:
+            raise ValueError(f"periodic must have length {d}, got {per.size}")
+        if cutoff is not None:
+            if isinstance(cutoff, bool) or not np.isfinite(cutoff) or cutoff < 1.0:
+                raise ValueError(f"cutoff must be a number of widths >= 1 (or None), got {cutoff!r}")
+            cutoff = float(cutoff)
+        dims = _check_dims(dims, d)
+        self.low, self.high, self.n_centres, self.periodic = low, high, n, per
+        self.dims, self.cutoff, self.n_inputs = dims, cutoff, d
+        lo, hi, nn, pp = low[dims], high[dims], n[dims], per[dims]
+        span = hi - lo
+        h = np.where(pp, span / nn, np.where(nn > 1, span / np.maximum(nn - 1, 1), span))
+        self.spacing = h
+        self.centres = [lo[i] + (np.arange(nn[i]) + 0.5) * h[i] if pp[i]
+                        else (np.linspace(lo[i], hi[i], nn[i]) if nn[i] > 1 else np.array([(lo[i] + hi[i]) / 2]))
+                        for i in range(dims.size)]
+        D = dims.size
+        if cutoff is None:
+            win = nn.copy()
+        else:
+            win = np.minimum(nn, int(np.floor(2 * cutoff)) + 1)
+            win[pp & (2 * cutoff + 1 >= nn)] = nn[pp & (2 * cutoff + 1 >= nn)]
+        self.window = win
+        strides = np.array([int(np.prod(nn[i + 1:])) for i in range(D)], dtype=np.int64)
+        maxwin = int(win.max())
+        self.ip = np.concatenate([[D], dims, nn, pp.astype(np.int64), strides, [maxwin]]).astype(np.int64)
+        self.fp = np.concatenate([lo, hi, h, [0.0 if cutoff is None else cutoff]]).astype(np.float64)
+        self.n_features = int(np.prod(nn))
+        self.max_active = int(np.prod(win))
+        self.iwork_size, self.fwork_size = D * maxwin + D, D * maxwin
+
+    def __repr__(self):
+        return (f"RBFFeatures(n_centres={tuple(int(v) for v in self.n_centres[self.dims])}, "
+                f"dims={self.dims.tolist()}, cutoff={self.cutoff}, n_features={self.n_features})")
+
+    def untruncated(self) -> "RBFFeatures":
+        """The same map evaluating every centre (``cutoff=None``)."""
+        return RBFFeatures(self.low, self.high, self.n_centres, self.periodic, dims=self.dims, cutoff=None)
+
+    def truncated_dims(self) -> np.ndarray:
+        """Indices (into the used dims) whose window is smaller than the grid."""
+        return np.flatnonzero(self.window < self.n_centres[self.dims])
+
+    def truncation_bound(self) -> float:
+        """Upper bound on ``|phi_trunc(x) - phi(x)|_1`` over all points (module docstring)."""
+        if self.cutoff is None:
+            return 0.0
+        k = self.truncated_dims().size
+        if k == 0:
+            return 0.0
+        m = np.arange(60)
+        T = 2.0 * np.exp(-0.5 * (self.cutoff + m) ** 2).sum()
+        beta = T / (T + 1.0 + np.exp(-0.5))
+        return float(2.0 * (1.0 - (1.0 - beta) ** k))
+
+
+class CellFeatures(_FeatureMap):
+    """One-hot feature of the cell of ``discretizer`` (F = its cells), or of the
+    sub-grid of ``dims`` (:meth:`UniformDiscretizer.project`)."""
+
+    kernel = staticmethod(_cell_kernel)
+
+    def __init__(self, discretizer: UniformDiscretizer, *, dims=None):
+        if not isinstance(discretizer, UniformDiscretizer):
+            raise TypeError(f"discretizer must be a UniformDiscretizer, got {type(discretizer).__name__}")
+        d = discretizer.n_dims
+        dims = _check_dims(dims, d)
+        sub = discretizer if dims.size == d and np.all(dims == np.arange(d)) else discretizer.project(dims)[0]
+        self.discretizer, self.sub, self.dims, self.n_inputs = discretizer, sub, dims, d
+        D = dims.size
+        self.ip = np.concatenate([[D], dims, sub.bins, sub.periodic.astype(np.int64), sub.strides]).astype(np.int64)
+        self.fp = np.concatenate([sub.low, sub.width]).astype(np.float64)
+        self.n_features = sub.n_cells
+        self.max_active = 1
+        self.iwork_size = self.fwork_size = 1
+
+    def __repr__(self):
+        return f"CellFeatures(dims={self.dims.tolist()}, n_features={self.n_features})"
+
+
+def parking_features(discretizer: UniformDiscretizer, *, dims=None, cutoff: float | None = 3.0,
+                     xy_spacing: float = 0.2, n_headings: int = 12, n_speeds: int = 3) -> RBFFeatures:
+    """The book's RBF map for the car, over ``ParkingSimulator.coordinates``.
+
+    x and y centres every ``xy_spacing`` m (rounded to a whole number of
+    intervals) over ``discretizer``'s box (a :func:`hirl.parking.parking_discretizer`),
+    ``n_headings`` periodic heading centres over the discretizer's heading
+    period (centred on its bins: one at heading 0), ``n_speeds`` speed centres
+    over [-MAX_SPEED, MAX_SPEED]. ``dims=[0, 1, 2]`` for partial observation.
+    """
+    from .envs.parking import MAX_SPEED
+
+    if not isinstance(discretizer, UniformDiscretizer) or discretizer.n_dims != 4:
+        raise TypeError("parking_features needs the 4-d parking UniformDiscretizer (x, y, theta, v)")
+    if not (np.isfinite(xy_spacing) and xy_spacing > 0):
+        raise ValueError(f"xy_spacing must be a positive distance in metres, got {xy_spacing!r}")
+    lo, hi = discretizer.low, discretizer.high
+    nx = int(round((hi[0] - lo[0]) / xy_spacing)) + 1
+    ny = int(round((hi[1] - lo[1]) / xy_spacing)) + 1
+    return RBFFeatures([lo[0], lo[1], lo[2], -MAX_SPEED], [hi[0], hi[1], hi[2], MAX_SPEED],
+                       np.array([nx, ny, n_headings, n_speeds]), periodic=[False, False, True, False],
+                       dims=dims, cutoff=cutoff)
+
+
+# --- compiled loops -----------------------------------------------------------------
+
+@nb.njit(cache=True, inline="always")
+def _qvals(Wb, idx, val, m, q):
+    A = q.shape[0]
+    for a in range(A):
+        q[a] = 0.0
+    for k in range(m):
+        r = idx[k]
+        f = val[k]
+        for a in range(A):
+            q[a] += f * Wb[r, a]
+
+
+@nb.njit(cache=True, inline="always")
+def _qval(Wb, idx, val, m, a):
+    q = 0.0
+    for k in range(m):
+        q += val[k] * Wb[idx[k], a]
+    return q
+
+
+@nb.njit(cache=True)
+def _learn(step, coords, feat, params, ip, fp, iwork, fwork, starts, e0, e1, W, qbuf, streams, use_cells,
+           advance, reward, r_succ, r_fail, epsilon, alpha, gamma, T, low, width, bins, periodic, strides,
+           coord_dim, max_active, steps_out, outcome_out):
+    n, P, F, A = W.shape
+    D = starts.shape[2]
+    s = np.empty(D)
+    s2 = np.empty(D)
+    x = np.empty(coord_dim)
+    idx = np.empty(max_active, dtype=np.int64)
+    val = np.empty(max_active)
+    idx2 = np.empty(max_active, dtype=np.int64)
+    val2 = np.empty(max_active)
+    q2 = np.empty(A)
+    for i in range(n):
+        q = qbuf[i, 0]
+        for e in range(e0, e1):
+            for d in range(D):
+                s[d] = starts[i, e, d]
+            coords(s, params, x)
+            m = feat(x, ip, fp, iwork, fwork, idx, val)
+            c = 0
+            if use_cells:
+                c = _cell(x, low, width, bins, periodic, strides)
+            j = advance[0, c]
+            _qvals(W[i, j], idx, val, m, q)
+            t = 0
+            outcome = 0
+            while t < T:
+                a = epsilon_greedy(qbuf, i, 0, epsilon, streams)
+                u = next_uniform(streams, i)
+                status = step(s, a, u, params, s2)
+                r = reward[j, c]
+                t += 1
+                c2 = c
+                j2 = j
+                m2 = 0
+                if status == 1:
+                    target = r + r_succ
+                elif status == 2:
+                    target = r + r_fail
+                else:
+                    coords(s2, params, x)
+                    m2 = feat(x, ip, fp, iwork, fwork, idx2, val2)
+                    if use_cells:
+                        c2 = _cell(x, low, width, bins, periodic, strides)
+                    j2 = advance[j, c2]
+                    _qvals(W[i, j2], idx2, val2, m2, q2)
+                    mx = q2[0]
+                    for b in range(1, A):
+                        if q2[b] > mx:
+                            mx = q2[b]
+                    target = r + gamma * mx
+                # semi-gradient step: w[j, :, a] += alpha * (target - Q(s, j, a)) * phi(s)
+                g = alpha * (target - q[a])
+                Wb = W[i, j]
+                for k in range(m):
+                    Wb[idx[k], a] += g * val[k]
+                if status != 0:
+                    outcome = status
+                    break
+                for d in range(D):
+                    s[d] = s2[d]
+                for k in range(m2):
+                    idx[k] = idx2[k]
+                    val[k] = val2[k]
+                m = m2
+                for b in range(A):
+                    q[b] = q2[b]
+                if j2 == j:  # the update moved Q(s', j, a) too (the features overlap)
+                    q[a] = _qval(Wb, idx, val, m, a)
+                c = c2
+                j = j2
+            steps_out[i, e] = t
+            outcome_out[i, e] = outcome
+
+
+@nb.njit(cache=True)
+def _rollout(step, coords, feat, params, ip, fp, iwork, fwork, W, starts, ep_streams, use_adv, advance,
+             low, width, bins, periodic, strides, coord_dim, max_active, T, success, failure, steps):
+    n, P, F, A = W.shape
+    E, D = starts.shape
+    s = np.empty(D)
+    s2 = np.empty(D)
+    x = np.empty(coord_dim)
+    idx = np.empty(max_active, dtype=np.int64)
+    val = np.empty(max_active)
+    q = np.empty(A)
+    st = np.empty(1, dtype=np.uint64)
+    for i in range(n):
+        for e in range(E):
+            for d in range(D):
+                s[d] = starts[e, d]
+            st[0] = ep_streams[e]
+            coords(s, params, x)
+            m = feat(x, ip, fp, iwork, fwork, idx, val)
+            j = 0
+            if use_adv:
+                j = advance[0, _cell(x, low, width, bins, periodic, strides)]
+            t = 0
+            while t < T:
+                _qvals(W[i, j], idx, val, m, q)
+                a = 0
+                best = q[0]
+                for b in range(1, A):
+                    if q[b] > best:  # ties to the lowest action, as argmax
+                        best = q[b]
+                        a = b
+                u = next_uniform(st, 0)
+                status = step(s, a, u, params, s2)
+                t += 1
+                if status == 1:
+                    success[i, e] = True
+                    break
+                if status == 2:
+                    failure[i, e] = True
+                    break
+                for d in range(D):
+                    s[d] = s2[d]
+                coords(s, params, x)
+                m = feat(x, ip, fp, iwork, fwork, idx, val)
+                if use_adv:
+                    j = advance[j, _cell(x, low, width, bins, periodic, strides)]
+            steps[i, e] = t
+
+
+# --- validation helpers -------------------------------------------------------------
+
+def _check_domain_features(domain, features):
+    if not isinstance(domain, CompiledDomain):
+        raise TypeError(f"domain must be a CompiledDomain (see hirl.simulated_rl.parking_domain), "
+                        f"got {type(domain).__name__}")
+    if not isinstance(features, _FeatureMap):
+        raise TypeError(f"features must be an RBFFeatures or CellFeatures, got {type(features).__name__}")
+    if features.n_inputs != domain.coord_dim:
+        raise ValueError(f"the features read {features.n_inputs} coordinates, the domain has {domain.coord_dim}")
+
+
+def _check_discretizer(discretizer, domain):
+    if not isinstance(discretizer, UniformDiscretizer):
+        raise TypeError(f"discretizer must be a UniformDiscretizer, got {type(discretizer).__name__}")
+    if discretizer.n_dims != domain.coord_dim:
+        raise ValueError(f"the discretizer has {discretizer.n_dims} dimensions, the domain's coordinates "
+                         f"{domain.coord_dim}")
+
+
+def _check_advance(advance, C):
+    adv = np.asarray(advance)
+    if adv.dtype.kind not in "iu":
+        raise ValueError(f"advance must be an integer array, got dtype {adv.dtype}")
+    if adv.ndim != 2 or adv.shape[1] != C:
+        raise ValueError(f"advance must have shape (P, {C}), got {adv.shape}")
+    if adv.min() < 0 or adv.max() >= adv.shape[0]:
+        raise ValueError(f"advance values must lie in [0, {adv.shape[0]})")
+    return np.ascontiguousarray(adv, dtype=np.int64)
+
+
+def _positive_int(name, v):
+    if isinstance(v, bool) or not isinstance(v, (int, np.integer, float)) or int(v) != v or v < 1:
+        raise ValueError(f"{name} must be a positive integer, got {v!r}")
+    return int(v)
+
+
+def _grid_arrays(discretizer):
+    d = discretizer
+    return d.low, d.width, d.bins, d.periodic, d.strides
+
+
+def _dummy_grid(dim):
+    return (np.zeros(dim), np.ones(dim), np.ones(dim, dtype=np.int64), np.zeros(dim, dtype=np.bool_),
+            np.zeros(dim, dtype=np.int64))
+
+
+class LinearRolloutEvaluator:
+    """Success rates of greedy linear policies, rolled out in the real simulator.
+
+    Parameters
+    ----------
+    domain : :class:`hirl.simulated_rl.CompiledDomain`.
+    features : the learner's feature map.
+    episodes, seed : as :class:`hirl.discretize.RolloutEvaluator`: the start
+        states are ``domain.reset_batch(episodes, default_rng(seed))`` and
+        episode ``e``'s noise is the stream of the ``e``-th seed drawn next
+        (common random numbers); the same ``seed`` gives the same episodes as a
+        ``RolloutEvaluator`` on ``domain.simulator``.
+    discretizer, advance : (P, C) progress update on the cells of
+        ``discretizer`` (both or neither), applied at the start state and after
+        every step, as in learning.
+    horizon : steps per episode (default ``domain.max_steps``).
+
+    Calling it with weights (n, P, F, A) returns the (n,) success rates of the
+    greedy policies ``argmax_a w[j, :, a] . phi(s)`` (ties to the lowest action).
+    """
+
+    def __init__(self, domain: CompiledDomain, features, *, episodes: int = 100, seed: int = 0,
+                 discretizer: UniformDiscretizer | None = None, advance=None, horizon: int | None = None):
+        _check_domain_features(domain, features)
+        self.domain, self.features = domain, features
+        self.episodes = _positive_int("episodes", episodes)
+        self.seed = int(seed)
+        self.horizon = _positive_int("horizon", domain.max_steps if horizon is None else horizon)
+        if advance is None:
+            self.advance = np.zeros((1, 1), dtype=np.int64)
+            self.discretizer = discretizer
+            self._grid = _dummy_grid(domain.coord_dim)
+        else:
+            if discretizer is None:
+                raise ValueError("advance is indexed by cell: pass the discretizer too")
+            _check_discretizer(discretizer, domain)
+            self.advance = _check_advance(advance, discretizer.n_cells)
+            self.discretizer = discretizer
+            self._grid = _grid_arrays(discretizer)
+        self.use_adv = advance is not None
+        rng = np.random.default_rng(self.seed)
+        # the draws of RolloutEvaluator.rollout, in its order
+        self.starts = np.ascontiguousarray(domain.reset_batch(self.episodes, rng), dtype=np.float64)
+        ep_seeds = rng.integers(0, 2**63 - 1, size=self.episodes)
+        sim = domain.simulator
+        ns = getattr(sim, "noise_streams", None)
+        self.noise = np.asarray(ns(ep_seeds) if ns is not None else seed_streams(ep_seeds), dtype=np.uint64)
+
+    @property
+    def n_progress(self) -> int:
+        return self.advance.shape[0]
+
+    def _check_weights(self, weights):
+        w = np.asarray(weights, dtype=np.float64)
+        if w.ndim == 3:
+            w = w[:, None]
+        F, A = self.features.n_features, self.domain.n_actions
+        if w.ndim != 4 or w.shape[1:] != (self.n_progress, F, A):
+            raise ValueError(f"weights must have shape (n, {self.n_progress}, {F}, {A}), got {np.shape(weights)}")
+        return np.ascontiguousarray(w)
+
+    def rollout(self, weights) -> RolloutResult:
+        """(n, episodes) success, failure and steps of the greedy policies of ``weights``."""
+        w = self._check_weights(weights)
+        n, E = w.shape[0], self.episodes
+        success = np.zeros((n, E), dtype=bool)
+        failure = np.zeros((n, E), dtype=bool)
+        steps = np.zeros((n, E), dtype=np.int64)
+        f, dom = self.features, self.domain
+        iw, fw, _, _ = f._buffers()
+        _rollout(dom.step, dom.coordinates, f.kernel, dom.params, f.ip, f.fp, iw, fw, w, self.starts, self.noise,
+                 self.use_adv, self.advance, *self._grid, int(dom.coord_dim), int(f.max_active), self.horizon,
+                 success, failure, steps)
+        return RolloutResult(success, failure, steps)
+
+    def __call__(self, weights) -> np.ndarray:
+        return self.rollout(weights).success_rate
+
+
+@dataclass
+class RBFQResult:
+    """What :func:`rbf_q_learning` returns (mirrors :class:`hirl.simulated_rl.SimulatedQResult`).
+
+    weights : (n_seeds, P, F, A) final weights. curve : (n_seeds, n_checks)
+    evaluator scores (success rates). eval_episodes : (n_checks,) episodes
+    completed at each check (also ``checks``). steps : (n_seeds, episodes)
+    simulator steps per learning episode. outcome : (n_seeds, episodes) 0 time-out,
+    1 success, 2 failure.
+    """
+
+    weights: np.ndarray
+    curve: np.ndarray
+    eval_episodes: np.ndarray
+    steps: np.ndarray
+    outcome: np.ndarray
+
+    @property
+    def checks(self) -> np.ndarray:
+        return self.eval_episodes
+
+
+def rbf_q_learning(domain: CompiledDomain, features, *, seeds, episodes: int, reward=None,
+                   success_reward: float = 1.0, failure_reward: float = 0.0,
+                   discretizer: UniformDiscretizer | None = None, advance=None, epsilon: float = 0.3,
+                   learning_rate: float = 0.1, discount: float = 0.9, eval_every: int = 100,
+                   eval_episodes: int = 100, eval_seed: int = 12345, evaluator=None, q_init: float = 0.0,
+                   progress: bool = False) -> RBFQResult:
+    """Epsilon-greedy linear (semi-gradient) Q-learning stepping the real simulator, one car per seed.
+
+    Parameters
+    ----------
+    domain : :class:`hirl.simulated_rl.CompiledDomain` (e.g. ``parking_domain``).
+    features : :class:`RBFFeatures` or :class:`CellFeatures` over the domain's coordinates (F features).
+    seeds : ints, one independent learner each (the streams of ``simulated_q_learning``).
+    episodes : learning episodes per seed.
+    reward : None (zeros), (C,) or (P, C): reward per step taken from (progress, cell); needs ``discretizer``.
+    success_reward, failure_reward : paid on the step that ends the episode so.
+    discretizer : the cells ``reward`` and ``advance`` are indexed by (C cells).
+    advance : (P, C) int progress update (Algorithm 3 on cells); None: no progress (P = 1).
+    epsilon, learning_rate, discount : the usual (the authors': 0.3, 0.1, 0.9).
+    eval_every : the greedy policies are scored after every this many episodes.
+    eval_episodes, eval_seed : of the default :class:`LinearRolloutEvaluator`.
+    evaluator : optional callable ``weights (n, P, F, A) -> (n,)`` replacing the default.
+    q_init : initial weight, hence (features summing to 1) the initial Q value.
+    progress : show a progress bar over the checks.
+    """
+    _check_domain_features(domain, features)
+    seeds = np.atleast_1d(np.asarray(seeds))
+    if seeds.size == 0 or seeds.dtype.kind not in "iu" or seeds.ndim != 1:
+        raise ValueError("seeds must be a non-empty 1-d sequence of integers")
+    E = _positive_int("episodes", episodes)
+    every = _positive_int("eval_every", eval_every)
+    _positive_int("eval_episodes", eval_episodes)
+    check_learner_settings(epsilon, learning_rate, discount)
+    for name, v in (("success_reward", success_reward), ("failure_reward", failure_reward), ("q_init", q_init)):
+        if not np.isfinite(float(v)):
+            raise ValueError(f"{name} must be finite, got {v!r}")
+    if (reward is not None or advance is not None) and discretizer is None:
+        raise ValueError("reward and advance are indexed by cell: pass the discretizer")
+    if discretizer is not None:
+        _check_discretizer(discretizer, domain)
+        C = discretizer.n_cells
+        grid = _grid_arrays(discretizer)
+    else:
+        C = 1
+        grid = _dummy_grid(domain.coord_dim)
+    adv = np.zeros((1, C), dtype=np.int64) if advance is None else _check_advance(advance, C)
+    P = adv.shape[0]
+    R = reward_table(reward, P, C)
+    if evaluator is None:
+        evaluator = LinearRolloutEvaluator(domain, features, episodes=int(eval_episodes), seed=int(eval_seed),
+                                           discretizer=discretizer, advance=advance)
+    n, A, F = seeds.size, int(domain.n_actions), features.n_features
+    starts = np.stack([np.asarray(domain.reset_batch(E, np.random.default_rng([int(s), 1])), dtype=np.float64)
+                       for s in seeds])
+    streams = seed_streams(seeds, 2)
+    W = np.full((n, P, F, A), float(q_init))
+    qbuf = np.zeros((n, 1, A))  # Q(s, j, .) of each seed's current state, read by epsilon_greedy
+    steps = np.zeros((n, E), dtype=np.int64)
+    outcome = np.zeros((n, E), dtype=np.int8)
+    checks = np.arange(every, E + 1, every)
+    curve = np.zeros((n, checks.size))
+    iw, fw, _, _ = features._buffers()
+    use_cells = discretizer is not None
+
+    def learn(a, b):
+        _learn(domain.step, domain.coordinates, features.kernel, domain.params, features.ip, features.fp, iw, fw,
+               starts, a, b, W, qbuf, streams, use_cells, adv, R, float(success_reward), float(failure_reward),
+               float(epsilon), float(learning_rate), float(discount), int(domain.max_steps), *grid,
+               int(domain.coord_dim), int(features.max_active), steps, outcome)
+
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+        bar = tqdm(total=checks.size, desc="checks", leave=False)
+    e0 = 0
+    for k, e1 in enumerate(checks):
+        learn(e0, int(e1))
+        curve[:, k] = np.asarray(evaluator(W), dtype=np.float64)
+        e0 = int(e1)
+        if bar is not None:
+            bar.update(1)
+    if e0 < E:  # episodes after the last check
+        learn(e0, E)
+    if bar is not None:
+        bar.close()
+    return RBFQResult(W, curve, checks, steps, outcome)
