@@ -119,7 +119,13 @@ class ExperimentResult:
 
     def write(self, prefix: str) -> None:
         """``<prefix>_curves.csv`` (mean and CI per method and check),
-        ``<prefix>_metrics.csv`` (Max, AUC per method), ``<prefix>_seeds.json``."""
+        ``<prefix>_metrics.csv`` (Max, AUC per method), ``<prefix>_seeds.json``.
+
+        ``<prefix>_seeds.json`` holds the per-seed values: Max and AUC, and under
+        ``"curves"`` each method's (n_seeds, n_evals) curve as a list of per-seed
+        lists (evaluated at ``"eval_episodes"``), so that rules about convergence
+        can be applied later without rerunning the experiment.
+        """
         rows = []
         for m in self.methods:
             ci = mean_ci(self.curves[m])
@@ -137,6 +143,7 @@ class ExperimentResult:
             "eval_episodes": self.eval_episodes,
             "max": {m: self.max_reward(m) for m in self.methods},
             "auc": {m: self.auc(m) for m in self.methods},
+            "curves": {m: np.asarray(self.curves[m], dtype=float) for m in self.methods},
             "info": self.info, "demonstrations": self.demos_info,
         })
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import csv
 import json
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -18,7 +19,8 @@ import numpy as np
 from .claims import CLAIMS, NOT_TESTED, VERDICTS
 
 __all__ = ["TABLE1", "TABLE2", "PAPER", "TABLE_METHODS", "read_metrics", "build_table",
-           "repeated_values", "ledger", "scorecard"]
+           "repeated_values", "ledger", "scorecard", "read_seed_curves", "speedup",
+           "reward_convergence", "convergence_verdict", "format_speedup", "BOOTSTRAP_SEED"]
 
 #: Table columns -> the prefix of the result file that holds them.
 TABLE1 = {"2D-MP-1": "2dmp1", "2D-MP-2": "2dmp2", "Two-Rooms": "tworooms",
@@ -127,3 +129,194 @@ def scorecard(ledger_rows: list[dict]) -> dict:
     """Counts of overall verdicts: reproduced, partly, not reproduced, not tested."""
     keys = list(VERDICTS) + [NOT_TESTED]
     return {k: int(np.sum([r["verdict"] == k for r in ledger_rows])) for k in keys}
+
+
+# --- Reward convergence (claim C9) ------------------------------------------------
+#
+# The paper says HIRL's rewards "converge up to 6x faster" than MaxEnt IRL's without
+# defining convergence. The rule below is ours, fixed before looking at numbers:
+# the episodes each seed needs to reach 90% of the lower of the two methods' best
+# mean values, compared through medians over seeds.
+
+#: Seed of the bootstrap's generator (a constant, so the interval is bit-for-bit repeatable).
+BOOTSTRAP_SEED = 20160909
+#: Fraction of the lower best mean curve that defines the level to reach.
+LEVEL_FRACTION = 0.9
+#: A domain is informative when both methods' best mean check is at least this
+#: fraction of the optimum (or of a success rate of 1 when no optimum is known).
+INFORMATIVE_FRACTION = 0.1
+
+
+def read_seed_curves(results: Path, prefix: str) -> dict | None:
+    """Per-seed curves of ``<prefix>_seeds.json``, or None if the file or its curves are missing.
+
+    Returns {"domain", "eval_episodes": (n_evals,), "optimum": float or None,
+    "curves": method -> (n_seeds, n_evals) float array}; non-finite values were
+    written as null and come back as nan.
+    """
+    path = Path(results) / f"{prefix}_seeds.json"
+    if not path.exists():
+        return None
+    data = json.loads(path.read_text())
+    if "curves" not in data or "eval_episodes" not in data:
+        return None
+    checks = np.asarray(data["eval_episodes"], dtype=float)
+    curves = {}
+    for m, c in data["curves"].items():
+        arr = np.array([[np.nan if v is None else v for v in row] for row in c], dtype=float)
+        if arr.ndim != 2 or arr.shape[1] != checks.size:
+            raise ValueError(f"{path.name}: curves of {m!r} have shape {arr.shape}, "
+                             f"expected (n_seeds, {checks.size})")
+        curves[m] = arr
+    opt = data.get("optimum")
+    return {"domain": data.get("domain", prefix), "eval_episodes": checks,
+            "optimum": None if opt is None else float(opt), "curves": curves}
+
+
+def speedup(irl_median, hirl_median) -> float:
+    """IRL's median episodes over HIRL's: inf if only HIRL gets there, nan if HIRL never does."""
+    if not np.isfinite(hirl_median):
+        return float("nan")
+    if not np.isfinite(irl_median):
+        return float("inf")
+    return float(irl_median) / float(hirl_median)
+
+
+def _speedups(irl_medians: np.ndarray, hirl_medians: np.ndarray) -> np.ndarray:
+    """Vectorised :func:`speedup`."""
+    out = np.full(irl_medians.shape, np.nan)
+    h_ok = np.isfinite(hirl_medians)
+    i_ok = np.isfinite(irl_medians)
+    out[h_ok & ~i_ok] = np.inf
+    both = h_ok & i_ok
+    out[both] = irl_medians[both] / hirl_medians[both]
+    return out
+
+
+def _bootstrap_interval(e_irl: np.ndarray, e_hirl: np.ndarray, n_boot: int, rng) -> tuple[float, float]:
+    """95% percentile interval of the speedup, resampling each method's seeds independently.
+
+    A resample whose HIRL median is inf (speedup nan: HIRL does not get there) is
+    ranked below every number, as the least favourable outcome for HIRL; the
+    order statistics are taken without interpolation so infinities stay exact,
+    and a bound that falls on such a resample is nan.
+    """
+    i_idx = rng.integers(0, e_irl.size, size=(n_boot, e_irl.size))
+    h_idx = rng.integers(0, e_hirl.size, size=(n_boot, e_hirl.size))
+    s = _speedups(np.median(e_irl[i_idx], axis=1), np.median(e_hirl[h_idx], axis=1))
+    s = np.sort(np.where(np.isnan(s), -np.inf, s))
+    lo = float(np.quantile(s, 0.025, method="lower"))
+    hi = float(np.quantile(s, 0.975, method="higher"))
+    return (np.nan if lo == -np.inf else lo), (np.nan if hi == -np.inf else hi)
+
+
+def _best_mean(curves: np.ndarray) -> float:
+    """Maximum over checks of the mean curve over seeds (nan if no check has a finite mean)."""
+    mean = curves.mean(axis=0)
+    return float(np.nanmax(mean)) if np.isfinite(mean).any() else float("nan")
+
+
+def reward_convergence(results: Path, columns: dict | None = None, n_boot: int = 2000,
+                       seed: int = BOOTSTRAP_SEED) -> list[dict]:
+    """Claim C9: how many times faster HIRL's reward is learned than MaxEnt IRL's, per domain.
+
+    For each domain (``columns``: name -> result prefix; default Tables 1 and 2):
+    ``best_m`` is the maximum over checks of method m's mean curve over seeds, and
+    the level is ``L = 0.9 min(best_IRL, best_HIRL)``. Each seed's episodes to L is
+    the first check at which its curve is >= L (inf if never). The speedup is the
+    median over seeds of IRL's episodes over the median of HIRL's (inf if only
+    HIRL's median is finite, nan if HIRL's is inf), with a 95% percentile
+    bootstrap interval (``n_boot`` resamples, seeds of each method resampled
+    independently, ``numpy.random.default_rng([seed, crc32(prefix)])``). A domain is informative
+    when ``min(best_IRL, best_HIRL) >= 0.1 optimum`` (``optimum`` from the file
+    when finite and positive, else 1: a success rate).
+
+    Returns one dict per domain: domain, prefix, level, irl_median, hirl_median,
+    speedup, ci_low, ci_high, best_irl, best_hirl, threshold, n_irl, n_hirl,
+    informative, note. Domains without per-seed IRL and HIRL curves get None
+    measurements and ``informative=False``.
+    """
+    from .experiments import episodes_to_reach
+
+    if isinstance(n_boot, bool) or int(n_boot) != n_boot or n_boot < 1:
+        raise ValueError(f"n_boot must be a positive integer, got {n_boot!r}")
+    columns = {**TABLE1, **TABLE2} if columns is None else columns
+    rows = []
+    for domain, prefix in columns.items():
+        row = {"domain": domain, "prefix": prefix, "level": None, "irl_median": None,
+               "hirl_median": None, "speedup": None, "ci_low": None, "ci_high": None,
+               "best_irl": None, "best_hirl": None, "threshold": None, "n_irl": None,
+               "n_hirl": None, "informative": False, "note": ""}
+        rows.append(row)
+        data = read_seed_curves(results, prefix)
+        if data is None:
+            row["note"] = "no per-seed curves (chapter not run, or written before curves were stored)"
+            continue
+        if not {"IRL", "HIRL"} <= set(data["curves"]):
+            row["note"] = "no IRL and HIRL curves"
+            continue
+        checks = data["eval_episodes"]
+        c_i, c_h = data["curves"]["IRL"], data["curves"]["HIRL"]
+        best_i, best_h = _best_mean(c_i), _best_mean(c_h)
+        opt = data["optimum"]
+        threshold = INFORMATIVE_FRACTION * (opt if opt is not None and np.isfinite(opt) and opt > 0 else 1.0)
+        low = min(best_i, best_h)
+        level = LEVEL_FRACTION * low
+        row.update(best_irl=best_i, best_hirl=best_h, threshold=threshold, level=level,
+                   n_irl=int(c_i.shape[0]), n_hirl=int(c_h.shape[0]))
+        if not (low >= threshold):   # also catches nan
+            row["note"] = "; ".join(f"{m} never learns: best mean check {b:.3g} < {threshold:.3g}"
+                                    for m, b in (("IRL", best_i), ("HIRL", best_h)) if not b >= threshold)
+            continue
+        e_i = np.array([episodes_to_reach(c, checks, level) for c in c_i])
+        e_h = np.array([episodes_to_reach(c, checks, level) for c in c_h])
+        m_i, m_h = float(np.median(e_i)), float(np.median(e_h))
+        # One generator per domain, keyed by its prefix: a domain's interval does
+        # not depend on which other domains have results.
+        rng = np.random.default_rng([seed, zlib.crc32(prefix.encode())])
+        lo, hi = _bootstrap_interval(e_i, e_h, int(n_boot), rng)
+        row.update(irl_median=m_i, hirl_median=m_h, speedup=speedup(m_i, m_h), ci_low=lo,
+                   ci_high=hi, informative=True,
+                   note=f"{int(np.sum(np.isfinite(e_i)))}/{e_i.size} IRL and "
+                        f"{int(np.sum(np.isfinite(e_h)))}/{e_h.size} HIRL seeds reach the level")
+    return rows
+
+
+def format_speedup(v, digits: int = 2) -> str:
+    """A speedup or bound as text: 'inf' when only HIRL converges, 'undefined' when HIRL does not."""
+    if v is None or np.isnan(v):
+        return "undefined"
+    return "inf" if np.isinf(v) else f"{v:.{digits}f}"
+
+
+def convergence_verdict(rows: list[dict]) -> dict:
+    """The two parts of C9 from :func:`reward_convergence` rows, and a measured text.
+
+    (a) the bootstrap interval of the speedup is above 1 in a majority of the
+    informative domains; (b) the largest point speedup among them is at least 3
+    (half the paper's 6). With no informative domain both parts are False.
+    """
+    inf_rows = [r for r in rows if r["informative"]]
+    faster = [r for r in inf_rows if r["ci_low"] is not None and r["ci_low"] > 1]
+    finite_s = [r for r in inf_rows if not np.isnan(r["speedup"])]
+    best = max(finite_s, key=lambda r: r["speedup"]) if finite_s else None
+    part_a = bool(inf_rows) and len(faster) > len(inf_rows) / 2
+    part_b = best is not None and best["speedup"] >= 3
+    others = [f"{r['domain']} ({r['note']})" for r in rows if not r["informative"]]
+    if inf_rows:
+        measured = ("speedup (median episodes IRL / HIRL to 90% of the lower best mean) "
+                    + "; ".join(f"{r['domain']} {format_speedup(r['speedup'])} "
+                                f"[{format_speedup(r['ci_low'])}, {format_speedup(r['ci_high'])}]"
+                                for r in inf_rows)
+                    + f". Interval above 1 in {len(faster)} of {len(inf_rows)} informative domains")
+        if best is not None:
+            measured += f"; largest {format_speedup(best['speedup'])} ({best['domain']})"
+    else:
+        measured = "no domain is informative (IRL or HIRL never learns in every domain with curves)"
+    if others:
+        measured += ". Not counted: " + "; ".join(others)
+    parts = {"HIRL's rewards converge faster than IRL's (bootstrap interval above 1) in a majority "
+             "of the informative domains": part_a,
+             "the largest speedup among informative domains is at least 3x (half the paper's 6x)": part_b}
+    return {"parts": parts, "measured": measured, "n_informative": len(inf_rows),
+            "n_faster": len(faster), "best": best}

@@ -2,11 +2,13 @@
 
 import json
 
+import numpy as np
 import pytest
 
 from hirl import summary as S
 from hirl.book import write_csv
 from hirl.claims import mark_untested, record_claim
+from hirl.experiments import ExperimentResult
 
 
 def _metrics(tmp, prefix, values):
@@ -63,3 +65,147 @@ def test_bad_claims_raise(results):
         record_claim("C99", "x", "p", "m", {"a": True}, "ch")
     with pytest.raises(ValueError, match="at least one checked part"):
         record_claim("C1", "x", "p", "m", {}, "ch")
+
+
+# --- reward convergence (C9) ------------------------------------------------------
+
+def _step_curves(reach_at, checks, n_seeds=10, high=1.0, low=0.0):
+    """(n_seeds, n_checks) curves at ``low`` until episode ``reach_at[s]``, ``high`` from then on."""
+    reach_at = np.broadcast_to(np.asarray(reach_at, dtype=float), (n_seeds,))
+    return np.array([[high if e >= r else low for e in checks] for r in reach_at])
+
+
+def _seeds_json(prefix, curves, checks, optimum=1.0):
+    from hirl.book import write_json
+    write_json(f"{prefix}_seeds.json", {"domain": prefix, "eval_episodes": checks, "optimum": optimum,
+                                        "curves": curves})
+
+
+CHECKS = np.arange(10, 201, 10)
+
+
+def test_write_round_trips_per_seed_curves(results):
+    rng = np.random.default_rng(0)
+    curves = {"IRL": rng.random((3, 5)), "HIRL": rng.random((3, 5))}
+    res = ExperimentResult("D", curves, np.arange(10, 51, 10), np.arange(3), 2.5, info={"IRL": [1, 2, 3]})
+    res.write("d")
+    data = json.loads((results / "d_seeds.json").read_text())
+    # existing keys are kept
+    assert {"domain", "seeds", "optimum", "eval_episodes", "max", "auc", "info", "demonstrations",
+            "curves"} <= set(data)
+    assert data["eval_episodes"] == [10, 20, 30, 40, 50] and data["optimum"] == 2.5
+    assert list(data["curves"]) == ["HIRL", "IRL"]          # sorted keys
+    for m, c in curves.items():
+        assert np.array_equal(np.array(data["curves"][m]), c)   # bit-for-bit, seed order kept
+        assert np.array_equal(np.array(data["max"][m]), c.max(axis=1))
+    back = S.read_seed_curves(results, "d")
+    assert np.array_equal(back["curves"]["HIRL"], curves["HIRL"]) and back["optimum"] == 2.5
+    text = (results / "d_seeds.json").read_text()
+    res.write("d")
+    assert (results / "d_seeds.json").read_text() == text
+
+
+def test_speedup_six_with_a_degenerate_interval(results):
+    _seeds_json("a", {"IRL": _step_curves(60, CHECKS), "HIRL": _step_curves(10, CHECKS)}, CHECKS)
+    (row,) = S.reward_convergence(results, {"A": "a"})
+    assert row["informative"] and row["level"] == pytest.approx(0.9)
+    assert (row["irl_median"], row["hirl_median"]) == (60.0, 10.0)
+    assert row["speedup"] == 6.0 and (row["ci_low"], row["ci_high"]) == (6.0, 6.0)
+    v = S.convergence_verdict([row])
+    assert list(v["parts"].values()) == [True, True] and v["best"]["domain"] == "A"
+
+
+def test_level_is_ninety_percent_of_the_lower_best_mean_and_uses_the_optimum(results):
+    # IRL plateaus at 4 (of an optimum of 10), HIRL at 8: the level is 0.9 * 4 = 3.6,
+    # which HIRL passes at 20 and IRL at 100 in every seed.
+    irl = _step_curves(100, CHECKS, high=4.0)
+    hirl = np.where(CHECKS >= 20, 8.0, np.where(CHECKS >= 10, 3.0, 0.0)) * np.ones((10, 1))
+    _seeds_json("b", {"IRL": irl, "HIRL": hirl}, CHECKS, optimum=10.0)
+    (row,) = S.reward_convergence(results, {"B": "b"})
+    assert row["level"] == pytest.approx(3.6) and row["threshold"] == pytest.approx(1.0)
+    assert row["speedup"] == 5.0
+    # with an optimum of 50, a best IRL mean of 4 is under 10% of it: not informative
+    _seeds_json("b", {"IRL": irl, "HIRL": hirl}, CHECKS, optimum=50.0)
+    (row,) = S.reward_convergence(results, {"B": "b"})
+    assert not row["informative"] and row["speedup"] is None
+    assert row["note"].startswith("IRL never learns: best mean check 4")
+
+
+def test_a_domain_where_irl_never_learns_is_not_informative_and_does_not_count(results):
+    _seeds_json("a", {"IRL": _step_curves(60, CHECKS), "HIRL": _step_curves(10, CHECKS)}, CHECKS)
+    _seeds_json("n", {"IRL": _step_curves(60, CHECKS, high=0.05), "HIRL": _step_curves(10, CHECKS)},
+                CHECKS, optimum=None)
+    rows = S.reward_convergence(results, {"A": "a", "N": "n", "M": "missing"})
+    n, m = rows[1], rows[2]
+    assert not n["informative"] and n["threshold"] == pytest.approx(0.1)   # success rate
+    assert n["note"] == "IRL never learns: best mean check 0.05 < 0.1"
+    assert not m["informative"] and "no per-seed curves" in m["note"]
+    v = S.convergence_verdict(rows)
+    assert v["n_informative"] == 1 and all(v["parts"].values())
+    assert "Not counted: N (IRL never learns" in v["measured"]
+    # no informative domain at all: both parts fail, and the text says why
+    v = S.convergence_verdict(rows[1:])
+    assert list(v["parts"].values()) == [False, False] and "no domain is informative" in v["measured"]
+
+
+def test_infinite_medians(results):
+    # Levels are per-seed crossings of the level set by the mean: 6 IRL seeds sit at 0.9
+    # from the start, 4 jump to 1 at episode 30; best mean 0.94, level 0.846, which the
+    # flat seeds pass at the first check: IRL's median is 10, HIRL (20) is slower.
+    irl = _step_curves([30] * 4 + [np.inf] * 6, CHECKS)
+    irl[4:] = 0.9
+    _seeds_json("i", {"IRL": irl, "HIRL": _step_curves(20, CHECKS)}, CHECKS)
+    (row,) = S.reward_convergence(results, {"I": "i"})
+    assert row["level"] == pytest.approx(0.9 * 0.94)
+    assert (row["irl_median"], row["hirl_median"], row["speedup"]) == (10.0, 20.0, 0.5)
+    assert row["ci_low"] == 0.5 and list(S.convergence_verdict([row])["parts"].values()) == [False, False]
+    # HIRL never reaches the level in most seeds: speedup nan, interval not above 1
+    hirl = _step_curves([20] * 3 + [np.inf] * 7, CHECKS)
+    hirl[3:] = 0.5
+    _seeds_json("h", {"IRL": _step_curves(40, CHECKS), "HIRL": hirl}, CHECKS)
+    (row,) = S.reward_convergence(results, {"H": "h"})
+    assert row["informative"] and row["hirl_median"] == np.inf and np.isnan(row["speedup"])
+    assert np.isnan(row["ci_low"])
+    v = S.convergence_verdict([row])
+    assert list(v["parts"].values()) == [False, False]
+    assert S.speedup(np.inf, 10.0) == np.inf and np.isnan(S.speedup(10.0, np.inf))
+    assert np.isnan(S.speedup(np.inf, np.inf)) and S.speedup(30.0, 20.0) == 1.5
+
+
+def test_only_irl_median_infinite_gives_an_infinite_speedup(results):
+    irl = np.zeros((10, CHECKS.size))
+    irl[:3, -1] = 1.0                      # 3 seeds learn at the very end: best mean 0.3
+    hirl = _step_curves(10, CHECKS, high=0.5)
+    _seeds_json("j", {"IRL": irl, "HIRL": hirl}, CHECKS)
+    (row,) = S.reward_convergence(results, {"J": "j"})
+    assert row["informative"] and row["level"] == pytest.approx(0.27)
+    assert row["irl_median"] == np.inf and row["hirl_median"] == 10.0 and row["speedup"] == np.inf
+    # IRL's resampled median is finite only when 5 of 10 draws hit its 3 learners
+    assert row["ci_high"] == np.inf and 1 < row["ci_low"] <= 20.0
+    assert all(S.convergence_verdict([row])["parts"].values())
+
+
+def test_bootstrap_interval_is_deterministic_and_brackets_the_estimate(results):
+    rng = np.random.default_rng(3)
+    irl = _step_curves(rng.choice(CHECKS[2:], 12), CHECKS, n_seeds=12)
+    hirl = _step_curves(rng.choice(CHECKS[:6], 9), CHECKS, n_seeds=9)
+    _seeds_json("r", {"IRL": irl, "HIRL": hirl}, CHECKS)
+    a = S.reward_convergence(results, {"R": "r"})
+    b = S.reward_convergence(results, {"R": "r"})
+    assert a == b
+    (row,) = a
+    assert row["n_irl"] == 12 and row["n_hirl"] == 9
+    assert row["ci_low"] < row["speedup"] < row["ci_high"]
+    # the interval belongs to the domain, not to its position in the list
+    _seeds_json("a", {"IRL": _step_curves(60, CHECKS), "HIRL": _step_curves(10, CHECKS)}, CHECKS)
+    (_, row2) = S.reward_convergence(results, {"A": "a", "R": "r"})
+    assert row2 == row
+    # the point estimate does not depend on the bootstrap's seed
+    (row3,) = S.reward_convergence(results, {"R": "r"}, seed=1)
+    assert row3["speedup"] == row["speedup"]
+    with pytest.raises(ValueError, match="n_boot must be a positive integer"):
+        S.reward_convergence(results, {"R": "r"}, n_boot=0)
+
+
+def test_format_speedup():
+    assert [S.format_speedup(v) for v in (6.0, np.inf, np.nan, None)] == ["6.00", "inf", "undefined", "undefined"]
