@@ -12,9 +12,12 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
+
 from .book import _plain, results_dir
 
-__all__ = ["verdict", "record_claim", "load_claims", "mark_untested", "VERDICTS", "NOT_TESTED"]
+__all__ = ["verdict", "record_claim", "load_claims", "mark_untested", "fewer_demonstrations", "VERDICTS",
+           "NOT_TESTED"]
 
 VERDICTS = ("reproduced", "partly", "not reproduced")
 NOT_TESTED = "not tested"
@@ -90,3 +93,40 @@ def mark_untested() -> list[str]:
     entries.sort(key=lambda e: (int(e["id"][1:]), e.get("scope") or ""))
     path.write_text(json.dumps(_plain(entries), indent=1, sort_keys=True) + "\n")
     return missing
+
+
+def fewer_demonstrations(hirl: dict, policy: dict, n_ref: int = 5, level: float = 0.5) -> tuple[dict, str]:
+    """The parts of C16 ("HIRL needs fewer demonstrations than policy learning").
+
+    ``hirl`` and ``policy`` map a demonstration count to per-seed success rates at
+    the same fixed learning budget; ``policy`` is the better direct policy learner
+    (the higher mean) at each count. Two parts:
+    (a) with ``n_ref`` demonstrations HIRL's success exceeds policy learning's
+    (Welch one-sided p < 0.05); (b) the smallest count at which HIRL's mean
+    success reaches ``level`` is smaller than policy learning's (which may never).
+    Returns ``(parts, measured text)`` for :func:`record_claim`.
+    """
+    from .stats import greater
+
+    counts = sorted(hirl)
+    if not counts or sorted(policy) != counts:
+        raise ValueError("hirl and policy must give results for the same, non-empty demonstration counts")
+    if n_ref not in hirl:
+        raise ValueError(f"n_ref = {n_ref} is not among the counts {counts}")
+    if not 0.0 < level <= 1.0:
+        raise ValueError(f"level must lie in (0, 1], got {level!r}")
+
+    def first(d):
+        hit = [n for n in counts if float(np.mean(d[n])) >= level]
+        return hit[0] if hit else None
+
+    ok_a, p = greater(hirl[n_ref], policy[n_ref])
+    n_h, n_p = first(hirl), first(policy)
+    ok_b = n_h is not None and (n_p is None or n_h < n_p)
+    say = lambda n: "never" if n is None else str(n)
+    measured = (f"with {n_ref} demonstrations HIRL {np.mean(hirl[n_ref]):.3f} vs policy learning "
+                f"{np.mean(policy[n_ref]):.3f} (p = {p:.3g}); demonstrations to reach {level:g}: "
+                f"HIRL {say(n_h)}, policy learning {say(n_p)} (of {', '.join(map(str, counts))})")
+    parts = {f"with {n_ref} demonstrations HIRL beats policy learning (p < 0.05)": ok_a,
+             f"HIRL reaches {level:g} success with fewer demonstrations than policy learning": ok_b}
+    return parts, measured

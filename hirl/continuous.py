@@ -71,7 +71,7 @@ __all__ = [
     "CONTINUOUS_METHODS", "ContinuousSetup", "ContinuousProblem", "demo_cells",
     "with_demonstrations", "subgoal_regions", "region_advance", "learned_regions",
     "rl_problem", "irl_problem", "tsc_endpoints_problem", "hirl_problem", "svm_problem",
-    "rollout_policy", "run_problem", "planned_success", "run_continuous_experiment", "IRL_L2",
+    "rollout_policy", "run_problem", "planned_success", "run_continuous_experiment", "IRL_L2", "SVM_C_GRID",
 ]
 
 CONTINUOUS_METHODS = ["RL", "IRL", "TSC+Endpoints", "HIRL", "HIRL [f; v]", "Oracle",
@@ -355,8 +355,24 @@ def tsc_endpoints_problem(model: EstimatedModel, cell_regions, centres, centre_f
                              info={"k": int(k)})
 
 
-def svm_problem(demos, featurize, kernel: str = "linear", C: float = 1.0, random_state=None) -> ContinuousProblem:
-    """Direct policy learning: ``SVC`` on standardized features of the demonstrated states."""
+# The linear grid stops at 100: libsvm's linear kernel at C = 1000 takes minutes on
+# non-separable demonstrations (32 s on 624 acrobot states, against 0.09 s at C = 100);
+# the RBF kernel stays fast there.
+SVM_C_GRID = {"linear": (0.01, 0.1, 1.0, 10.0, 100.0), "rbf": (0.01, 0.1, 1.0, 10.0, 100.0, 1000.0)}
+
+
+def svm_problem(demos, featurize, kernel: str = "linear", C="cv", random_state=None) -> ContinuousProblem:
+    """Direct policy learning: ``SVC`` on standardized features of the demonstrated states.
+
+    ``C`` is the SVM's regularization, a positive number or ``"cv"`` (default): chosen
+    from the kernel's :data:`SVM_C_GRID` by the accuracy on held-out *demonstrations*
+    (``GroupKFold``, at most 5 folds, needs at least 2 demonstrations), ties to the
+    smaller C. A fixed ``C = 1`` underfits a closed-loop controller: on 5 noiseless
+    parking demonstrations it copies 86% of the actions and never parks, where
+    ``C = 100`` copies 99% and always parks, so the baseline would be a straw man.
+    The chosen value is in ``info["C"]``.
+    """
+    from sklearn.model_selection import GridSearchCV, GroupKFold
     from sklearn.pipeline import make_pipeline
     from sklearn.preprocessing import StandardScaler
     from sklearn.svm import SVC
@@ -364,14 +380,31 @@ def svm_problem(demos, featurize, kernel: str = "linear", C: float = 1.0, random
     if kernel not in ("linear", "rbf"):
         raise ValueError(f"kernel must be 'linear' or 'rbf', got {kernel!r}")
     _check_demos(demos)
-    X = np.vstack([np.asarray(featurize(np.asarray(d.states)[:-1]), dtype=np.float64) for d in demos])
+    if isinstance(C, str):
+        if C != "cv":
+            raise ValueError(f"C must be a positive number or 'cv', got {C!r}")
+        if len(demos) < 2:
+            raise ValueError("C='cv' holds out whole demonstrations and needs at least 2; pass a number")
+    elif isinstance(C, bool) or not np.isfinite(C) or C <= 0:
+        raise ValueError(f"C must be a positive number or 'cv', got {C!r}")
+    parts = [np.asarray(featurize(np.asarray(d.states)[:-1]), dtype=np.float64) for d in demos]
+    X = np.vstack(parts)
     y = np.concatenate([np.asarray(d.actions, dtype=np.int64) for d in demos])
+    groups = np.repeat(np.arange(len(parts)), [len(x) for x in parts])
     name = "SVM (linear)" if kernel == "linear" else "SVM (RBF)"
     if np.unique(y).size == 1:  # SVC needs two classes; the policy is then that action
         a0 = int(y[0])
         return ContinuousProblem(name, None, None, None, policy=_ConstantPolicy(a0))
-    clf = make_pipeline(StandardScaler(), SVC(kernel=kernel, C=C, random_state=random_state)).fit(X, y)
-    return ContinuousProblem(name, None, None, None, policy=_SVMPolicy(clf, featurize))
+    pipe = make_pipeline(StandardScaler(), SVC(kernel=kernel, random_state=random_state))
+    if C == "cv":
+        search = GridSearchCV(pipe, {"svc__C": list(SVM_C_GRID[kernel])},
+                              cv=GroupKFold(n_splits=min(5, len(parts))),
+                              scoring="accuracy", error_score=0.0)
+        clf = search.fit(X, y, groups=groups).best_estimator_
+    else:
+        clf = pipe.set_params(svc__C=float(C)).fit(X, y)
+    return ContinuousProblem(name, None, None, None, policy=_SVMPolicy(clf, featurize),
+                             info={"C": float(clf.get_params()["svc__C"])})
 
 
 class _ConstantPolicy:

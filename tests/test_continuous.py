@@ -184,7 +184,7 @@ def test_tsc_endpoints_reward_is_minus_squared_distance_to_the_next_subgoal(setu
 
 
 def test_svm_learns_the_demonstrator(setup, demos):
-    prob = C.svm_problem(demos, features, "linear", random_state=0)
+    prob = C.svm_problem(demos, features, "linear", C=1.0, random_state=0)
     S = np.random.default_rng(0).uniform(-2, 2, size=(200, 4))
     assert np.mean(prob.policy(S) == swing_up_action(S)) > 0.9
     with pytest.raises(ValueError, match="kernel must be"):
@@ -236,3 +236,37 @@ def test_planned_success_of_the_true_reward_matches_value_iteration_policy(setup
                                       settings=QLearningSettings(episodes=20, eval_every=20, discount=0.99),
                                       eval_episodes=5, n_jobs=1, progress=False, plan=True)
     assert 0.0 <= res.info["RL"][0]["planned"] <= 1.0 and "planned" not in res.info["SVM (linear)"][0]
+
+
+def test_svm_regularization_is_chosen_on_held_out_demonstrations():
+    """C='cv' picks the grid value with the best accuracy on held-out demonstrations."""
+    from sklearn.model_selection import GroupKFold, cross_val_score
+    from sklearn.pipeline import make_pipeline
+    from sklearn.preprocessing import StandardScaler
+    from sklearn.svm import SVC
+
+    from hirl.envs.parking import ParkingSimulator
+    from hirl.parking import demonstrate
+
+    sim = ParkingSimulator()
+    d = demonstrate(4, seed=3)
+    f = lambda S: sim.coordinates(np.asarray(S))
+    prob = C.svm_problem(d, f, "rbf", random_state=0)
+    X = np.vstack([f(x.states[:-1]) for x in d])
+    y = np.concatenate([x.actions for x in d])
+    g = np.repeat(np.arange(4), [len(x) for x in d])
+    scores = [cross_val_score(make_pipeline(StandardScaler(), SVC(kernel="rbf", C=c, random_state=0)), X, y,
+                              groups=g, cv=GroupKFold(n_splits=4)).mean() for c in C.SVM_C_GRID["rbf"]]
+    assert prob.info["C"] == C.SVM_C_GRID["rbf"][int(np.argmax(scores))]
+    # a noiseless demonstrator is copied exactly enough to park, which C = 1 is not
+    d0 = demonstrate(5, seed=0, noise=0.0)
+    quiet = ParkingSimulator(noise=0.0)
+    cv = C.svm_problem(d0, f, "linear", random_state=0)
+    assert cv.info["C"] >= 100
+    assert C.rollout_policy(quiet, cv.policy, episodes=5, seed=0).all()
+    assert not C.rollout_policy(quiet, C.svm_problem(d0, f, "linear", C=1.0).policy, episodes=5, seed=0).any()
+    for bad in (0.0, -1.0, "auto", float("nan")):
+        with pytest.raises(ValueError, match="C must be"):
+            C.svm_problem(d0, f, "linear", C=bad)
+    with pytest.raises(ValueError, match="at least 2"):
+        C.svm_problem(d0[:1], f, "linear")
