@@ -20,6 +20,7 @@ parts:
     chapters:
       - file: book/motion_planning
       - file: book/parking
+      - file: book/parking_sweeps
       - file: book/acrobot
       - file: book/maze_two_rooms
       - file: book/pinball

@@ -34,6 +34,7 @@ domain (see its docstring).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numba as nb
@@ -61,7 +62,7 @@ from .envs.parking import (
 )
 
 __all__ = ["Demonstration", "demonstrate", "episode_seeds", "demonstrator_actions", "parking_discretizer",
-           "ParkingCondition", "run_parking_condition", "svm_success", "PARKING_METHODS",
+           "ParkingCondition", "run_parking_condition", "run_parking_sweep", "svm_success", "PARKING_METHODS",
            "PHASES"]
 
 PHASES = ("pull up", "reverse, right lock", "reverse, left lock", "align and stop")
@@ -439,7 +440,8 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
                           observations=("FO", "PO"), svm_kernels=SVM_KERNELS, svm_demos: int | None = None,
                           grid=None, samples_per_cell: int = 8, irl_horizon: int = 80, discount: float = 0.9,
                           epsilon: float = 0.3, learning_rate: float = 0.1, eval_every: int = 50,
-                          eval_episodes: int = 100, eval_seed: int = 2016, model=None) -> ParkingCondition:
+                          eval_episodes: int = 100, eval_seed: int = 2016, model=None,
+                          keep_q: bool = True) -> ParkingCondition:
     """Every method of the parking chapter on one task setting, in the real simulator.
 
     The learned rewards (IRL, TSC+Endpoints, HIRL) come from one demonstration set,
@@ -452,6 +454,7 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
     sub-goals are found by TSC on the body-centre (x, y, theta) of the
     demonstrations and hold for every speed, so the PO learner is not handed the
     speed it must not see (the chapter "Parallel parking" explains each choice).
+    ``keep_q=False`` drops the final Q tables (tens of MB per method) from the result.
     """
     import time
 
@@ -526,6 +529,8 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
                 dom, disc, seeds=seeds, episodes=episodes, reward=r, success_reward=succ, advance=a,
                 observation=obs if a is not None else obs[0], epsilon=epsilon, learning_rate=learning_rate,
                 discount=discount, eval_every=eval_every, eval_episodes=eval_episodes, eval_seed=eval_seed)
+            if not keep_q:
+                runs[o, m].Q = None
     svm = {}
     n_svm = n_demos if svm_demos is None else int(svm_demos)
     for o in observations:
@@ -536,6 +541,21 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
     checks = np.arange(int(eval_every), int(episodes) + 1, int(eval_every))
     return ParkingCondition(float(gap), float(noise), int(n_demos), runs, svm, rewards, demos, tsc, regions,
                             checks, fit_seconds)
+
+
+def run_parking_sweep(settings, *, n_jobs: int = 1, **common) -> list[ParkingCondition]:
+    """:func:`run_parking_condition` for every dict of ``settings`` (merged over ``common``).
+
+    Conditions run in ``n_jobs`` processes (joblib); each depends only on its own
+    arguments, so the results do not depend on ``n_jobs``. Q tables are dropped.
+    """
+    from joblib import Parallel, delayed
+
+    settings = list(settings)
+    if not settings or not all(isinstance(s, dict) for s in settings):
+        raise ValueError("settings must be a non-empty list of dicts of run_parking_condition arguments")
+    jobs = (delayed(run_parking_condition)(**{**common, **s, "keep_q": False}) for s in settings)
+    return list(Parallel(n_jobs=n_jobs)(jobs))
 
 
 def svm_success(kernel: str, observe_velocity: bool, n_demos: int, *, gap: float = GAP, noise: float = NOISE,
@@ -550,8 +570,18 @@ def svm_success(kernel: str, observe_velocity: bool, n_demos: int, *, gap: float
     from .envs.parking import ParkingSimulator
 
     sim = ParkingSimulator(gap=gap, noise=noise, init_sigma=init_sigma, obstacle_sigma=obstacle_sigma)
-    d = demonstrate(n_demos, seed=1000 + int(seed), gap=gap, noise=noise)
+    policy = _svm_policy(kernel, bool(observe_velocity), int(n_demos), float(gap), float(noise), int(seed))
+    return float(HC.rollout_policy(sim, policy, episodes=eval_episodes, seed=eval_seed).mean())
+
+
+@functools.lru_cache(maxsize=256)
+def _svm_policy(kernel, observe_velocity, n_demos, gap, noise, seed):
+    # cached: Fig. 6 scores the same fitted policy under several perturbations
+    from . import continuous as HC
+    from .envs.parking import ParkingSimulator
+
+    sim = ParkingSimulator(gap=gap, noise=noise)
+    d = demonstrate(n_demos, seed=1000 + seed, gap=gap, noise=noise)
     nd = 4 if observe_velocity else 3
-    prob = HC.svm_problem(d, lambda S: sim.coordinates(np.asarray(S))[:, :nd], kernel=kernel,
-                          random_state=int(seed))
-    return float(HC.rollout_policy(sim, prob.policy, episodes=eval_episodes, seed=eval_seed).mean())
+    return HC.svm_problem(d, lambda S: sim.coordinates(np.asarray(S))[:, :nd], kernel=kernel,
+                          random_state=seed).policy
