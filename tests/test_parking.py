@@ -384,3 +384,38 @@ def test_bad_inputs():
         ParkingEnv(render_mode="human")
     with pytest.raises(ValueError, match="num_envs"):
         ParkingVectorEnv(0)
+
+
+def test_condition_runner_names_bad_arguments():
+    from hirl.parking import run_parking_condition, run_parking_sweep
+
+    with pytest.raises(ValueError, match="unknown methods"):
+        run_parking_condition(methods=("RL", "GAIL"))
+    with pytest.raises(ValueError, match="observations"):
+        run_parking_condition(observations=("FO", "XY"))
+    with pytest.raises(ValueError, match="svm_kernels"):
+        run_parking_condition(svm_kernels=("poly",))
+    with pytest.raises(ValueError, match="seeds"):
+        run_parking_condition(seeds=[])
+    with pytest.raises(ValueError, match="gap"):
+        run_parking_condition(gap=-0.1)
+    with pytest.raises(ValueError, match="noise"):
+        run_parking_condition(noise=1.5)
+    with pytest.raises(ValueError, match="list of dicts"):
+        run_parking_sweep([])
+
+
+def test_condition_runner_is_the_learner_it_wraps():
+    """RL alone through run_parking_condition equals simulated_q_learning called directly."""
+    from hirl.envs.parking import ParkingSimulator
+    from hirl.parking import parking_discretizer, run_parking_condition
+    from hirl.simulated_rl import parking_domain, simulated_q_learning
+
+    grid = dict(x_width=0.3, heading_bins_in_tolerance=1, speed_levels=2, y_top=-0.4)
+    c = run_parking_condition(methods=("RL",), observations=("FO",), svm_kernels=(), seeds=[3, 4], episodes=20,
+                              eval_every=10, eval_episodes=5, grid=grid)
+    d = simulated_q_learning(parking_domain(ParkingSimulator()), parking_discretizer(**grid), seeds=[3, 4],
+                             episodes=20, eval_every=10, eval_episodes=5, eval_seed=2016)
+    r = c.runs["FO", "RL"]
+    assert np.array_equal(r.Q, d.Q) and np.array_equal(r.curve, d.curve) and np.array_equal(r.steps, d.steps)
+    assert list(c.checks) == [10, 20] and c.svm == {}
