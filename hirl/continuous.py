@@ -71,7 +71,7 @@ __all__ = [
     "CONTINUOUS_METHODS", "ContinuousSetup", "ContinuousProblem", "demo_cells",
     "with_demonstrations", "subgoal_regions", "region_advance", "learned_regions",
     "rl_problem", "irl_problem", "tsc_endpoints_problem", "hirl_problem", "svm_problem",
-    "rollout_policy", "run_problem", "planned_success", "run_continuous_experiment", "IRL_L2", "SVM_C_GRID",
+    "cell_clone_policy", "rollout_policy", "run_problem", "planned_success", "run_continuous_experiment", "IRL_L2", "SVM_C_GRID",
 ]
 
 CONTINUOUS_METHODS = ["RL", "IRL", "TSC+Endpoints", "HIRL", "HIRL [f; v]", "Oracle",
@@ -405,6 +405,34 @@ def svm_problem(demos, featurize, kernel: str = "linear", C="cv", random_state=N
         clf = pipe.set_params(svc__C=float(C)).fit(X, y)
     return ContinuousProblem(name, None, None, None, policy=_SVMPolicy(clf, featurize),
                              info={"C": float(clf.get_params()["svc__C"])})
+
+
+def cell_clone_policy(demos, domain, discretizer: UniformDiscretizer, n_actions: int, default_action: int = 0,
+                      ) -> tuple[np.ndarray, np.ndarray]:
+    """A table policy copied from demonstrations: the most frequent demonstrated action per cell.
+
+    The question it answers: can a *stationary policy over these cells* do what the
+    demonstrator does? Ties go to the lowest action; cells no demonstration visits
+    get ``default_action``. Returns ``(policy (C,) int, visits (C,) int)``, the
+    policy in the form :meth:`hirl.discretize.RolloutEvaluator.rollout` takes.
+    """
+    _check_demos(demos)
+    if isinstance(n_actions, bool) or int(n_actions) != n_actions or n_actions < 1:
+        raise ValueError(f"n_actions must be a positive integer, got {n_actions!r}")
+    if not 0 <= int(default_action) < n_actions:
+        raise ValueError(f"default_action must lie in [0, {n_actions}), got {default_action!r}")
+    C = discretizer.n_cells
+    counts = np.zeros((C, int(n_actions)), dtype=np.int64)
+    for i, d in enumerate(demos):
+        a = np.asarray(d.actions)
+        if a.dtype.kind not in "iu" or a.min() < 0 or a.max() >= n_actions:
+            raise ValueError(f"demonstration {i} has actions outside [0, {n_actions})")
+        cells = discretizer.transform(domain.coordinates(np.asarray(d.states)[:-1]))
+        np.add.at(counts, (cells, a), 1)
+    visits = counts.sum(axis=1)
+    policy = counts.argmax(axis=1)
+    policy[visits == 0] = int(default_action)
+    return policy.astype(np.int64), visits
 
 
 class _ConstantPolicy:

@@ -270,3 +270,22 @@ def test_svm_regularization_is_chosen_on_held_out_demonstrations():
             C.svm_problem(d0, f, "linear", C=bad)
     with pytest.raises(ValueError, match="at least 2"):
         C.svm_problem(d0[:1], f, "linear")
+
+
+def test_cell_clone_takes_the_majority_action_per_cell(setup):
+    from types import SimpleNamespace
+
+    disc, dom = setup.discretizer, setup.domain
+    centres = dom.from_coordinates(disc.centers([0, 1, 5]))
+    # cell 0 visited with actions 2, 2, 1; cell 1 with 0 and 2 (tie -> 0); cell 5 with 1
+    demo = lambda cells, acts: SimpleNamespace(states=np.vstack([centres[cells], centres[:1]]), actions=np.array(acts))
+    demos = [demo([0, 0, 1], [2, 2, 0]), demo([0, 1, 2], [1, 2, 1])]
+    policy, visits = C.cell_clone_policy(demos, dom, disc, n_actions=3, default_action=1)
+    assert policy[0] == 2 and policy[1] == 0 and policy[5] == 1
+    assert visits[0] == 3 and visits[1] == 2 and visits[5] == 1 and visits.sum() == 6
+    others = np.setdiff1d(np.arange(disc.n_cells), [0, 1, 5])
+    assert np.all(policy[others] == 1) and np.all(visits[others] == 0)
+    with pytest.raises(ValueError, match="actions outside"):
+        C.cell_clone_policy([demo([0], [3])], dom, disc, n_actions=3)
+    with pytest.raises(ValueError, match="default_action"):
+        C.cell_clone_policy(demos, dom, disc, n_actions=3, default_action=3)
