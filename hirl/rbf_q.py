@@ -89,7 +89,7 @@ from .rl import check_learner_settings
 from .simulated_rl import CompiledDomain, _cell, reward_table  # shared with the tabular learner
 from .streams import epsilon_greedy, next_uniform, seed_streams
 
-__all__ = ["RBFFeatures", "CellFeatures", "parking_features", "RBFQResult", "rbf_q_learning",
+__all__ = ["RBFFeatures", "CellFeatures", "TileFeatures", "parking_features", "RBFQResult", "rbf_q_learning",
            "LinearRolloutEvaluator"]
 
 
@@ -215,6 +215,33 @@ def _cell_kernel(x, ip, fp, iwork, fwork, idx, val):
     idx[0] = c
     val[0] = 1.0
     return 1
+
+
+@nb.njit(cache=True)
+def _tile_kernel(x, ip, fp, iwork, fwork, idx, val):
+    # ip: [D, dims(D), bins(D), periodic(D), tiles(D), strides(D), disp(D), n_tilings, per_tiling];
+    # fp: [low(D), width(D)]. Tiling t is the base grid shifted by (t * disp_d mod n) / n of a
+    # bin in dimension d; a bounded dimension has bins + 1 tiles so the shifted grid covers it.
+    D = ip[0]
+    nt = ip[1 + 6 * D]
+    per_tiling = ip[2 + 6 * D]
+    inv = 1.0 / nt
+    for t in range(nt):
+        f = t * per_tiling
+        for d in range(D):
+            bins = ip[1 + D + d]
+            shift = ((t * ip[1 + 5 * D + d]) % nt) * inv
+            k = int(np.floor((x[ip[1 + d]] - fp[d]) / fp[D + d] + shift))
+            if ip[1 + 2 * D + d] != 0:
+                k %= bins
+            elif k < 0:
+                k = 0
+            elif k > bins:
+                k = bins
+            f += k * ip[1 + 4 * D + d]
+        idx[t] = f
+        val[t] = inv
+    return nt
 
 
 @nb.njit(cache=True)
@@ -404,6 +431,51 @@ class CellFeatures(_FeatureMap):
 
     def __repr__(self):
         return f"CellFeatures(dims={self.dims.tolist()}, n_features={self.n_features})"
+
+
+class TileFeatures(_FeatureMap):
+    """Tile coding: ``n_tilings`` offset copies of a discretizer's grid, one active tile each.
+
+    Tiling ``t`` shifts the grid by ``(t * (2 d + 1) mod n_tilings) / n_tilings`` of a
+    bin in dimension ``d`` (odd displacements 1, 3, 5, ..., the asymmetric offsets
+    Sutton and Barto recommend, which avoid the diagonal artefacts of equal shifts),
+    so the tiles of all tilings together resolve ``n_tilings`` times finer than one
+    grid while every update generalizes over a bin's width. Each active tile has
+    value ``1 / n_tilings`` (the features sum to 1, as the normalized RBFs, so the
+    tabular learning rate keeps its meaning). A bounded dimension has ``bins + 1``
+    tiles per tiling (the shifted grid must cover the range; points beyond it are
+    clamped, as the discretizer's edge bins are), a periodic one ``bins``.
+    """
+
+    kernel = staticmethod(_tile_kernel)
+
+    def __init__(self, discretizer: UniformDiscretizer, n_tilings: int = 8, *, dims=None):
+        if not isinstance(discretizer, UniformDiscretizer):
+            raise TypeError(f"discretizer must be a UniformDiscretizer, got {type(discretizer).__name__}")
+        if isinstance(n_tilings, bool) or int(n_tilings) != n_tilings or n_tilings < 1:
+            raise ValueError(f"n_tilings must be a positive integer, got {n_tilings!r}")
+        d = discretizer.n_dims
+        dims = _check_dims(dims, d)
+        sub = discretizer if dims.size == d and np.all(dims == np.arange(d)) else discretizer.project(dims)[0]
+        D = dims.size
+        per = sub.periodic.astype(np.int64)
+        tiles = sub.bins + (1 - per)
+        strides = np.ones(D, dtype=np.int64)
+        for j in range(D - 2, -1, -1):
+            strides[j] = strides[j + 1] * tiles[j + 1]
+        per_tiling = int(np.prod(tiles))
+        disp = 2 * np.arange(D, dtype=np.int64) + 1
+        self.discretizer, self.sub, self.dims, self.n_inputs = discretizer, sub, dims, d
+        self.n_tilings = int(n_tilings)
+        self.ip = np.concatenate([[D], dims, sub.bins, per, tiles, strides, disp,
+                                  [self.n_tilings, per_tiling]]).astype(np.int64)
+        self.fp = np.concatenate([sub.low, sub.width]).astype(np.float64)
+        self.n_features = self.n_tilings * per_tiling
+        self.max_active = self.n_tilings
+        self.iwork_size = self.fwork_size = 1
+
+    def __repr__(self):
+        return f"TileFeatures(n_tilings={self.n_tilings}, dims={self.dims.tolist()}, n_features={self.n_features})"
 
 
 def parking_features(discretizer: UniformDiscretizer, *, dims=None, cutoff: float | None = 3.0,

@@ -296,3 +296,51 @@ def test_bad_inputs():
         ev(np.zeros((2, 1, 5, 9)))
     with pytest.raises(ValueError, match="pass the discretizer"):
         LinearRolloutEvaluator(DOM, f, advance=np.zeros((1, DISC.n_cells), dtype=int))
+
+
+def _tiles_by_hand(disc, n_tilings, x):
+    """Tile coding written out: the active feature of each tiling, from the definition."""
+    D = disc.n_dims
+    tiles = [int(b) + (0 if p else 1) for b, p in zip(disc.bins, disc.periodic)]
+    out = []
+    for t in range(n_tilings):
+        f = 0
+        for d in range(D):
+            shift = ((t * (2 * d + 1)) % n_tilings) / n_tilings
+            k = int(np.floor((x[d] - disc.low[d]) / disc.width[d] + shift))
+            k = k % int(disc.bins[d]) if disc.periodic[d] else min(max(k, 0), int(disc.bins[d]))
+            f = f * tiles[d] + k
+        out.append(t * int(np.prod(tiles)) + f)
+    return out
+
+
+def test_tile_coding_matches_its_definition():
+    from hirl.parking import parking_discretizer
+    from hirl.rbf_q import TileFeatures
+
+    disc = parking_discretizer(x_width=0.3, heading_bins_in_tolerance=1, speed_levels=2, y_top=-0.4)
+    tf = TileFeatures(disc, n_tilings=4)
+    rng = np.random.default_rng(0)
+    pts = rng.uniform(disc.low - 0.2, disc.high + 0.2, size=(200, 4))  # some beyond the box
+    Phi = tf.transform(pts)
+    assert np.allclose(Phi.sum(axis=1), 1.0) and np.all((Phi > 0).sum(axis=1) == 4)
+    for x, row in zip(pts, Phi):
+        idx, val = tf.active(x)
+        assert sorted(idx.tolist()) == sorted(_tiles_by_hand(disc, 4, x))
+        assert np.allclose(val, 0.25) and np.array_equal(np.flatnonzero(row), np.sort(idx))
+    # the heading is periodic: a full turn changes nothing
+    turned = pts.copy()
+    turned[:, 2] += 2 * np.pi
+    assert np.array_equal(tf.transform(turned), Phi)
+    # finer than one grid: two points in the same cell of tiling 0 differ in another tiling
+    a = disc.low + 0.5 * disc.width
+    b = a.copy()
+    b[0] = a[0] - 0.45 * disc.width[0]    # same base cell, across a shifted boundary
+    assert disc.transform(np.vstack([a, b]))[0] == disc.transform(np.vstack([a, b]))[1]
+    assert not np.array_equal(tf.active(a)[0], tf.active(b)[0])
+    # partial observation drops a coordinate; bad arguments are named
+    assert TileFeatures(disc, 2, dims=[0, 1, 2]).n_features < tf.n_features
+    with pytest.raises(ValueError, match="n_tilings"):
+        TileFeatures(disc, 0)
+    with pytest.raises(TypeError, match="UniformDiscretizer"):
+        TileFeatures("grid")
