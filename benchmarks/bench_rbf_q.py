@@ -27,7 +27,7 @@ import numpy as np
 from hirl.discretize import RolloutEvaluator
 from hirl.envs.parking import ParkingSimulator
 from hirl.parking import parking_discretizer
-from hirl.rbf_q import CellFeatures, LinearRolloutEvaluator, parking_features, rbf_q_learning
+from hirl.rbf_q import CellFeatures, LinearRolloutEvaluator, TileFeatures, parking_features, rbf_q_learning
 from hirl.simulated_rl import parking_domain, simulated_q_learning
 
 GRID = dict(x_width=0.2, heading_bins_in_tolerance=1, speed_levels=3, y_top=-0.4)  # book/parking.md
@@ -54,6 +54,7 @@ def main():
     disc = parking_discretizer(**GRID)
     rbf = parking_features(disc)
     cell = CellFeatures(disc)
+    tiles = TileFeatures(disc, 8)  # the parking chapter's tile coding
     seeds = np.arange(args.seeds)
     kw = dict(seeds=seeds, episodes=args.episodes, eval_every=args.episodes, q_init=0.0)
     skip = lambda W: np.zeros(len(W))  # noqa: E731  (evaluation is timed apart)
@@ -65,6 +66,8 @@ def main():
     rates["rbf_q_learning, one-hot cells"] = r.steps.sum() / dt
     res_rbf, dt = best(lambda: rbf_q_learning(dom, rbf, evaluator=skip, **kw))
     rates[f"rbf_q_learning, RBF ({rbf.max_active} of {rbf.n_features} active)"] = res_rbf.steps.sum() / dt
+    r, dt = best(lambda: rbf_q_learning(dom, tiles, evaluator=skip, **kw))
+    rates[f"rbf_q_learning, tiles ({tiles.max_active} of {tiles.n_features} active)"] = r.steps.sum() / dt
 
     peer = rates["tabular simulated_q_learning"]
     print(f"parking FO, natural reward, {args.seeds} seeds x {args.episodes} episodes, {disc.n_cells} cells")
