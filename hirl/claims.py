@@ -3,7 +3,14 @@
 A verdict is computed from measured numbers, never typed: a claim is split into
 checkable parts, each part is decided by a rule stated beside it in the chapter
 (means and 95% intervals over seeds), and the verdict is *reproduced* when every
-part holds, *not reproduced* when none does, *partly* otherwise. Entries are
+part holds, *not reproduced* when none does, *partly* otherwise.
+
+A comparison means something only if the pipeline under it works: a claim that
+HIRL is "robust" or "better" says nothing when HIRL (or its baseline) never learns
+the task. Such a claim is recorded with *preconditions*, each stated before the
+numbers as a description and whether it held (for example "HIRL's best success is
+at least 0.1"); when any precondition fails the verdict is *inconclusive*,
+whatever the parts say, and the entry names the failed preconditions. Entries are
 keyed by claim id and scope (a claim about Table 1 is checked domain by domain),
 so chapters can be rerun in any order.
 """
@@ -17,9 +24,10 @@ import numpy as np
 from .book import _plain, results_dir
 
 __all__ = ["verdict", "record_claim", "load_claims", "mark_untested", "fewer_demonstrations", "VERDICTS",
-           "NOT_TESTED"]
+           "NOT_TESTED", "INCONCLUSIVE"]
 
-VERDICTS = ("reproduced", "partly", "not reproduced")
+VERDICTS = ("reproduced", "partly", "not reproduced", "inconclusive")
+INCONCLUSIVE = "inconclusive"
 NOT_TESTED = "not tested"
 
 #: The claims of the paper (REPRODUCTION.md, section 3), shortened.
@@ -43,11 +51,17 @@ CLAIMS = {
 }
 
 
-def verdict(parts) -> str:
-    """'reproduced' if every part holds, 'not reproduced' if none, else 'partly'."""
+def verdict(parts, preconditions=None) -> str:
+    """'reproduced' if every part holds, 'not reproduced' if none, else 'partly'.
+
+    ``preconditions`` (an iterable of booleans, optional): if any is false the
+    verdict is 'inconclusive' whatever the parts say.
+    """
     parts = [bool(p) for p in parts]
     if not parts:
         raise ValueError("a verdict needs at least one checked part")
+    if preconditions is not None and not all(bool(p) for p in preconditions):
+        return INCONCLUSIVE
     if all(parts):
         return "reproduced"
     if not any(parts):
@@ -56,16 +70,25 @@ def verdict(parts) -> str:
 
 
 def record_claim(claim_id: str, scope: str, paper: str, measured: str, parts: dict,
-                 chapter: str, figure: str | None = None) -> dict:
+                 chapter: str, figure: str | None = None, preconditions: dict | None = None) -> dict:
     """Add or replace the entry (claim_id, scope) in ``claims.json``; returns it.
 
     ``parts`` maps a description of each checked part to whether it held.
+    ``preconditions`` (optional) maps a description of each link the claim needs
+    (e.g. "HIRL's best success >= 0.1") to whether it held; if any failed, the
+    verdict is 'inconclusive' and ``entry["inconclusive_because"]`` lists them.
     """
     if claim_id not in CLAIMS:
         raise ValueError(f"unknown claim {claim_id!r}; ids are C1..C16")
+    if not isinstance(parts, dict) or not parts:
+        raise ValueError(f"parts must be a non-empty dict of description -> bool, got {parts!r}")
+    if preconditions is not None and not isinstance(preconditions, dict):
+        raise TypeError(f"preconditions must be a dict of description -> bool, got {type(preconditions).__name__}")
+    pre = {k: bool(v) for k, v in (preconditions or {}).items()}
     entry = {"id": claim_id, "scope": scope, "claim": CLAIMS[claim_id], "paper": paper,
              "measured": measured, "parts": {k: bool(v) for k, v in parts.items()},
-             "verdict": verdict(parts.values()), "chapter": chapter, "figure": figure}
+             "preconditions": pre, "inconclusive_because": [k for k, v in pre.items() if not v],
+             "verdict": verdict(parts.values(), pre.values()), "chapter": chapter, "figure": figure}
     path = results_dir() / "claims.json"
     entries = json.loads(path.read_text()) if path.exists() else []
     entries = [e for e in entries if (e["id"], e.get("scope")) != (claim_id, scope)

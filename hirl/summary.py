@@ -18,7 +18,7 @@ import numpy as np
 
 from .claims import CLAIMS, NOT_TESTED, VERDICTS
 
-__all__ = ["TABLE1", "TABLE2", "PAPER", "TABLE_METHODS", "read_metrics", "build_table",
+__all__ = ["record_pipeline", "read_pipelines", "PIPELINE_KEYS", "TABLE1", "TABLE2", "PAPER", "TABLE_METHODS", "read_metrics", "build_table",
            "repeated_values", "ledger", "scorecard", "read_seed_curves", "speedup",
            "reward_convergence", "convergence_verdict", "format_speedup", "BOOTSTRAP_SEED"]
 
@@ -101,7 +101,9 @@ def ledger(claims_path: Path) -> list[dict]:
     """Every claim C1..C16 with its entries; untested claims get verdict 'not tested'.
 
     A claim checked in several scopes gets an overall verdict: *reproduced* if
-    every scope reproduced it, *not reproduced* if none did even partly, else *partly*.
+    every scope reproduced it, *not reproduced* if none did even partly,
+    *inconclusive* if every scope was inconclusive, else *partly* (scopes that
+    were inconclusive do not count towards the others).
     """
     entries = json.loads(Path(claims_path).read_text()) if Path(claims_path).exists() else []
     entries = [e for e in entries if e.get("verdict") != NOT_TESTED]
@@ -115,7 +117,9 @@ def ledger(claims_path: Path) -> list[dict]:
             overall = NOT_TESTED
         else:
             v = {e["verdict"] for e in mine}
-            if v == {"reproduced"}:
+            if v == {"inconclusive"}:
+                overall = "inconclusive"
+            elif (v := v - {"inconclusive"}) == {"reproduced"}:
                 overall = "reproduced"
             elif v == {"not reproduced"}:
                 overall = "not reproduced"
@@ -126,7 +130,7 @@ def ledger(claims_path: Path) -> list[dict]:
 
 
 def scorecard(ledger_rows: list[dict]) -> dict:
-    """Counts of overall verdicts: reproduced, partly, not reproduced, not tested."""
+    """Counts of overall verdicts: reproduced, partly, not reproduced, inconclusive, not tested."""
     keys = list(VERDICTS) + [NOT_TESTED]
     return {k: int(np.sum([r["verdict"] == k for r in ledger_rows])) for k in keys}
 
@@ -320,3 +324,76 @@ def convergence_verdict(rows: list[dict]) -> dict:
              "the largest speedup among informative domains is at least 3x (half the paper's 6x)": part_b}
     return {"parts": parts, "measured": measured, "n_informative": len(inf_rows),
             "n_faster": len(faster), "best": best}
+
+
+# --- Where the pipeline holds (one record per experiment domain) ------------------
+#
+# A comparison of methods measures HIRL only if every link under it works: the
+# segmentation finds the sub-goals (where they are known), each reward's optimal
+# policy does the task when planned, and the learner learns the task from the true
+# reward. Each experiment chapter records these links for its domain in
+# ``<prefix>_pipeline.json``; the summary chapter lays them side by side.
+
+PIPELINE_KEYS = ("subgoals", "planned_success", "competence", "final_success")
+
+
+def _interval(name, v):
+    if v is None:
+        return None
+    if not isinstance(v, dict) or "mean" not in v:
+        raise ValueError(f"{name} must be a dict with 'mean' (and optionally 'ci' = [low, high]), got {v!r}")
+    mean = float(v["mean"])
+    if not np.isfinite(mean):
+        raise ValueError(f"{name}: mean is not finite ({mean!r})")
+    out = {"mean": mean}
+    if v.get("ci") is not None:
+        lo, hi = (float(x) for x in v["ci"])
+        out["ci"] = [lo, hi]
+    out.update({k: w for k, w in v.items() if k not in ("mean", "ci")})
+    return out
+
+
+def record_pipeline(prefix: str, domain: str, *, subgoals: dict | None = None, planned_success: dict | None = None,
+                    competence: dict | None = None, final_success: dict | None = None) -> Path:
+    """Write ``<prefix>_pipeline.json``: the links of the pipeline measured on one domain.
+
+    - ``subgoals``: ``{"mean": fraction of seeds whose learned sub-goals contain
+      every known goal in order, "ci": [lo, hi]}``, or None where no ground truth
+      is known.
+    - ``planned_success``: method -> success (or true return) of the optimal
+      policy of that method's reward, planned on the model and scored by the
+      task's true reward: ``{"mean": ..., "ci": ...}`` or a number.
+    - ``competence``: the declared learner trained on the task's true reward:
+      ``{"learner": description, "mean": final success, "ci": [lo, hi]}``.
+    - ``final_success``: method -> ``{"mean": ..., "ci": ...}`` at the end of the
+      learning budget.
+    """
+    from .book import write_json
+
+    def per_method(name, d):
+        if d is None:
+            return None
+        if not isinstance(d, dict):
+            raise ValueError(f"{name} must map method -> value, got {type(d).__name__}")
+        return {m: _interval(f"{name}[{m!r}]", v if isinstance(v, dict) else {"mean": v}) for m, v in d.items()}
+
+    data = {"domain": str(domain), "subgoals": _interval("subgoals", subgoals),
+            "planned_success": per_method("planned_success", planned_success),
+            "competence": _interval("competence", competence),
+            "final_success": per_method("final_success", final_success)}
+    return write_json(f"{prefix}_pipeline.json", data)
+
+
+def read_pipelines(results: Path) -> list[dict]:
+    """Every ``*_pipeline.json`` under ``results``, sorted by file name."""
+    out = []
+    for p in sorted(Path(results).glob("*_pipeline.json")):
+        try:
+            d = json.loads(p.read_text())
+        except json.JSONDecodeError as e:
+            raise ValueError(f"{p} is not valid JSON ({e}); rerun the chapter that writes it") from None
+        missing = [k for k in ("domain",) + PIPELINE_KEYS if k not in d]
+        if missing:
+            raise ValueError(f"{p} lacks {missing}; rerun the chapter that writes it")
+        out.append(d)
+    return out

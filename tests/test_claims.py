@@ -34,3 +34,26 @@ def test_bad_arguments_are_named():
         fewer_demonstrations({5: _seeds(0.5)}, {5: _seeds(0.5)}, n_ref=3)
     with pytest.raises(ValueError, match="level"):
         fewer_demonstrations({5: _seeds(0.5)}, {5: _seeds(0.5)}, level=0.0)
+
+
+def test_a_failed_precondition_makes_the_verdict_inconclusive(tmp_path, monkeypatch):
+    from hirl.claims import record_claim, verdict
+    monkeypatch.setenv("HIRL_RESULTS_DIR", str(tmp_path))
+    assert verdict([True, True], [True]) == "reproduced"
+    assert verdict([True, True], [True, False]) == "inconclusive"
+    assert verdict([False], [False]) == "inconclusive"
+    e = record_claim("C7", "pose", "p", "m", {"robust": True}, "ch",
+                     preconditions={"HIRL's best success >= 0.1": False, "RL learns": True})
+    assert e["verdict"] == "inconclusive"
+    assert e["inconclusive_because"] == ["HIRL's best success >= 0.1"]
+    e = record_claim("C7", "pose", "p", "m", {"robust": True}, "ch", preconditions={"HIRL learns": True})
+    assert e["verdict"] == "reproduced" and e["inconclusive_because"] == []
+
+
+def test_record_claim_names_bad_parts_and_preconditions(tmp_path, monkeypatch):
+    from hirl.claims import record_claim
+    monkeypatch.setenv("HIRL_RESULTS_DIR", str(tmp_path))
+    with pytest.raises(ValueError, match="parts"):
+        record_claim("C7", "pose", "p", "m", {}, "ch")
+    with pytest.raises(TypeError, match="preconditions"):
+        record_claim("C7", "pose", "p", "m", {"a": True}, "ch", preconditions=[True])

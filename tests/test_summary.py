@@ -53,7 +53,8 @@ def test_ledger_lists_every_claim_and_combines_scopes(results):
     v = {r["id"]: r["verdict"] for r in rows}
     assert v["C14"] == "partly" and v["C11"] == "not reproduced" and v["C12"] == "reproduced"
     assert v["C1"] == "not tested"
-    assert S.scorecard(rows) == {"reproduced": 1, "partly": 1, "not reproduced": 1, "not tested": 13}
+    assert S.scorecard(rows) == {"reproduced": 1, "partly": 1, "not reproduced": 1, "inconclusive": 0,
+                                 "not tested": 13}
     # a claim recorded later replaces its placeholder
     record_claim("C1", "RC(FO)", "p", "m", {"a": True}, "ch")
     entries = json.loads((results / "claims.json").read_text())
@@ -209,3 +210,30 @@ def test_bootstrap_interval_is_deterministic_and_brackets_the_estimate(results):
 
 def test_format_speedup():
     assert [S.format_speedup(v) for v in (6.0, np.inf, np.nan, None)] == ["6.00", "inf", "undefined", "undefined"]
+
+
+def test_inconclusive_scopes_do_not_count_and_an_all_inconclusive_claim_is_inconclusive(results):
+    # C7: one scope whose precondition failed, one that reproduced -> reproduced
+    record_claim("C7", "pose", "p", "m", {"a": True}, "ch", preconditions={"HIRL learns": False})
+    record_claim("C7", "obstacles", "p", "m", {"a": True}, "ch", preconditions={"HIRL learns": True})
+    # C6: every scope inconclusive -> inconclusive, though its parts 'held'
+    record_claim("C6", "gap", "p", "m", {"a": True}, "ch", preconditions={"HIRL learns": False})
+    rows = {r["id"]: r for r in S.ledger(results / "claims.json")}
+    assert rows["C7"]["verdict"] == "reproduced"
+    assert rows["C6"]["verdict"] == "inconclusive"
+    assert S.scorecard(list(rows.values()))["inconclusive"] == 1
+
+
+def test_pipeline_records_round_trip_and_bad_values_are_named(results):
+    S.record_pipeline("mp1", "2D-MP-1", subgoals={"mean": 0.9, "ci": [0.7, 1.0]},
+                      planned_success={"HIRL": 1.8, "IRL": {"mean": 0.9, "ci": [0.8, 1.0]}},
+                      competence={"learner": "tabular Q", "mean": 0.95, "ci": [0.9, 1.0]},
+                      final_success=None)
+    (d,) = S.read_pipelines(results)
+    assert d["domain"] == "2D-MP-1" and d["planned_success"]["HIRL"] == {"mean": 1.8}
+    assert d["competence"]["learner"] == "tabular Q" and d["final_success"] is None
+    with pytest.raises(ValueError, match="not finite"):
+        S.record_pipeline("x", "X", competence={"mean": float("nan")})
+    (results / "bad_pipeline.json").write_text("{")
+    with pytest.raises(ValueError, match="bad_pipeline.json"):
+        S.read_pipelines(results)
