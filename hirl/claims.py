@@ -81,7 +81,7 @@ def record_claim(claim_id: str, scope: str, paper: str, measured: str, parts: di
     if claim_id not in CLAIMS:
         raise ValueError(f"unknown claim {claim_id!r}; ids are C1..C16")
     if not isinstance(parts, dict) or not parts:
-        raise ValueError(f"parts must be a non-empty dict of description -> bool, got {parts!r}")
+        raise ValueError(f"a verdict needs at least one checked part: parts must be a non-empty dict of description -> bool, got {parts!r}")
     if preconditions is not None and not isinstance(preconditions, dict):
         raise TypeError(f"preconditions must be a dict of description -> bool, got {type(preconditions).__name__}")
     pre = {k: bool(v) for k, v in (preconditions or {}).items()}
