@@ -66,6 +66,8 @@ class BoxRegion:
         high = np.atleast_1d(np.asarray(self.high, dtype=np.float64))
         if low.shape != high.shape or low.ndim != 1:
             raise ValueError(f"low and high must be vectors of one shape, got {low.shape} and {high.shape}")
+        if np.isnan(low).any() or np.isnan(high).any():
+            raise ValueError(f"a box's bounds must be numbers, got NaN in low={low} or high={high}")
         if np.any(low > high):
             raise ValueError("a box needs low <= high in every coordinate")
         object.__setattr__(self, "low", low)

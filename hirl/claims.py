@@ -21,7 +21,7 @@ import json
 
 import numpy as np
 
-from .book import _plain, results_dir
+from .book import _plain, atomic_write_text, read_json, results_dir, run_stamp
 
 __all__ = ["verdict", "record_claim", "load_claims", "mark_untested", "fewer_demonstrations", "VERDICTS",
            "NOT_TESTED", "INCONCLUSIVE"]
@@ -88,20 +88,21 @@ def record_claim(claim_id: str, scope: str, paper: str, measured: str, parts: di
     entry = {"id": claim_id, "scope": scope, "claim": CLAIMS[claim_id], "paper": paper,
              "measured": measured, "parts": {k: bool(v) for k, v in parts.items()},
              "preconditions": pre, "inconclusive_because": [k for k, v in pre.items() if not v],
-             "verdict": verdict(parts.values(), pre.values()), "chapter": chapter, "figure": figure}
+             "verdict": verdict(parts.values(), pre.values()), "chapter": chapter, "figure": figure,
+             "run": run_stamp()}
     path = results_dir() / "claims.json"
-    entries = json.loads(path.read_text()) if path.exists() else []
+    entries = read_json(path) if path.exists() else []
     entries = [e for e in entries if (e["id"], e.get("scope")) != (claim_id, scope)
                and not (e["id"] == claim_id and e["verdict"] == NOT_TESTED)]
     entries.append(entry)
     entries.sort(key=lambda e: (int(e["id"][1:]), e.get("scope") or ""))
-    path.write_text(json.dumps(_plain(entries), indent=1, sort_keys=True) + "\n")
+    atomic_write_text(path, json.dumps(_plain(entries), indent=1, sort_keys=True) + "\n")
     return entry
 
 
 def load_claims() -> list[dict]:
     path = results_dir() / "claims.json"
-    return json.loads(path.read_text()) if path.exists() else []
+    return read_json(path) if path.exists() else []
 
 
 def mark_untested() -> list[str]:
@@ -114,7 +115,7 @@ def mark_untested() -> list[str]:
         entries.append({"id": c, "scope": None, "claim": CLAIMS[c], "paper": None, "measured": None,
                         "parts": {}, "verdict": NOT_TESTED, "chapter": None, "figure": None})
     entries.sort(key=lambda e: (int(e["id"][1:]), e.get("scope") or ""))
-    path.write_text(json.dumps(_plain(entries), indent=1, sort_keys=True) + "\n")
+    atomic_write_text(path, json.dumps(_plain(entries), indent=1, sort_keys=True) + "\n")
     return missing
 
 

@@ -23,8 +23,9 @@ from . import methods as M
 from .book import write_csv, write_json
 from .demonstrations import grid_demonstrations
 from .envs.gridworlds import make_domain
-from .rl import evaluate_greedy, q_learning
+from .rl import check_learner_settings, evaluate_greedy, q_learning
 from .stats import mean_ci
+from .validation import check_int, check_real
 
 __all__ = ["QLearningSettings", "ExperimentResult", "run_method", "run_grid_experiment",
            "episodes_to_reach"]
@@ -51,9 +52,12 @@ class QLearningSettings:
 
     def __post_init__(self):
         for name in ("episodes", "eval_every"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or int(v) != v or v < 1:
-                raise ValueError(f"{name} must be a positive integer, got {v!r}")
+            check_int(name, getattr(self, name), low=1)
+        check_learner_settings(self.epsilon, self.learning_rate, self.discount)
+        if self.decay_n0 is not None:
+            check_real("decay_n0", self.decay_n0, low=0.0)
+        if self.eval_every > self.episodes:
+            raise ValueError(f"eval_every={self.eval_every} exceeds episodes={self.episodes}")
 
 
 def run_method(problem: M.LearningProblem, seed: int, settings: QLearningSettings):

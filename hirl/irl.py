@@ -71,6 +71,7 @@ from scipy.optimize import minimize
 from threadpoolctl import threadpool_limits
 
 from .mdp import TabularMDP, as_state_action_reward, check_transitions
+from .validation import check_array, check_int, check_real
 
 __all__ = [
     "VARIANTS",
@@ -865,6 +866,10 @@ class MaxEntIRL:
 
     def fit(self, mdp: TabularMDP, features, states, actions) -> "MaxEntIRL":
         """Fit theta to demonstrations ``states`` (N, T+1), ``actions`` (N, T) (-1 padded)."""
+        check_real("tol", self.tol, low=0.0, low_open=True)
+        check_int("max_iter", self.max_iter, low=1)
+        if self.theta0 is not None:
+            check_array("theta0", self.theta0, ndim=1)
         prob = _Problem(mdp, self.variant)
         if self.objective not in OBJECTIVES:
             raise ValueError(f"objective must be one of {OBJECTIVES}, got {self.objective!r}")

@@ -18,6 +18,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
+from .validation import check_int, check_real, check_seed
+
 __all__ = [
     "TabularMDP",
     "value_iteration",
@@ -61,6 +63,9 @@ def _as_csr(transitions, n_states: int | None = None, n_actions: int | None = No
                 "a sparse transition matrix must come with n_actions "
                 "(its shape is (S*A, S))"
             )
+        n_actions = check_int("n_actions", n_actions, low=1)
+        if P.shape[1] == 0:
+            raise ValueError("transitions must have at least one state")
         S = P.shape[1]
         if P.shape[0] != S * n_actions:
             raise ValueError(
@@ -131,18 +136,17 @@ class TabularMDP:
         if p0.min() < 0 or abs(p0.sum() - 1.0) > 1e-6:
             raise ValueError("initial distribution must be non-negative and sum to 1")
         if horizon is not None:
-            if isinstance(horizon, bool) or int(horizon) != horizon or horizon < 1:
-                raise ValueError(f"horizon must be a positive integer, got {horizon!r}")
-            horizon = int(horizon)
-        discount = float(discount)
-        if not np.isfinite(discount) or not (0.0 < discount <= 1.0):
-            raise ValueError(f"discount must lie in (0, 1], got {discount}")
+            horizon = check_int("horizon", horizon, low=1)
+        discount = check_real("discount", discount, low=0.0, high=1.0, low_open=True)
         if horizon is None and discount >= 1.0:
             raise ValueError("an infinite-horizon MDP (horizon=None) needs discount < 1")
         if terminal is None:
             term = np.zeros(S, dtype=bool)
         else:
-            term = np.asarray(terminal, dtype=bool)
+            raw = np.asarray(terminal)
+            if raw.dtype.kind not in "biu" or (raw.dtype.kind in "iu" and raw.size and not np.isin(raw, (0, 1)).all()):
+                raise ValueError(f"terminal must be a boolean mask of shape ({S},), got {raw.dtype} values")
+            term = raw.astype(bool)
             if term.shape != (S,):
                 raise ValueError(f"terminal mask has shape {term.shape}, expected ({S},)")
         P.sort_indices()
@@ -166,9 +170,18 @@ class TabularMDP:
         )
 
 
+def _check_mdp(mdp) -> None:
+    if not isinstance(mdp, TabularMDP):
+        raise TypeError(f"mdp must be a TabularMDP (built with TabularMDP.create), got {type(mdp).__name__}")
+
+
 def as_state_action_reward(mdp: TabularMDP, reward) -> np.ndarray:
     """Broadcast a reward of shape (S,) or (S, A) to (S, A), validated."""
-    r = np.asarray(reward, dtype=np.float64)
+    _check_mdp(mdp)
+    raw = np.asarray(reward)
+    if raw.dtype.kind not in "biuf":
+        raise TypeError(f"reward must be a numeric array, got dtype {raw.dtype}")
+    r = raw.astype(np.float64)
     if r.shape == (mdp.n_states,):
         r = np.repeat(r[:, None], mdp.n_actions, axis=1)
     if r.shape != (mdp.n_states, mdp.n_actions):
@@ -188,7 +201,10 @@ def value_iteration(mdp: TabularMDP, reward, tol: float = 1e-10, max_iter: int =
     optimal action at each step (non-stationary). For a discounted MDP:
     ``V`` (S,), ``Q`` (S, A), ``policy`` (S,). Ties break to the lowest action.
     """
+    _check_mdp(mdp)
     r = as_state_action_reward(mdp, reward)
+    tol = check_real("tol", tol, low=0.0, low_open=True)
+    max_iter = check_int("max_iter", max_iter, low=1)
     g = mdp.discount
     if mdp.horizon is not None:
         T = mdp.horizon
@@ -216,6 +232,8 @@ def _policy_matrix(mdp: TabularMDP, policy) -> np.ndarray:
     """A policy as action probabilities: (S, A) or (T, S, A)."""
     pi = np.asarray(policy)
     S, A = mdp.n_states, mdp.n_actions
+    if pi.dtype.kind not in "iuf":
+        raise TypeError(f"policy must be an integer (deterministic) or float (stochastic) array, got dtype {pi.dtype}")
     if pi.dtype.kind in "iu":
         if pi.shape[-1] != S or pi.ndim not in (1, 2):
             raise ValueError(f"a deterministic policy must have shape (S,) or (T, S) with S={S}, got {pi.shape}")
@@ -238,6 +256,8 @@ def policy_evaluation(mdp: TabularMDP, policy, reward, tol: float = 1e-10, max_i
     ((S, A) or (T, S, A)); a stationary policy is used at every step.
     """
     r = as_state_action_reward(mdp, reward)
+    check_real("tol", tol, low=0.0, low_open=True)
+    check_int("max_iter", max_iter, low=1)
     pi = _policy_matrix(mdp, policy)
     g = mdp.discount
     if mdp.horizon is not None:
@@ -271,7 +291,12 @@ def expected_return(mdp: TabularMDP, policy, reward) -> float:
 
 def greedy_policy(Q: np.ndarray) -> np.ndarray:
     """Greedy actions of a Q array (..., S, A), ties to the lowest action."""
-    return np.asarray(Q).argmax(axis=-1)
+    Q = np.asarray(Q, dtype=np.float64)
+    if Q.ndim < 1 or Q.shape[-1] == 0:
+        raise ValueError(f"Q must have at least one action on its last axis, got shape {Q.shape}")
+    if np.isnan(Q).any():
+        raise ValueError("Q contains NaN: its greedy action is undefined")
+    return Q.argmax(axis=-1)
 
 
 def sample_trajectories(mdp: TabularMDP, policy, n: int, rng=None, horizon: int | None = None):
@@ -282,11 +307,14 @@ def sample_trajectories(mdp: TabularMDP, policy, n: int, rng=None, horizon: int 
     state; ``lengths[i]`` is the number of actions taken in episode ``i``.
     ``rng`` is a seed or ``numpy.random.Generator``.
     """
-    if isinstance(n, bool) or int(n) != n or n < 1:
-        raise ValueError(f"n must be a positive integer, got {n!r}")
+    _check_mdp(mdp)
+    n = check_int("n", n, low=1)
     T = horizon if horizon is not None else mdp.horizon
-    if T is None or T < 1:
+    if T is None:
         raise ValueError("sampling needs a positive horizon (the MDP's or the argument)")
+    T = check_int("horizon", T, low=1)
+    if not isinstance(rng, np.random.Generator):
+        rng = None if rng is None else check_seed("rng (a seed)", rng)
     rng = np.random.default_rng(rng)
     pi = _policy_matrix(mdp, policy)
     S, A = mdp.n_states, mdp.n_actions

@@ -40,6 +40,8 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
+from .rl import check_learner_settings
+from .validation import check_int, check_seed, check_seeds
 from .envs.parking import (
     CAR_LENGTH,
     CAR_WIDTH,
@@ -463,6 +465,18 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
     from .envs.parking import ParkingSimulator
     from .simulated_rl import parking_domain, region_advance, simulated_q_learning
 
+    # every check before the first demonstration: a bad value once failed after minutes of work
+    for name, v in (("episodes", episodes), ("eval_every", eval_every), ("eval_episodes", eval_episodes),
+                    ("n_demos", n_demos), ("samples_per_cell", samples_per_cell), ("irl_horizon", irl_horizon)):
+        check_int(name, v, low=1)
+    if svm_demos is not None:
+        check_int("svm_demos", svm_demos, low=1)
+    check_seed("demo_seed", demo_seed)
+    check_seed("eval_seed", eval_seed)
+    check_seeds("seeds", list(seeds))
+    check_learner_settings(epsilon, learning_rate, discount)
+    if eval_every > episodes:
+        raise ValueError(f"eval_every={eval_every} exceeds episodes={episodes}")
     methods = tuple(methods)
     unknown = set(methods) - set(PARKING_METHODS)
     if unknown:

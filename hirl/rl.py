@@ -28,6 +28,7 @@ import numpy as np
 
 from .mdp import TabularMDP, as_state_action_reward
 from .streams import epsilon_greedy, next_uniform, seed_streams
+from .validation import check_array, check_int, check_real, check_seeds
 
 __all__ = ["QLearningResult", "q_learning", "learning_rate_schedule", "evaluate_greedy"]
 
@@ -38,6 +39,10 @@ def learning_rate_schedule(episodes: int, learning_rate: float, decay_n0: float 
     With ``decay_n0`` None the rate is constant. Otherwise it is the authors'
     decay ``a0 * (N0 + 1) / (N0 + (episode + 1) ** 1.1)`` (their N0 was 100).
     """
+    episodes = check_int("episodes", episodes, low=0)
+    learning_rate = check_real("learning_rate", learning_rate, low=0.0, high=1.0, low_open=True)
+    if decay_n0 is not None:
+        decay_n0 = check_real("decay_n0", decay_n0, low=0.0)
     e = np.arange(episodes, dtype=np.float64)
     if decay_n0 is None:
         return np.full(episodes, float(learning_rate))
@@ -167,6 +172,13 @@ def evaluate_greedy(mdp: TabularMDP, Q: np.ndarray, true_reward, observation=Non
     ``observation`` and evaluated exactly by backward induction over
     ``horizon`` steps (default: the MDP's horizon).
     """
+    _check_mdp(mdp)
+    # The compiled evaluation indexes Q's last axis by the MDP's actions without
+    # bounds checks: a wrong shape here once crashed the interpreter.
+    Q = check_array("Q", Q, ndim=3)
+    if Q.shape[2] != mdp.n_actions or Q.shape[0] < 1 or Q.shape[1] < 1:
+        raise ValueError(f"Q must have shape (n_seeds, n_observations, {mdp.n_actions}) for this "
+                         f"{mdp.n_actions}-action MDP, got {Q.shape}")
     obs = _observation(mdp, observation, Q.shape[1])
     T = _horizon(mdp, horizon)
     r = as_state_action_reward(mdp, true_reward)
@@ -177,12 +189,14 @@ def evaluate_greedy(mdp: TabularMDP, Q: np.ndarray, true_reward, observation=Non
 
 def check_learner_settings(epsilon: float, learning_rate: float, discount: float) -> None:
     """The checks every Q-learner of the package makes on its settings."""
-    if not 0.0 <= epsilon <= 1.0:
-        raise ValueError(f"epsilon must lie in [0, 1], got {epsilon}")
-    if not 0.0 < learning_rate <= 1.0:
-        raise ValueError(f"learning_rate must lie in (0, 1], got {learning_rate}")
-    if not 0.0 <= discount <= 1.0:
-        raise ValueError(f"discount must lie in [0, 1], got {discount}")
+    check_real("epsilon", epsilon, low=0.0, high=1.0)
+    check_real("learning_rate", learning_rate, low=0.0, high=1.0, low_open=True)
+    check_real("discount", discount, low=0.0, high=1.0)
+
+
+def _check_mdp(mdp) -> None:
+    if not isinstance(mdp, TabularMDP):
+        raise TypeError(f"mdp must be a hirl.mdp.TabularMDP, got {type(mdp).__name__}")
 
 
 def _observation(mdp, observation, n_obs=None):
@@ -191,7 +205,8 @@ def _observation(mdp, observation, n_obs=None):
     else:
         obs = np.asarray(observation)
         if obs.shape != (mdp.n_states,) or obs.dtype.kind not in "iu":
-            raise ValueError(f"observation must be an integer array of shape ({mdp.n_states},)")
+            raise ValueError(f"observation must be an integer array of shape ({mdp.n_states},), "
+                             f"got {obs.dtype} of shape {obs.shape}")
         obs = obs.astype(np.int64)
         if obs.min() < 0:
             raise ValueError("observation indices must be non-negative")
@@ -202,9 +217,9 @@ def _observation(mdp, observation, n_obs=None):
 
 def _horizon(mdp, horizon):
     T = mdp.horizon if horizon is None else horizon
-    if T is None or isinstance(T, bool) or int(T) != T or T < 1:
-        raise ValueError(f"episodes need a positive integer horizon, got {T!r}")
-    return int(T)
+    if T is None:
+        raise ValueError("episodes need a positive integer horizon: the MDP has none, pass horizon=")
+    return check_int("horizon", T, low=1)
 
 
 def q_learning(
@@ -255,19 +270,20 @@ def q_learning(
         problem per segment, which is the paper's K-RL baseline.
     progress : show a tqdm bar over episodes.
     """
-    seeds = np.atleast_1d(np.asarray(seeds))
-    if seeds.size == 0:
-        raise ValueError("q_learning needs at least one seed")
-    if seeds.dtype.kind not in "iu":
-        raise ValueError("seeds must be integers")
-    if isinstance(episodes, bool) or int(episodes) != episodes or episodes < 1:
-        raise ValueError(f"episodes must be a positive integer, got {episodes!r}")
-    if isinstance(eval_every, bool) or int(eval_every) != eval_every or eval_every < 1:
-        raise ValueError(f"eval_every must be a positive integer, got {eval_every!r}")
+    _check_mdp(mdp)
+    seeds = check_seeds("seeds", seeds)
+    episodes = check_int("episodes", episodes, low=1)
+    eval_every = check_int("eval_every", eval_every, low=1)
+    if eval_every > episodes:
+        # otherwise the learning curve would be empty, and fail far from here
+        raise ValueError(f"eval_every={eval_every} exceeds episodes={episodes}: the learning "
+                         "curve would have no point")
     check_learner_settings(epsilon, learning_rate, discount)
-    if decay_n0 is not None and decay_n0 < 0:
-        raise ValueError(f"decay_n0 must be non-negative, got {decay_n0}")
-    episodes = int(episodes)
+    if decay_n0 is not None:
+        decay_n0 = check_real("decay_n0", decay_n0, low=0.0)
+    q_init = check_real("q_init", q_init)
+    if evaluator is not None and not callable(evaluator):
+        raise TypeError(f"evaluator must be callable, got {type(evaluator).__name__}")
     T = _horizon(mdp, horizon)
     r = as_state_action_reward(mdp, reward)
     r_true = r if true_reward is None else as_state_action_reward(mdp, true_reward)
@@ -308,6 +324,9 @@ def q_learning(
             scores = np.asarray(evaluator(Q.copy()), dtype=np.float64)
             if scores.shape != (n,):
                 raise ValueError(f"evaluator must return shape ({n},), got {scores.shape}")
+            if not np.all(np.isfinite(scores)):
+                raise ValueError(f"evaluator returned NaN or infinite scores after {int(e1)} "
+                                 f"episodes: {scores.tolist()}")
             curve[:, j] = scores
         if bar is not None:
             bar.update(int(e1) - e0)

@@ -11,11 +11,15 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from .validation import check_int, check_seeds
+
 __all__ = ["seed_streams", "next_uniform", "epsilon_greedy"]
 
 
 def seed_streams(seeds, *key) -> np.ndarray:
     """One uint64 state per seed, from ``SeedSequence([seed, *key])``."""
+    seeds = check_seeds("seeds", seeds, allow_empty=True)
+    key = [check_int(f"key[{i}]", k, low=0) for i, k in enumerate(key)]
     return np.array([np.random.SeedSequence([int(s), *key] if key else int(s)).generate_state(1, np.uint64)[0]
                      for s in seeds], dtype=np.uint64)
 

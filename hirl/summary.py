@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from .claims import CLAIMS, NOT_TESTED, VERDICTS
+from .book import check_claims_current, check_current, read_json
 
 __all__ = ["record_pipeline", "read_pipelines", "PIPELINE_KEYS", "TABLE1", "TABLE2", "PAPER", "TABLE_METHODS", "read_metrics", "build_table",
            "repeated_values", "ledger", "scorecard", "read_seed_curves", "speedup",
@@ -46,9 +47,14 @@ def read_metrics(results: Path, prefix: str) -> dict | None:
     path = Path(results) / f"{prefix}_metrics.csv"
     if not path.exists():
         return None
+    check_current(path)
     out = {}
     with open(path, newline="") as fh:
-        for row in csv.DictReader(fh):
+        reader = csv.DictReader(fh)
+        need = ["method"] + [f"{k}_{q}" for k in ("max", "auc") for q in ("mean", "ci_low", "ci_high")] + ["n_seeds"]
+        if missing := [c for c in need if c not in (reader.fieldnames or [])]:
+            raise ValueError(f"{path} lacks the column(s) {missing}; rerun the chapter that writes it")
+        for row in reader:
             f = {k: float(v) for k, v in row.items() if k != "method"}
             out[row["method"]] = {"max": (f["max_mean"], f["max_ci_low"], f["max_ci_high"]),
                                   "auc": (f["auc_mean"], f["auc_ci_low"], f["auc_ci_high"]),
@@ -105,7 +111,8 @@ def ledger(claims_path: Path) -> list[dict]:
     *inconclusive* if every scope was inconclusive, else *partly* (scopes that
     were inconclusive do not count towards the others).
     """
-    entries = json.loads(Path(claims_path).read_text()) if Path(claims_path).exists() else []
+    entries = read_json(claims_path) if Path(claims_path).exists() else []
+    check_claims_current(entries, Path(claims_path).parent)
     entries = [e for e in entries if e.get("verdict") != NOT_TESTED]
     for e in entries:
         if e.get("verdict") not in VERDICTS:
@@ -161,7 +168,8 @@ def read_seed_curves(results: Path, prefix: str) -> dict | None:
     path = Path(results) / f"{prefix}_seeds.json"
     if not path.exists():
         return None
-    data = json.loads(path.read_text())
+    check_current(path)
+    data = read_json(path)
     if "curves" not in data or "eval_episodes" not in data:
         return None
     checks = np.asarray(data["eval_episodes"], dtype=float)
@@ -388,6 +396,7 @@ def read_pipelines(results: Path) -> list[dict]:
     """Every ``*_pipeline.json`` under ``results``, sorted by file name."""
     out = []
     for p in sorted(Path(results).glob("*_pipeline.json")):
+        check_current(p)
         try:
             d = json.loads(p.read_text())
         except json.JSONDecodeError as e:

@@ -23,6 +23,8 @@ import numpy as np
 from gymnasium.envs.classic_control.acrobot import AcrobotEnv as _GymAcrobotEnv
 from gymnasium.utils import seeding
 
+from ..validation import check_reset_options
+
 __all__ = [
     "AcrobotEnv",
     "AcrobotSimulator",
@@ -272,7 +274,7 @@ class AcrobotEnv(_GymAcrobotEnv):
         self._t = 0
 
     def reset(self, *, seed=None, options=None):
-        options = dict(options or {})
+        options = check_reset_options(type(self).__name__, options, allowed=("state", "low", "high"))
         state = options.pop("state", None)
         super().reset(seed=seed, options=options or None)
         if state is not None:

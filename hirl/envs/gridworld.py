@@ -10,6 +10,7 @@ import scipy.sparse as sp
 from gymnasium import spaces
 
 from ..mdp import TabularMDP
+from ..validation import check_real, check_reset_called, check_reset_options
 
 __all__ = ["GridWorldEnv", "GridModel", "parse_map", "ACTIONS"]
 
@@ -152,8 +153,9 @@ class GridWorldEnv(gym.Env):
                     raise ValueError(f"goal {g} is not a free cell of the map")
         if not self.goals:
             raise ValueError("the map needs at least one goal '0'")
-        if not (0.0 <= noise <= 1.0):
-            raise ValueError(f"noise must lie in [0, 1], got {noise}")
+        check_real("noise", noise, low=0.0, high=1.0)
+        check_real("goal_reward", goal_reward)
+        check_real("step_reward", step_reward)
         rows, cols = self.free.shape
         if max_steps is None:
             max_steps = 2 * rows * cols
@@ -186,14 +188,17 @@ class GridWorldEnv(gym.Env):
         return progress, 0.0
 
     def reset(self, *, seed=None, options=None):
+        check_reset_options(type(self).__name__, options)
         super().reset(seed=seed)
         self._pos = np.array(self.start, dtype=np.int64)
         self._progress = 0
+        self._hirl_reset_done = True
         return self._pos.copy(), {"progress": 0}
 
     def step(self, action):
         if not self.action_space.contains(action):
             raise ValueError(f"invalid action {action!r}")
+        check_reset_called(self)
         if self.np_random.random() < self.noise:
             action = int(self.np_random.integers(4))
         self._pos = self._move(self._pos, int(action))

@@ -33,6 +33,7 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 
 from ..streams import next_uniform, seed_streams
+from ..validation import check_array, check_real, check_reset_called, check_reset_options
 
 __all__ = [
     "ParkingEnv",
@@ -432,7 +433,11 @@ def step_batch(state, actions, rng, *, noise: float = NOISE, params=None):
     s = _as_state(state)
     n = s.shape[0]
     a = _as_actions(actions, n)
-    p = _default_params(float(noise)) if params is None else np.asarray(params, dtype=np.float64)
+    if params is None:
+        p = _default_params(check_real("noise", noise, low=0.0, high=1.0))
+    else:
+        # the compiled kernel reads these by position: a short vector reads garbage
+        p = check_array("params", params, shape=(_N_PARAMS,))
     out = np.empty_like(s)
     status = np.empty(n, dtype=np.int8)
     if isinstance(rng, np.random.Generator):
@@ -720,15 +725,18 @@ class ParkingEnv(gym.Env):
                 "parked": parked, "crashed": crashed, "steering_perturbation": perturbation}
 
     def reset(self, *, seed=None, options=None):
+        check_reset_options(type(self).__name__, options)
         super().reset(seed=seed)
         s, key = _draw_episode(self.np_random, self.config)
         self._state[0] = s
         self._stream[0] = key
+        self._hirl_reset_done = True
         return self._obs(), self._info()
 
     def step(self, action):
         if not self.action_space.contains(action):
             raise ValueError(f"invalid action {action!r}; actions are integers in [0, 9)")
+        check_reset_called(self)
         self._action[0] = int(action)
         _step_kernel_streams(self._state, self._action, self._stream, self._params,
                              self._out, self._status, self._u)
@@ -837,6 +845,7 @@ class ParkingVectorEnv(VectorEnv):
             seeds = list(seed)
             if len(seeds) != n:
                 raise ValueError(f"a list of seeds must have num_envs={n} entries, got {len(seeds)}")
+        options = check_reset_options(type(self).__name__, options, allowed=("reset_mask",)) or None
         mask = np.ones(n, dtype=bool)
         if options is not None and "reset_mask" in options:
             mask = np.asarray(options["reset_mask"], dtype=bool)

@@ -26,6 +26,7 @@ import pymunk
 from gymnasium import spaces
 
 from .acrobot import Demonstration, _check_epsilon, episode_seeds
+from ..validation import check_reset_options
 
 __all__ = [
     "PinballConfig",
@@ -467,8 +468,8 @@ class PinballEnv(gym.Env):
         return ball
 
     def reset(self, *, seed=None, options=None):
+        state = check_reset_options(type(self).__name__, options, allowed=("state",)).get("state")
         super().reset(seed=seed)
-        state = (options or {}).get("state")
         if state is None:
             x, y = self.config.start
             vx = vy = 0.0
