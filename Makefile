@@ -36,17 +36,21 @@ book: $(STAMP)
 	$(MAKE) html
 
 # Render the executed notebooks in _build/src; warnings are errors.
+RENDER := $(VENV)/bin/jupyter-book build _build/src --path-output . --all --warningiserror --keep-going
 html: $(STAMP)
-	$(VENV)/bin/jupyter-book build _build/src --path-output . --all --warningiserror --keep-going
+	$(RENDER)
 	@echo "The book is at file://$(CURDIR)/_build/html/index.html"
 
 test: $(STAMP)
 	$(PY) -m pytest
 
+# One chapter, then the pages that combine every chapter's results (the summary
+# and the preface), then the HTML. No $(MAKE) in this recipe: a line naming it
+# runs even under `make -n`, which must execute nothing.
 chapter: $(STAMP)
 	@test -n "$(NAME)" || { echo 'usage: make chapter NAME=mdp PARAMS="-p n_seeds 3"'; exit 1; }
 	@$(PY) tools/execute_chapters.py $(NAME) $(PARAMS); rc=$$?; \
-	if [ $$rc -eq 0 ]; then $(MAKE) html; \
+	if [ $$rc -eq 0 ]; then $(RENDER) && echo "The book is at file://$(CURDIR)/_build/html/index.html"; \
 	elif [ $$rc -eq 2 ]; then echo "Executed into _build/src; run make book once to render the whole book."; \
 	else exit $$rc; fi
 

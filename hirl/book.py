@@ -33,7 +33,7 @@ import numpy as np
 
 __all__ = ["results_dir", "write_json", "write_csv", "read_json", "atomic_write_text", "ChapterTimer",
            "machine_description", "glue", "begin_run", "finish_run", "run_stamp", "check_current",
-           "check_claims_current", "load_manifest", "MixedRunsError", "MANIFEST"]
+           "check_claims_current", "load_manifest", "save_manifest", "MixedRunsError", "MANIFEST"]
 
 MANIFEST = "manifest.json"
 #: packages whose versions a result's provenance records
@@ -136,7 +136,7 @@ def load_manifest(results: Path | None = None) -> dict:
     return m
 
 
-def _save_manifest(m: dict, results: Path | None = None) -> None:
+def save_manifest(m: dict, results: Path | None = None) -> None:
     atomic_write_text(Path(results or results_dir()) / MANIFEST, json.dumps(m, indent=1, sort_keys=True) + "\n")
 
 
@@ -175,7 +175,7 @@ def begin_run(chapter: str, parameters: dict, results: Path | None = None) -> di
            "versions": _versions(), "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "status": "running"}
     m = load_manifest(results)
     m["runs"][chapter] = run
-    _save_manifest(m, results)
+    save_manifest(m, results)
     os.environ["HIRL_RUN_ID"] = run["run_id"]
     os.environ["HIRL_CHAPTER"] = chapter
     return run
@@ -189,7 +189,7 @@ def finish_run(chapter: str, run_id: str, ok: bool, results: Path | None = None)
         raise RuntimeError(f"the manifest does not hold run {run_id} of {chapter}")
     run["status"] = "complete" if ok else "failed"
     run["finished"] = time.strftime("%Y-%m-%dT%H:%M:%S%z")
-    _save_manifest(m, results)
+    save_manifest(m, results)
 
 
 _INTERACTIVE: dict = {}
@@ -212,7 +212,7 @@ def run_stamp() -> dict:
                "started": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
         m = load_manifest(d)
         m["runs"]["interactive"] = run
-        _save_manifest(m, d)
+        save_manifest(m, d)
         _INTERACTIVE[str(d)] = run["run_id"]
     return {"run_id": _INTERACTIVE[str(d)], "chapter": "interactive"}
 
@@ -230,7 +230,7 @@ def _record_file(path: Path) -> None:
     except ValueError:
         name = str(path)
     m["files"][name] = entry
-    _save_manifest(m, d)
+    save_manifest(m, d)
 
 
 def check_current(path, results: Path | None = None, allow_mixed: bool | None = None) -> dict | None:

@@ -1,0 +1,197 @@
+"""The build's guarantees, on a tiny book of its own (tools/execute_chapters.py).
+
+A typo'd parameter fails before anything runs; a chapter that fails half-way
+leaves the previous complete results and rendered notebook in place, and a
+half-finished run that did reach the results directory is refused by the
+summary's readers, naming the stale files; SIGTERM stops the kernel and its
+joblib workers.
+"""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(REPO / "tools"))
+import execute_chapters as X  # noqa: E402
+
+from hirl import book as B  # noqa: E402
+from hirl import summary as S  # noqa: E402
+
+HEADER = """---
+jupytext:
+  text_representation:
+    extension: .md
+    format_name: myst
+kernelspec:
+  display_name: Python 3
+  language: python
+  name: python3
+---
+
+# {title}
+
+"""
+
+
+def cell(code, tags=None):
+    t = f":tags: [{tags}]\n\n" if tags else ""
+    return f"```{{code-cell}} ipython3\n{t}{code}\n```\n\n"
+
+
+CHAPTER = HEADER.format(title="A chapter") + cell("n_seeds = 2\nfail = False", "parameters") + cell(
+    "from hirl.book import write_csv, write_json\n"
+    "write_csv('maze_metrics.csv', ['n_seeds'], [[n_seeds]])") + cell(
+    "if fail:\n    raise RuntimeError('failed half-way on purpose')") + cell(
+    "write_json('maze_seeds.json', {'n_seeds': n_seeds})\nprint('finished with', n_seeds)")
+
+WORKERS = HEADER.format(title="Workers") + cell("pid_file = ''", "parameters") + cell(
+    "import os, time\nfrom joblib import Parallel, delayed\n"
+    "pids = sorted(set(Parallel(n_jobs=2)(delayed(os.getpid)() for _ in range(8))))\n"
+    "open(pid_file + '.tmp', 'w').write(' '.join(map(str, [os.getpid()] + pids)))\n"
+    "os.replace(pid_file + '.tmp', pid_file)\ntime.sleep(600)")
+
+
+@pytest.fixture()
+def tiny_book(tmp_path, monkeypatch):
+    (tmp_path / "book").mkdir()
+    (tmp_path / "book" / "index.md").write_text("# Preface\n")
+    (tmp_path / "book" / "maze.md").write_text(CHAPTER)
+    (tmp_path / "book" / "workers.md").write_text(WORKERS)
+    (tmp_path / "_toc.yml").write_text(
+        "format: jb-book\nroot: book/index\nchapters:\n  - file: book/maze\n  - file: book/workers\n")
+    (tmp_path / "_config.yml").write_text("title: tiny\n")
+    (tmp_path / "references.bib").write_text("")
+    monkeypatch.setattr(X, "REPO", X.REPO)  # main(--root) repoints the module; undo it afterwards
+    for name in ("BUILD", "SRC", "RESULTS"):
+        monkeypatch.setattr(X, name, getattr(X, name))
+    for var in ("HIRL_RUN_ID", "HIRL_CHAPTER", "HIRL_RESULTS_DIR"):
+        monkeypatch.delenv(var, raising=False)
+    monkeypatch.setenv("HIRL_RESULTS_DIR", str(tmp_path / "_build" / "results"))
+    yield tmp_path
+    for var in ("HIRL_RUN_ID", "HIRL_CHAPTER"):
+        os.environ.pop(var, None)
+
+
+def test_a_typo_in_a_parameter_fails_the_run_and_lists_the_parameters(tiny_book):
+    with pytest.raises(SystemExit) as exc:
+        X.main(["--root", str(tiny_book), "maze", "-p", "n_seed", "3"])
+    msg = str(exc.value)
+    assert "has no parameter(s) ['n_seed']" in msg
+    assert "n_seeds (default 2)" in msg and "fail (default False)" in msg
+    assert "Nothing was executed" in msg
+    assert not (tiny_book / "_build" / "results" / "manifest.json").exists()
+
+
+def test_a_failing_chapter_keeps_the_previous_results_and_page(tiny_book, capsys):
+    root = str(tiny_book)
+    res = tiny_book / "_build" / "results"
+    assert X.main(["--root", root, "maze"]) == 2  # 'workers' not executed: exit 2 is "fine"
+    first = B.load_manifest(res)["runs"]["book/maze"]
+    assert first["status"] == "complete" and first["parameters"] == {}
+    assert set(first["versions"]) >= {"numpy", "python"} and first["commit"]
+    files = B.load_manifest(res)["files"]
+    assert {files[f]["run_id"] for f in ("maze_metrics.csv", "maze_seeds.json")} == {first["run_id"]}
+    page = (tiny_book / "_build" / "src" / "book" / "maze.ipynb").read_text()
+    assert "finished with 2" in page
+
+    assert X.main(["--root", root, "maze", "-p", "fail", "True", "-p", "n_seeds", "3"]) == 1
+    err = capsys.readouterr().err
+    assert "failed half-way on purpose" in err
+    assert f"The results of its previous run {first['run_id']} (complete) are left in place" in err
+    assert "previous rendered notebook" in err
+    # the previous complete run is what the results directory holds, and what renders
+    assert (res / "maze_metrics.csv").read_text().splitlines() == ["n_seeds", "2"]
+    assert B.load_manifest(res)["runs"]["book/maze"]["run_id"] == first["run_id"]
+    assert (tiny_book / "_build" / "src" / "book" / "maze.ipynb").read_text() == page
+    # and what the failed run wrote is kept aside for inspection
+    aside = tiny_book / "_build" / "failed" / "book" / "maze" / "results" / "maze_metrics.csv"
+    assert aside.read_text().splitlines() == ["n_seeds", "3"]
+    assert "failed half-way" in (tiny_book / "_build" / "failed" / "book" / "maze.ipynb").read_text()
+    B.check_current(res / "maze_metrics.csv")
+    B.check_current(res / "maze_seeds.json")
+
+
+def test_summary_refuses_results_of_a_run_that_failed_half_way(tmp_path, monkeypatch):
+    """A chapter run by hand (no guard) that dies after its first file."""
+    monkeypatch.setenv("HIRL_RESULTS_DIR", str(tmp_path))
+    r1 = B.begin_run("book/maze_two_rooms", {"n_seeds": 3}, tmp_path)
+    B.write_csv("maze_metrics.csv", S_METRICS_HEADER, [["RL"] + [0.5] * 6 + [3]])
+    B.write_json("maze_seeds.json", {"eval_episodes": [1], "curves": {"RL": [[0.5]] * 3}})
+    B.finish_run("book/maze_two_rooms", r1["run_id"], ok=True, results=tmp_path)
+    assert S.read_metrics(tmp_path, "maze")["RL"]["n"] == 3
+    assert S.read_seed_curves(tmp_path, "maze")["curves"]["RL"].shape == (3, 1)
+
+    B.begin_run("book/maze_two_rooms", {"n_seeds": 2}, tmp_path)
+    B.write_csv("maze_metrics.csv", S_METRICS_HEADER, [["RL"] + [0.4] * 6 + [2]])
+    for var in ("HIRL_RUN_ID", "HIRL_CHAPTER"):  # the chapter died; the summary runs later
+        monkeypatch.delenv(var)
+    with pytest.raises(B.MixedRunsError, match=r"stale files from earlier runs: \['maze_seeds.json'\]"):
+        S.read_seed_curves(tmp_path, "maze")
+    with pytest.raises(B.MixedRunsError, match=r"running.*maze_metrics.csv.*stale files.*maze_seeds.json"):
+        S.read_metrics(tmp_path, "maze")
+    monkeypatch.setenv("HIRL_ALLOW_MIXED_RUNS", "1")  # told to, it combines them
+    assert S.read_metrics(tmp_path, "maze")["RL"]["n"] == 2
+
+
+S_METRICS_HEADER = ["method", "max_mean", "max_ci_low", "max_ci_high", "auc_mean", "auc_ci_low",
+                    "auc_ci_high", "n_seeds"]
+
+
+def test_claims_carry_their_run_and_stale_ones_are_refused(tmp_path, monkeypatch):
+    from hirl.claims import record_claim
+
+    monkeypatch.setenv("HIRL_RESULTS_DIR", str(tmp_path))
+    r1 = B.begin_run("book/maze_two_rooms", {}, tmp_path)
+    e = record_claim("C1", "Maze", "p", "m", {"a": True}, chapter="Maze")
+    assert e["run"] == {"run_id": r1["run_id"], "chapter": "book/maze_two_rooms"}
+    B.finish_run("book/maze_two_rooms", r1["run_id"], ok=True, results=tmp_path)
+    monkeypatch.delenv("HIRL_RUN_ID")
+    S.ledger(tmp_path / "claims.json")
+    r2 = B.begin_run("book/maze_two_rooms", {}, tmp_path)  # a rerun that no longer records C1
+    B.finish_run("book/maze_two_rooms", r2["run_id"], ok=True, results=tmp_path)
+    monkeypatch.delenv("HIRL_RUN_ID")
+    with pytest.raises(B.MixedRunsError, match=rf"C1/Maze \(run {r1['run_id']}"):
+        S.ledger(tmp_path / "claims.json")
+
+
+def test_sigterm_stops_the_kernel_and_its_joblib_workers(tiny_book):
+    psutil = pytest.importorskip("psutil")
+    pid_file = tiny_book / "pids.txt"
+    env = dict(os.environ, HIRL_RESULTS_DIR=str(tiny_book / "_build" / "results"))
+    proc = subprocess.Popen([sys.executable, str(REPO / "tools" / "execute_chapters.py"), "--root",
+                             str(tiny_book), "workers", "-p", "pid_file", str(pid_file)],
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 120
+        while not pid_file.exists():
+            assert proc.poll() is None, proc.communicate()
+            assert time.monotonic() < deadline, "the chapter never started its workers"
+            time.sleep(0.2)
+        pids = [int(p) for p in pid_file.read_text().split()]
+        assert len(pids) >= 2  # the kernel and at least one worker
+        proc.send_signal(signal.SIGTERM)
+        out, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 128 + signal.SIGTERM, err
+    assert "SIGTERM: stopped" in err and "was interrupted" in err
+
+    def alive(pid):
+        try:
+            return psutil.Process(pid).status() != psutil.STATUS_ZOMBIE
+        except psutil.NoSuchProcess:
+            return False
+
+    time.sleep(0.5)
+    assert [p for p in pids if alive(p)] == []
+    m = B.load_manifest(tiny_book / "_build" / "results")
+    assert m["runs"] == {}  # restored: no run of it had completed
+    assert [r["status"] for r in m["failed_runs"]] == ["failed"]
