@@ -163,15 +163,20 @@ def _versions() -> dict:
     return out
 
 
-def begin_run(chapter: str, parameters: dict, results: Path | None = None) -> dict:
+def begin_run(chapter: str, parameters: dict, results: Path | None = None, effective: dict | None = None) -> dict:
     """Open a run of ``chapter`` (e.g. "book/mdp") in the manifest; returns its record.
+
+    ``parameters`` are the ones given on the command line; ``effective`` all of
+    the chapter's parameters with the values used (defaults included).
 
     The record is also put in the environment (``HIRL_RUN_ID``,
     ``HIRL_CHAPTER``), which the chapter's kernel inherits, so that every file
     it writes is attributed to this run.
     """
     run = {"run_id": time.strftime("%Y%m%dT%H%M%S") + "-" + uuid.uuid4().hex[:8],
-           "chapter": chapter, "parameters": _plain(dict(parameters)), "commit": _commit(),
+           "chapter": chapter, "parameters": _plain(dict(parameters)),
+           "effective_parameters": _plain(dict(effective if effective is not None else parameters)),
+           "commit": _commit(),
            "versions": _versions(), "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "status": "running"}
     m = load_manifest(results)
     m["runs"][chapter] = run
@@ -223,7 +228,7 @@ def _record_file(path: Path) -> None:
     m = load_manifest(d)
     run = m["runs"].get(stamp["chapter"], {})
     entry = dict(stamp)
-    for k in ("parameters", "commit", "versions", "started"):
+    for k in ("parameters", "effective_parameters", "commit", "versions", "started"):
         entry[k] = run.get(k) if run.get("run_id") == stamp["run_id"] else None
     try:
         name = str(Path(path).resolve().relative_to(d.resolve()))

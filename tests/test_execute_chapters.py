@@ -95,6 +95,7 @@ def test_a_failing_chapter_keeps_the_previous_results_and_page(tiny_book, capsys
     assert X.main(["--root", root, "maze"]) == 2  # 'workers' not executed: exit 2 is "fine"
     first = B.load_manifest(res)["runs"]["book/maze"]
     assert first["status"] == "complete" and first["parameters"] == {}
+    assert first["effective_parameters"] == {"n_seeds": "2", "fail": "False"}
     assert set(first["versions"]) >= {"numpy", "python"} and first["commit"]
     files = B.load_manifest(res)["files"]
     assert {files[f]["run_id"] for f in ("maze_metrics.csv", "maze_seeds.json")} == {first["run_id"]}

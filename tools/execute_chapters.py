@@ -158,10 +158,12 @@ def prepare(entry: str) -> Path:
     return tmp
 
 
-def check_parameters(entry: str, nb_path: Path, params: dict) -> None:
-    """Fail on a parameter the chapter's parameters cell does not define."""
-    if not params:
-        return
+def check_parameters(entry: str, nb_path: Path, params: dict) -> dict:
+    """Fail on a parameter the chapter's parameters cell does not define.
+
+    Returns every parameter of the chapter with the value this run uses (a
+    default as the source text of the parameters cell).
+    """
     import papermill as pm
 
     known = pm.inspect_notebook(str(nb_path))
@@ -170,6 +172,7 @@ def check_parameters(entry: str, nb_path: Path, params: dict) -> None:
         listing = ", ".join(f"{k} (default {v['default']})" for k, v in known.items()) or "none"
         raise SystemExit(f"{source_of(entry).relative_to(REPO)} has no parameter(s) {unknown}; "
                          f"its parameters are: {listing}. Nothing was executed.")
+    return {k: params.get(k, v["default"]) for k, v in known.items()}
 
 
 class ResultsGuard:
@@ -246,12 +249,12 @@ def execute(entry: str, params: dict) -> float:
     src = source_of(entry)
     out = SRC / (entry + ".ipynb")
     tmp = prepare(entry)
-    check_parameters(entry, tmp, params)
+    effective = check_parameters(entry, tmp, params)
     print(f"\n=== executing {src.relative_to(REPO)}"
           + (f" with {params}" if params else "") + " ===", flush=True)
     out.parent.mkdir(parents=True, exist_ok=True)
     guard = ResultsGuard(entry)
-    run = begin_run(entry, params, RESULTS)
+    run = begin_run(entry, params, RESULTS, effective=effective)
     t0 = time.perf_counter()
     try:
         pm.execute_notebook(
