@@ -35,6 +35,7 @@ import scipy.sparse as sp
 from gymnasium import spaces
 
 from .mdp import TabularMDP
+from .validation import check_array, check_int
 
 __all__ = [
     "BoxRegion",
@@ -80,7 +81,7 @@ class BoxRegion:
 
     def contains(self, X) -> np.ndarray:
         """Whether points (n, p) (or one point (p,)) lie in the box: bool (n,) or 0-d."""
-        X = np.asarray(X, dtype=np.float64)
+        X = check_array("points", X)
         single = X.ndim == 1
         X2 = X[None] if single else X
         if X2.ndim != 2 or X2.shape[1] != self.low.shape[0]:
@@ -120,7 +121,10 @@ def progress_counts(inside: np.ndarray) -> np.ndarray:
     increases by one at step ``t`` exactly when ``inside[j_{t-1}, t]`` holds (Algorithm
     3, see the module docstring); ``j_{-1} = 0``.
     """
-    inside = np.asarray(inside, dtype=bool)
+    raw = np.asarray(inside)
+    if raw.dtype.kind not in "biu" or (raw.dtype.kind in "iu" and raw.size and not np.isin(raw, (0, 1)).all()):
+        raise ValueError(f"membership must be a boolean array (k, T), got {raw.dtype} values")
+    inside = raw.astype(bool)
     if inside.ndim != 2:
         raise ValueError(f"membership must have shape (k, T), got {inside.shape}")
     k, T = inside.shape
@@ -136,7 +140,8 @@ def progress_counts(inside: np.ndarray) -> np.ndarray:
 
 def progress_vectors(counts, k: int) -> np.ndarray:
     """Progress bits ``v`` (..., k) as uint8 from counts (...): ``v_i = 1`` iff ``i < j``."""
-    counts = np.asarray(counts)
+    k = check_int("k", k, low=0)
+    counts = check_array("counts", counts, dtype=np.int64, low=0, high=k)
     return (np.arange(k) < counts[..., None]).astype(np.uint8)
 
 
@@ -147,7 +152,7 @@ def encode_progress(regions: Sequence, history) -> np.ndarray:
     of the result encodes ``x_0 .. x_t`` (see the module docstring for when a bit
     turns on). Returns uint8 zeros and ones.
     """
-    X = np.asarray(history, dtype=np.float64)
+    X = check_array("history", history, finite=False)
     if X.ndim == 1:
         X = X[:, None]
     if X.ndim != 2:

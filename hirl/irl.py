@@ -500,6 +500,8 @@ def soft_values(mdp: TabularMDP, reward, variant: str = "causal", tol: float = 1
     ``tol`` and ``max_iter`` apply to the discounted (infinite-horizon) case, solved by
     soft policy iteration to a relative change of ``tol``.
     """
+    check_real("tol", tol, low=0.0, low_open=True)
+    check_int("max_iter", max_iter, low=1)
     prob = _Problem(mdp, variant)
     r = as_state_action_reward(mdp, reward)
     return _backward(prob, r, tol, max_iter)[0]
@@ -569,6 +571,8 @@ class Demonstrations:
     @classmethod
     def from_arrays(cls, mdp: TabularMDP, states, actions) -> "Demonstrations":
         S, A = mdp.n_states, mdp.n_actions
+        check_array("states", states, finite=False)  # ragged or non-numeric: say so
+        check_array("actions", actions, finite=False)
         st = np.asarray(states)
         ac = np.asarray(actions)
         if st.ndim == 1:
@@ -783,6 +787,7 @@ class _Features:
 
 def one_hot_states(n_states: int) -> sp.csr_array:
     """One indicator feature per state: a sparse identity (S, S)."""
+    n_states = check_int("n_states", n_states, low=1)
     return sp.identity(n_states, format="csr", dtype=np.float64)
 
 

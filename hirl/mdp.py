@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from .validation import check_int, check_real, check_seed
+from .validation import check_array, check_int, check_real, check_seed
 
 __all__ = [
     "TabularMDP",
@@ -73,7 +73,7 @@ def _as_csr(transitions, n_states: int | None = None, n_actions: int | None = No
                 f"(S*A, S) = ({S * n_actions}, {S}) for S={S}, A={n_actions}"
             )
         return P, S, n_actions
-    T = np.asarray(transitions, dtype=np.float64)
+    T = check_array("transitions", transitions, finite=False)  # NaN: named by check_transitions
     if T.ndim != 3 or T.shape[0] != T.shape[2]:
         raise ValueError(
             f"transitions must have shape (S, A, S), got {T.shape}"
@@ -178,10 +178,7 @@ def _check_mdp(mdp) -> None:
 def as_state_action_reward(mdp: TabularMDP, reward) -> np.ndarray:
     """Broadcast a reward of shape (S,) or (S, A) to (S, A), validated."""
     _check_mdp(mdp)
-    raw = np.asarray(reward)
-    if raw.dtype.kind not in "biuf":
-        raise TypeError(f"reward must be a numeric array, got dtype {raw.dtype}")
-    r = raw.astype(np.float64)
+    r = check_array("reward", reward, finite=False)
     if r.shape == (mdp.n_states,):
         r = np.repeat(r[:, None], mdp.n_actions, axis=1)
     if r.shape != (mdp.n_states, mdp.n_actions):

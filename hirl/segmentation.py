@@ -36,6 +36,8 @@ from sklearn.exceptions import ConvergenceWarning
 from sklearn.mixture import BayesianGaussianMixture
 from threadpoolctl import threadpool_limits
 
+from .validation import check_array, check_int, check_real, check_seed
+
 __all__ = [
     "SubGoal",
     "TransitionStateClustering",
@@ -74,6 +76,12 @@ class SubGoal:
     n_demonstrations: int = 0
     n_transitions: int = 0
 
+    def __post_init__(self):
+        mean = check_array("mean", self.mean, ndim=1, min_size=1)
+        check_array("covariance", self.covariance, shape=(mean.size, mean.size))
+        check_real("time", self.time)
+        check_real("z_alpha", self.z_alpha, low=0.0)
+
     def mahalanobis(self, X) -> np.ndarray:
         """Mahalanobis distance of points of shape (n, p) or (p,) to the region's centre."""
         X = np.asarray(X, dtype=np.float64)
@@ -105,6 +113,8 @@ def stack_windows(x: np.ndarray, window: int) -> np.ndarray:
 
     ``x`` has shape (T, p); the result has shape (T - l + 1, l * p), oldest step first.
     """
+    x = check_array("x", x, ndim=2)
+    window = check_int("window", window, low=1, high=x.shape[0])
     T = x.shape[0]
     return np.hstack([x[j : T - window + 1 + j] for j in range(window)])
 
@@ -140,6 +150,9 @@ def gaussian_conditional(mean: np.ndarray, covariance: np.ndarray, n_in: int):
     ``c = mu_y - K mu_x`` (p_y,). This is the Gaussian conditional expectation of
     Appendix B.
     """
+    mean = check_array("mean", mean, ndim=1, min_size=2)
+    covariance = check_array("covariance", covariance, shape=(mean.size, mean.size))
+    n_in = check_int("n_in", n_in, low=1, high=mean.size - 1)
     mu_x, mu_y = mean[:n_in], mean[n_in:]
     S_xx = covariance[:n_in, :n_in]
     S_yx = covariance[n_in:, :n_in]
@@ -154,6 +167,10 @@ def least_squares_dynamics(X: np.ndarray, Y: np.ndarray, weights=None):
     and ``c`` (p_y,). With the responsibilities of a mixture component as weights this
     is the local linear model of Appendix B.
     """
+    X = check_array("X", X, ndim=2)
+    Y = check_array("Y", Y, shape=(X.shape[0], None))
+    if weights is not None:
+        check_array("weights", weights, shape=(X.shape[0],), low=0.0)
     n = X.shape[0]
     w = np.ones(n) if weights is None else np.asarray(weights, dtype=np.float64)
     Z = np.hstack([X, np.ones((n, 1))])
@@ -169,6 +186,9 @@ def match_transitions(detected, true, tolerance: int) -> int:
     one-to-one matching with ``|t_detected - t_true| <= tolerance``; on a line, the
     greedy sweep over sorted times finds it.
     """
+    tolerance = check_int("tolerance", tolerance, low=0)
+    check_array("detected", detected, ndim=1, dtype=np.int64)
+    check_array("true", true, ndim=1, dtype=np.int64)
     d = np.sort(np.asarray(detected, dtype=np.int64))
     s = np.sort(np.asarray(true, dtype=np.int64))
     i = j = m = 0
@@ -194,6 +214,9 @@ def transition_precision_recall(detected, true_switch_times, tolerance: int = 3)
     """
     if isinstance(tolerance, bool) or not isinstance(tolerance, numbers.Integral) or tolerance < 0:
         raise ValueError(f"tolerance must be a non-negative integer, got {tolerance!r}")
+    det = check_array("detected", detected, dtype=np.int64) if len(detected) else np.zeros((0, 2), np.int64)
+    if det.ndim != 2 or det.shape[1] != 2:
+        raise ValueError(f"detected must be (demonstration index, time) pairs, got shape {det.shape}")
     by_demo: dict[int, list[int]] = {}
     for n, t in detected:
         if not 0 <= n < len(true_switch_times):
@@ -596,6 +619,8 @@ class TransitionStateClustering(BaseEstimator):
         self
         """
         self._check_params()
+        if isinstance(self.random_state, (numbers.Real, np.number)):
+            check_seed("random_state", self.random_state)
         demos = _check_demonstrations(demonstrations, self.window)
         N = len(demos)
         if N < 2 and self.min_demo_fraction > 0:

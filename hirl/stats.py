@@ -14,6 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats
 
+from .validation import check_array, check_real
+
 __all__ = ["MeanCI", "mean_ci", "format_ci", "greater"]
 
 
@@ -40,7 +42,9 @@ class MeanCI:
 
 def mean_ci(values, axis: int = 0, level: float = 0.95) -> MeanCI:
     """Mean of ``values`` along ``axis`` (the seeds) with a t confidence interval."""
-    x = np.asarray(values, dtype=np.float64)
+    x = check_array("values", values, finite=False)
+    if x.ndim and not -x.ndim <= axis < x.ndim:
+        raise ValueError(f"axis {axis} is out of range for values of shape {x.shape}")
     if x.ndim == 0 or x.shape[axis] == 0:
         raise ValueError("mean_ci needs at least one value along the seed axis")
     if not np.all(np.isfinite(x)):
@@ -66,8 +70,9 @@ def greater(a, b, alpha: float = 0.05) -> tuple[bool, float]:
 
     Returns ``(p < alpha, p)``. With identical constant samples the answer is no.
     """
-    a = np.asarray(a, dtype=np.float64)
-    b = np.asarray(b, dtype=np.float64)
+    a = check_array("a", a, ndim=1)
+    b = check_array("b", b, ndim=1)
+    check_real("alpha", alpha, low=0.0, high=1.0, low_open=True, high_open=True)
     if a.size < 2 or b.size < 2:
         raise ValueError("greater needs at least two values in each sample")
     if np.ptp(a) == 0 and np.ptp(b) == 0:

@@ -128,8 +128,8 @@ def check_array(name: str, x, *, shape: tuple | None = None, ndim: int | None = 
     kind = np.dtype(dtype).kind
     try:
         raw = np.asarray(x)
-    except ValueError as err:  # ragged nested lists
-        raise ValueError(f"{name} must be a rectangular array: {err}") from None
+    except ValueError:  # ragged nested lists
+        raise ValueError(f"{name} must be a rectangular array, got ragged nested sequences") from None
     if raw.dtype == object:
         raise ValueError(f"{name} must be a rectangular numeric array (got ragged or non-numeric input)")
     if raw.dtype.kind not in "biuf":

@@ -242,3 +242,49 @@ def test_helpers_accept_good_values_and_convert():
         V.check_array("a", [[1, 2], [3]])
     with pytest.raises(TypeError, match="must hold integers"):
         V.check_array("a", [0.5], dtype=np.int64)
+
+
+# --- the wider sweep: every public module names its bad input ------------------
+def _sweep_cases():
+    from hirl import augment as AU
+    from hirl import irl
+    from hirl import segmentation as SG
+    from hirl.stats import greater, mean_ci
+
+    mdp = chain()
+    return [
+        (lambda: value_iteration(mdp, [[0, 1], [0]]), "reward must be a rectangular array"),
+        (lambda: TabularMDP.create("abc", [1.0], horizon=2), "transitions must be numeric"),
+        (lambda: irl.soft_values(mdp, R, tol=-1), "tol must be > 0"),
+        (lambda: irl.one_hot_states(2.5), "n_states must be an integer, got 2.5"),
+        (lambda: irl.log_likelihood(mdp, R, [[0, 1, 1], [0]], [[1, 1], [1]]), "states must be a rectangular"),
+        (lambda: SG.TransitionStateClustering(random_state=-1).fit([np.zeros((5, 2))] * 3),
+         "random_state must be a non-negative integer, got -1"),
+        (lambda: SG.stack_windows(np.zeros((2, 2)), 5), r"window must be an integer in \[1, 2\], got 5"),
+        (lambda: SG.match_transitions([1], [1], -1), "tolerance must be a non-negative integer"),
+        (lambda: SG.gaussian_conditional(np.zeros(2), np.eye(2), 5), r"n_in must be an integer in \[1, 1\]"),
+        (lambda: SG.least_squares_dynamics(np.zeros((5, 2)), np.zeros((4, 2))), r"Y must have shape \(5, any\)"),
+        (lambda: SG.SubGoal(np.array([np.nan, 0.0]), np.eye(2), 0.5, 2.0), "mean contains NaN"),
+        (lambda: SG.SubGoal(np.zeros(2), np.eye(2), 0.5, np.nan), "z_alpha must be a number"),
+        (lambda: BoxRegion([0.0], [1.0]).contains(np.array([[np.nan]])), "points contains NaN"),
+        (lambda: AU.progress_counts(np.array([[0.5, 1.0]])), "membership must be a boolean array"),
+        (lambda: AU.progress_vectors([0, 1], -1), "k must be a non-negative integer"),
+        (lambda: mean_ci([1.0, 2.0], axis=3), r"axis 3 is out of range for values of shape \(2,\)"),
+        (lambda: greater([1.0, np.nan], [1.0, 2.0]), "a contains NaN"),
+        (lambda: greater([1.0, 2.0], [1.0, 2.0], alpha=2), r"alpha must lie in \(0.0, 1.0\)"),
+        (lambda: gym.make("hirl/Maze-v0", max_steps=math.inf), "max_steps must be an integer, got inf"),
+    ]
+
+
+@pytest.mark.parametrize("i", range(19))
+def test_sweep_of_bad_inputs(i):
+    f, match = _sweep_cases()[i]
+    with pytest.raises(ValueError, match=match):
+        f()
+
+
+def test_acrobot_step_before_reset():
+    from hirl.envs.acrobot import AcrobotEnv
+
+    with pytest.raises(gym.error.ResetNeeded, match=r"reset\(\) before step\(\)"):
+        AcrobotEnv().step(0)

@@ -288,6 +288,9 @@ class AcrobotEnv(_GymAcrobotEnv):
     def step(self, a):
         if not self.action_space.contains(a):
             raise ValueError(f"invalid action {a!r}; use 0, 1 or 2")
+        if self.state is None:
+            from gymnasium.error import ResetNeeded
+            raise ResetNeeded("call AcrobotEnv.reset() before step()")
         obs, _, terminated, _, _ = super().step(int(a))  # gymnasium's dynamics and noise
         self._t += 1
         truncated = (not terminated) and self._t >= self.max_steps

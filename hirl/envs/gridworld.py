@@ -10,7 +10,7 @@ import scipy.sparse as sp
 from gymnasium import spaces
 
 from ..mdp import TabularMDP
-from ..validation import check_real, check_reset_called, check_reset_options
+from ..validation import check_int, check_real, check_reset_called, check_reset_options
 
 __all__ = ["GridWorldEnv", "GridModel", "parse_map", "ACTIONS"]
 
@@ -159,8 +159,7 @@ class GridWorldEnv(gym.Env):
         rows, cols = self.free.shape
         if max_steps is None:
             max_steps = 2 * rows * cols
-        if isinstance(max_steps, bool) or int(max_steps) != max_steps or max_steps < 1:
-            raise ValueError(f"max_steps must be a positive integer, got {max_steps!r}")
+        check_int("max_steps", max_steps, low=1)
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.noise = float(noise)
