@@ -12,7 +12,7 @@ Modules are named for the paper's concepts:
   grid-world experiments: demonstrators, every method of the paper, seed sweeps
 - :mod:`hirl.discretize`, :mod:`hirl.continuous`, :mod:`hirl.simulated_rl` -- the
   continuous domains: grids, estimated models, rollouts, learners
-- :mod:`hirl.rbf_q` -- linear Q-learning on RBF features or tile coding in the simulator
+- :mod:`hirl.linear_q` -- linear Q-learning in the simulator over a feature map (cells, tiles, RBFs)
 - :mod:`hirl.parking` -- the parking demonstrator, its grid, every method on one setting
 - :mod:`hirl.envs` -- the paper's domains as gymnasium environments
 - :mod:`hirl.claims`, :mod:`hirl.summary` -- verdicts, the ledger, Tables 1 and 2

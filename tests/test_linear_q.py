@@ -1,4 +1,4 @@
-"""Tests of hirl.rbf_q: the linear learner is the tabular one under one-hot features,
+"""Tests of hirl.linear_q: the linear learner is the tabular one under one-hot features,
 the RBF map is the stated formula, and the update is linear semi-gradient Q-learning."""
 
 import numba as nb
@@ -8,8 +8,8 @@ import pytest
 from hirl.discretize import RolloutEvaluator, UniformDiscretizer
 from hirl.envs.parking import ParkingSimulator
 from hirl.parking import parking_discretizer
-from hirl.rbf_q import (CellFeatures, LinearRolloutEvaluator, RBFFeatures, parking_features,
-                        rbf_q_learning)
+from hirl.linear_q import (CellFeatures, LinearRolloutEvaluator, RBFFeatures, parking_features,
+                        linear_q_learning)
 from hirl.simulated_rl import CompiledDomain, parking_domain, region_advance, simulated_q_learning
 
 SIM = ParkingSimulator()
@@ -41,7 +41,7 @@ def test_one_hot_features_reproduce_the_tabular_learner_bit_for_bit(observe, cas
         # at zero until a success and the comparison would be trivial)
         kw.update(q_init=1.0)
         tab = simulated_q_learning(DOM, DISC, observation=base, **kw)
-        lin = rbf_q_learning(DOM, feats, **kw)
+        lin = linear_q_learning(DOM, feats, **kw)
         P = 1
     else:
         adv, reward = _augmented_setup()
@@ -49,7 +49,7 @@ def test_one_hot_features_reproduce_the_tabular_learner_bit_for_bit(observe, cas
         obs = np.arange(P)[:, None] * L0 + base[None, :]
         tab = simulated_q_learning(DOM, DISC, reward=reward, success_reward=2.0, failure_reward=-0.5,
                                    advance=adv, observation=obs, **kw)
-        lin = rbf_q_learning(DOM, feats, reward=reward, success_reward=2.0, failure_reward=-0.5,
+        lin = linear_q_learning(DOM, feats, reward=reward, success_reward=2.0, failure_reward=-0.5,
                              discretizer=DISC, advance=adv, **kw)
     n = len(kw["seeds"])
     assert lin.weights.shape == (n, P, L0, 9)
@@ -203,7 +203,7 @@ def test_semi_gradient_update_by_hand():
     phi = lambda x: (lambda g: g / g.sum())(np.exp(-0.5 * ((x - np.array([0.0, 2.0])) / 2.0) ** 2))  # noqa: E731
     p0, p1 = phi(0.5), phi(1.5)
     alpha, gamma = 0.1, 0.9
-    res = rbf_q_learning(_track(10), f, seeds=[0], episodes=2, learning_rate=alpha, discount=gamma,
+    res = linear_q_learning(_track(10), f, seeds=[0], episodes=2, learning_rate=alpha, discount=gamma,
                          epsilon=0.0, eval_every=2, eval_episodes=1)
     w = np.zeros(2)
     # episode 1: Q(s0) = 0, target gamma * Q(s1) = 0: no change; then success at s1
@@ -221,7 +221,7 @@ def test_semi_gradient_update_by_hand():
 def test_time_limit_bootstraps_and_q_init_is_the_initial_value():
     f = RBFFeatures([0.0], [2.0], [2], cutoff=None)
     phi0 = f.transform([[0.5]])[0]
-    res = rbf_q_learning(_track(1), f, seeds=[0], episodes=1, q_init=1.0, learning_rate=0.1, discount=0.9,
+    res = linear_q_learning(_track(1), f, seeds=[0], episodes=1, q_init=1.0, learning_rate=0.1, discount=0.9,
                          epsilon=0.0, eval_every=1, eval_episodes=1)
     # one step, cut by the cap: target = 0 + 0.9 * Q(s1) = 0.9 (features sum to 1, so Q = q_init)
     np.testing.assert_allclose(res.weights[0, 0, :, 0], 1.0 + 0.1 * (0.9 - 1.0) * phi0, rtol=1e-14)
@@ -231,9 +231,9 @@ def test_time_limit_bootstraps_and_q_init_is_the_initial_value():
 def test_rbf_learner_deterministic_and_seed_independent_of_batch():
     f = parking_features(DISC)
     kw = dict(episodes=30, eval_every=15, eval_episodes=5, q_init=0.5)
-    a = rbf_q_learning(DOM, f, seeds=[0, 1, 2], **kw)
-    b = rbf_q_learning(DOM, f, seeds=[2], **kw)
-    c = rbf_q_learning(DOM, f, seeds=[0, 1, 2], **kw)
+    a = linear_q_learning(DOM, f, seeds=[0, 1, 2], **kw)
+    b = linear_q_learning(DOM, f, seeds=[2], **kw)
+    c = linear_q_learning(DOM, f, seeds=[0, 1, 2], **kw)
     np.testing.assert_array_equal(a.weights, c.weights)
     np.testing.assert_array_equal(a.weights[2], b.weights[0])
     np.testing.assert_array_equal(a.steps[2], b.steps[0])
@@ -262,35 +262,35 @@ def test_bad_inputs():
     f = parking_features(DISC)
     kw = dict(seeds=[0], episodes=5)
     with pytest.raises(TypeError, match="CompiledDomain"):
-        rbf_q_learning(object(), f, **kw)
+        linear_q_learning(object(), f, **kw)
     with pytest.raises(TypeError, match="features must be"):
-        rbf_q_learning(DOM, object(), **kw)
+        linear_q_learning(DOM, object(), **kw)
     with pytest.raises(ValueError, match="features read 1 coordinates"):
-        rbf_q_learning(DOM, RBFFeatures([0], [1], [3]), **kw)
+        linear_q_learning(DOM, RBFFeatures([0], [1], [3]), **kw)
     with pytest.raises(ValueError, match="epsilon"):
-        rbf_q_learning(DOM, f, epsilon=1.5, **kw)
+        linear_q_learning(DOM, f, epsilon=1.5, **kw)
     with pytest.raises(ValueError, match="learning_rate"):
-        rbf_q_learning(DOM, f, learning_rate=0.0, **kw)
+        linear_q_learning(DOM, f, learning_rate=0.0, **kw)
     with pytest.raises(ValueError, match="episodes must be a positive integer"):
-        rbf_q_learning(DOM, f, seeds=[0], episodes=0)
+        linear_q_learning(DOM, f, seeds=[0], episodes=0)
     with pytest.raises(ValueError, match="seeds must be"):
-        rbf_q_learning(DOM, f, seeds=[0.5], episodes=5)
+        linear_q_learning(DOM, f, seeds=[0.5], episodes=5)
     with pytest.raises(ValueError, match="pass the discretizer"):
-        rbf_q_learning(DOM, f, reward=np.zeros(DISC.n_cells), **kw)
+        linear_q_learning(DOM, f, reward=np.zeros(DISC.n_cells), **kw)
     with pytest.raises(ValueError, match="reward must have shape"):
-        rbf_q_learning(DOM, f, reward=np.zeros(3), discretizer=DISC, **kw)
+        linear_q_learning(DOM, f, reward=np.zeros(3), discretizer=DISC, **kw)
     with pytest.raises(ValueError, match="reward must be finite"):
         r = np.zeros(DISC.n_cells)
         r[3] = np.nan
-        rbf_q_learning(DOM, f, reward=r, discretizer=DISC, **kw)
+        linear_q_learning(DOM, f, reward=r, discretizer=DISC, **kw)
     with pytest.raises(ValueError, match="success_reward must be finite"):
-        rbf_q_learning(DOM, f, success_reward=np.inf, **kw)
+        linear_q_learning(DOM, f, success_reward=np.inf, **kw)
     with pytest.raises(ValueError, match="advance values"):
-        rbf_q_learning(DOM, f, advance=np.full((2, DISC.n_cells), 5), discretizer=DISC, **kw)
+        linear_q_learning(DOM, f, advance=np.full((2, DISC.n_cells), 5), discretizer=DISC, **kw)
     with pytest.raises(ValueError, match="advance must have shape"):
-        rbf_q_learning(DOM, f, advance=np.zeros((2, 3), dtype=int), discretizer=DISC, **kw)
+        linear_q_learning(DOM, f, advance=np.zeros((2, 3), dtype=int), discretizer=DISC, **kw)
     with pytest.raises(ValueError, match="discretizer has 2 dimensions"):
-        rbf_q_learning(DOM, f, reward=np.zeros(4), discretizer=UniformDiscretizer([0, 0], [1, 1], [2, 2]), **kw)
+        linear_q_learning(DOM, f, reward=np.zeros(4), discretizer=UniformDiscretizer([0, 0], [1, 1], [2, 2]), **kw)
     ev = LinearRolloutEvaluator(DOM, f, episodes=3)
     with pytest.raises(ValueError, match="weights must have shape"):
         ev(np.zeros((2, 1, 5, 9)))
@@ -316,7 +316,7 @@ def _tiles_by_hand(disc, n_tilings, x):
 
 def test_tile_coding_matches_its_definition():
     from hirl.parking import parking_discretizer
-    from hirl.rbf_q import TileFeatures
+    from hirl.linear_q import TileFeatures
 
     disc = parking_discretizer(x_width=0.3, heading_bins_in_tolerance=1, speed_levels=2, y_top=-0.4)
     tf = TileFeatures(disc, n_tilings=4)

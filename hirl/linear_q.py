@@ -1,4 +1,4 @@
-"""Q-learning with linear function approximation (normalized RBFs) in the real simulator.
+"""Linear Q-learning in the real simulator over a feature map (one-hot cells, tile coding, normalized RBFs).
 
 The tabular learners of :mod:`hirl.simulated_rl` see the parking car through a
 grid of ~13k cells, and with a few thousand episodes most cells are visited too
@@ -56,7 +56,7 @@ centre x, y [m], heading theta [rad], speed v [m/s]):
 before any result): x and y every 0.2 m over the parking discretizer's bounds,
 12 headings (30 degrees apart, one at 0), 3 speeds over [-0.3, 0.3] m/s.
 
-Learner: :func:`rbf_q_learning`
+Learner: :func:`linear_q_learning`
 -------------------------------
 The augmented state (progress ``j`` of Algorithm 3, from an ``advance`` (P, C)
 table over cells) has one weight block per progress value:
@@ -89,7 +89,7 @@ from .rl import check_learner_settings
 from .simulated_rl import CompiledDomain, _cell, reward_table  # shared with the tabular learner
 from .streams import epsilon_greedy, next_uniform, seed_streams
 
-__all__ = ["RBFFeatures", "CellFeatures", "TileFeatures", "parking_features", "RBFQResult", "rbf_q_learning",
+__all__ = ["RBFFeatures", "CellFeatures", "TileFeatures", "parking_features", "LinearQResult", "linear_q_learning",
            "LinearRolloutEvaluator"]
 
 
@@ -777,8 +777,8 @@ class LinearRolloutEvaluator:
 
 
 @dataclass
-class RBFQResult:
-    """What :func:`rbf_q_learning` returns (mirrors :class:`hirl.simulated_rl.SimulatedQResult`).
+class LinearQResult:
+    """What :func:`linear_q_learning` returns (mirrors :class:`hirl.simulated_rl.SimulatedQResult`).
 
     weights : (n_seeds, P, F, A) final weights. curve : (n_seeds, n_checks)
     evaluator scores (success rates). eval_episodes : (n_checks,) episodes
@@ -798,12 +798,12 @@ class RBFQResult:
         return self.eval_episodes
 
 
-def rbf_q_learning(domain: CompiledDomain, features, *, seeds, episodes: int, reward=None,
+def linear_q_learning(domain: CompiledDomain, features, *, seeds, episodes: int, reward=None,
                    success_reward: float = 1.0, failure_reward: float = 0.0,
                    discretizer: UniformDiscretizer | None = None, advance=None, epsilon: float = 0.3,
                    learning_rate: float = 0.1, discount: float = 0.9, eval_every: int = 100,
                    eval_episodes: int = 100, eval_seed: int = 12345, evaluator=None, q_init: float = 0.0,
-                   progress: bool = False) -> RBFQResult:
+                   progress: bool = False) -> LinearQResult:
     """Epsilon-greedy linear (semi-gradient) Q-learning stepping the real simulator, one car per seed.
 
     Parameters
@@ -883,4 +883,4 @@ def rbf_q_learning(domain: CompiledDomain, features, *, seeds, episodes: int, re
         learn(e0, E)
     if bar is not None:
         bar.close()
-    return RBFQResult(W, curve, checks, steps, outcome)
+    return LinearQResult(W, curve, checks, steps, outcome)

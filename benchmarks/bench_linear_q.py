@@ -1,12 +1,12 @@
 """Simulator steps per second: the linear (RBF) learner against the tabular one, same run.
 
-    .venv/bin/python benchmarks/bench_rbf_q.py [--full]
+    .venv/bin/python benchmarks/bench_linear_q.py [--full]
 
 Both learn the full-observation parking task with the natural reward in the real
 simulator (10 seeds, the authors' epsilon 0.3, rate 0.1, discount 0.9): the tabular
 learner :func:`hirl.simulated_rl.simulated_q_learning` over the book's cells, and
-:func:`hirl.rbf_q.rbf_q_learning` with the book's RBF map
-(:func:`hirl.rbf_q.parking_features`: x, y every 0.2 m, 12 headings, 3 speeds,
+:func:`hirl.linear_q.linear_q_learning` with the book's RBF map
+(:func:`hirl.linear_q.parking_features`: x, y every 0.2 m, 12 headings, 3 speeds,
 cutoff 3 widths: 588 of 2304 features active per state), and with the one-hot cell
 features (the generic kernel's overhead on the tabular algorithm). Learning is
 timed with evaluation switched off; the greedy-policy evaluators are timed apart
@@ -27,7 +27,7 @@ import numpy as np
 from hirl.discretize import RolloutEvaluator
 from hirl.envs.parking import ParkingSimulator
 from hirl.parking import parking_discretizer
-from hirl.rbf_q import CellFeatures, LinearRolloutEvaluator, TileFeatures, parking_features, rbf_q_learning
+from hirl.linear_q import CellFeatures, LinearRolloutEvaluator, TileFeatures, parking_features, linear_q_learning
 from hirl.simulated_rl import parking_domain, simulated_q_learning
 
 GRID = dict(x_width=0.2, heading_bins_in_tolerance=1, speed_levels=3, y_top=-0.4)  # book/parking.md
@@ -62,12 +62,12 @@ def main():
     rates = {}
     r, dt = best(lambda: simulated_q_learning(dom, disc, evaluator=skip, **kw))
     rates["tabular simulated_q_learning"] = r.steps.sum() / dt
-    r, dt = best(lambda: rbf_q_learning(dom, cell, evaluator=skip, **kw))
-    rates["rbf_q_learning, one-hot cells"] = r.steps.sum() / dt
-    res_rbf, dt = best(lambda: rbf_q_learning(dom, rbf, evaluator=skip, **kw))
-    rates[f"rbf_q_learning, RBF ({rbf.max_active} of {rbf.n_features} active)"] = res_rbf.steps.sum() / dt
-    r, dt = best(lambda: rbf_q_learning(dom, tiles, evaluator=skip, **kw))
-    rates[f"rbf_q_learning, tiles ({tiles.max_active} of {tiles.n_features} active)"] = r.steps.sum() / dt
+    r, dt = best(lambda: linear_q_learning(dom, cell, evaluator=skip, **kw))
+    rates["linear_q_learning, one-hot cells"] = r.steps.sum() / dt
+    res_rbf, dt = best(lambda: linear_q_learning(dom, rbf, evaluator=skip, **kw))
+    rates[f"linear_q_learning, RBF ({rbf.max_active} of {rbf.n_features} active)"] = res_rbf.steps.sum() / dt
+    r, dt = best(lambda: linear_q_learning(dom, tiles, evaluator=skip, **kw))
+    rates[f"linear_q_learning, tiles ({tiles.max_active} of {tiles.n_features} active)"] = r.steps.sum() / dt
 
     peer = rates["tabular simulated_q_learning"]
     print(f"parking FO, natural reward, {args.seeds} seeds x {args.episodes} episodes, {disc.n_cells} cells")
@@ -89,7 +89,7 @@ def main():
 
     if args.full:
         t = time.perf_counter()
-        res = rbf_q_learning(dom, rbf, seeds=np.arange(100, 110), episodes=2000, eval_every=50,
+        res = linear_q_learning(dom, rbf, seeds=np.arange(100, 110), episodes=2000, eval_every=50,
                              eval_episodes=100, eval_seed=2016)
         dt = time.perf_counter() - t
         print(f"\nfull RBF run, 10 seeds x 2000 episodes + {res.checks.size} evaluations: {dt:.1f} s "
