@@ -45,14 +45,12 @@ test: $(STAMP)
 	$(PY) -m pytest
 
 # One chapter, then the pages that combine every chapter's results (the summary
-# and the preface), then the HTML. No $(MAKE) in this recipe: a line naming it
-# runs even under `make -n`, which must execute nothing.
+# and the preface), then the HTML. One plain command, so that make hands a
+# SIGTERM straight to it (a shell in between would die and leave it running),
+# and no $(MAKE) here: a line naming it runs even under `make -n`.
 chapter: $(STAMP)
 	@test -n "$(NAME)" || { echo 'usage: make chapter NAME=mdp PARAMS="-p n_seeds 3"'; exit 1; }
-	@$(PY) tools/execute_chapters.py $(NAME) $(PARAMS); rc=$$?; \
-	if [ $$rc -eq 0 ]; then $(RENDER) && echo "The book is at file://$(CURDIR)/_build/html/index.html"; \
-	elif [ $$rc -eq 2 ]; then echo "Executed into _build/src; run make book once to render the whole book."; \
-	else exit $$rc; fi
+	$(PY) tools/execute_chapters.py --render $(NAME) $(PARAMS)
 
 benchmark: $(STAMP)
 	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done

@@ -122,6 +122,8 @@ def test_a_failing_chapter_keeps_the_previous_results_and_page(tiny_book, capsys
 def test_summary_refuses_results_of_a_run_that_failed_half_way(tmp_path, monkeypatch):
     """A chapter run by hand (no guard) that dies after its first file."""
     monkeypatch.setenv("HIRL_RESULTS_DIR", str(tmp_path))
+    for var in ("HIRL_RUN_ID", "HIRL_CHAPTER"):  # begin_run sets them; leave none behind
+        monkeypatch.delenv(var, raising=False)
     r1 = B.begin_run("book/maze_two_rooms", {"n_seeds": 3}, tmp_path)
     B.write_csv("maze_metrics.csv", S_METRICS_HEADER, [["RL"] + [0.5] * 6 + [3]])
     B.write_json("maze_seeds.json", {"eval_episodes": [1], "curves": {"RL": [[0.5]] * 3}})
@@ -149,6 +151,8 @@ def test_claims_carry_their_run_and_stale_ones_are_refused(tmp_path, monkeypatch
     from hirl.claims import record_claim
 
     monkeypatch.setenv("HIRL_RESULTS_DIR", str(tmp_path))
+    for var in ("HIRL_RUN_ID", "HIRL_CHAPTER"):
+        monkeypatch.delenv(var, raising=False)
     r1 = B.begin_run("book/maze_two_rooms", {}, tmp_path)
     e = record_claim("C1", "Maze", "p", "m", {"a": True}, chapter="Maze")
     assert e["run"] == {"run_id": r1["run_id"], "chapter": "book/maze_two_rooms"}

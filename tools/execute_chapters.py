@@ -320,6 +320,8 @@ def main(argv=None) -> int:
                     metavar=("NAME", "VALUE"), help="override a parameter of the chapter")
     ap.add_argument("--no-dependents", action="store_true",
                     help="after one chapter, do not rerun the summary and the root page")
+    ap.add_argument("--render", action="store_true",
+                    help="then build the HTML if every chapter has been executed (else say so, exit 0)")
     ap.add_argument("--root", default=None, help=argparse.SUPPRESS)  # another book (tests)
     args = ap.parse_args(argv)
     if args.root:
@@ -373,8 +375,25 @@ def main(argv=None) -> int:
     missing = [e for e in notebooks if not (SRC / (e + ".ipynb")).exists()]
     if missing:
         print("not yet executed (run `make book` for the whole book): " + ", ".join(missing))
+        if args.render:  # make chapter: executing was what was asked; rendering needs them all
+            print("Executed into _build/src; run make book once to render the whole book.")
+            return 0
         return 2
+    if args.render:
+        return render()
     return 0
+
+
+def render() -> int:
+    """Jupyter Book over _build/src, as a child process, so that a signal stops it too."""
+    import subprocess
+
+    jb = Path(sys.executable).parent / "jupyter-book"
+    cmd = [str(jb), "build", str(SRC), "--path-output", ".", "--all", "--warningiserror", "--keep-going"]
+    rc = subprocess.call(cmd, cwd=REPO)
+    if rc == 0:
+        print(f"The book is at file://{BUILD / 'html' / 'index.html'}")
+    return rc
 
 
 if __name__ == "__main__":
