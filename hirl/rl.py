@@ -197,6 +197,15 @@ def check_learner_settings(epsilon: float, learning_rate: float, discount: float
 def _check_mdp(mdp) -> None:
     if not isinstance(mdp, TabularMDP):
         raise TypeError(f"mdp must be a hirl.mdp.TabularMDP, got {type(mdp).__name__}")
+    # The compiled loops index P, initial and terminal without bounds checks; an MDP
+    # built with the raw constructor instead of TabularMDP.create could disagree.
+    S, A = mdp.n_states, mdp.n_actions
+    if (mdp.P.shape != (S * A, S) or np.shape(mdp.initial) != (S,) or np.shape(mdp.terminal) != (S,)
+            or (mdp.P.nnz and (mdp.P.indices.min() < 0 or mdp.P.indices.max() >= S))
+            or np.any(np.diff(mdp.P.indptr) == 0)):
+        raise ValueError(f"mdp is inconsistent (P {mdp.P.shape}, initial {np.shape(mdp.initial)}, terminal "
+                         f"{np.shape(mdp.terminal)} for S={S}, A={A}, or a state-action without "
+                         "successors); build it with TabularMDP.create")
 
 
 def _observation(mdp, observation, n_obs=None):

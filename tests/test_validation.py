@@ -288,3 +288,12 @@ def test_acrobot_step_before_reset():
 
     with pytest.raises(gym.error.ResetNeeded, match=r"reset\(\) before step\(\)"):
         AcrobotEnv().step(0)
+
+
+def test_an_mdp_built_around_create_cannot_reach_the_compiled_loops():
+    good = chain()
+    bad = TabularMDP(good.P, np.array([1.0]), 2, 2, 5, 1.0, good.terminal)  # initial too short
+    with pytest.raises(ValueError, match=r"mdp is inconsistent .*initial \(1,\).*TabularMDP.create"):
+        q_learning(bad, R, seeds=[0], episodes=2)
+    with pytest.raises(ValueError, match="mdp is inconsistent"):
+        evaluate_greedy(bad, np.zeros((1, 2, 2)), R)
