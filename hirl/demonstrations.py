@@ -18,6 +18,7 @@ import numpy as np
 
 from .envs.gridworld import GridModel, GridWorldEnv
 from .mdp import sample_trajectories, value_iteration
+from .validation import check_int, check_rng
 
 __all__ = ["Demonstrations", "grid_demonstrations"]
 
@@ -46,6 +47,8 @@ class Demonstrations:
 def grid_demonstrations(env: GridWorldEnv, n: int = 5, epsilon: float = 0.3, rng=None,
                         model: GridModel | None = None, max_tries: int = 100) -> Demonstrations:
     """``n`` successful demonstrations of the grid task by the noisy optimal expert."""
+    check_int("max_tries", max_tries, low=1)
+    check_rng("rng", rng)
     if isinstance(n, bool) or int(n) != n or n < 1:
         raise ValueError(f"the number of demonstrations must be a positive integer, got {n!r}")
     if not 0.0 <= epsilon <= 1.0:

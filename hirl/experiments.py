@@ -25,7 +25,7 @@ from .demonstrations import grid_demonstrations
 from .envs.gridworlds import make_domain
 from .rl import check_learner_settings, evaluate_greedy, q_learning
 from .stats import mean_ci
-from .validation import check_int, check_real
+from .validation import check_array, check_int, check_real, check_seed
 
 __all__ = ["QLearningSettings", "ExperimentResult", "run_method", "run_grid_experiment",
            "episodes_to_reach"]
@@ -80,6 +80,9 @@ def run_method(problem: M.LearningProblem, seed: int, settings: QLearningSetting
 
 def episodes_to_reach(curve: np.ndarray, eval_episodes: np.ndarray, level: float) -> float:
     """First evaluation episode at which ``curve >= level`` (inf if never)."""
+    curve = check_array("curve", curve, ndim=1, finite=False)
+    check_array("eval_episodes", eval_episodes, shape=curve.shape)
+    check_real("level", level)
     hit = np.flatnonzero(curve >= level)
     return float(eval_episodes[hit[0]]) if hit.size else np.inf
 
@@ -216,6 +219,11 @@ def run_grid_experiment(domain: str, methods=None, n_seeds: int = 10, n_demos: i
 
     methods = list(M.METHODS if methods is None else methods)
     _check_common(n_seeds, n_demos, methods)
+    make_domain(domain, **env_kwargs)  # an unknown domain or setting fails here, not in a worker
+    check_seed("first_seed", first_seed)
+    check_real("demo_epsilon", demo_epsilon, low=0.0, high=1.0)
+    if check_int("n_jobs", n_jobs) == 0:
+        raise ValueError("n_jobs must be a positive number of processes (or negative, joblib's 'all but'), got 0")
     settings = QLearningSettings() if settings is None else settings
     seeds = np.arange(first_seed, first_seed + n_seeds)
     jobs = (delayed(_grid_seed)(domain, methods, int(s), n_demos, settings, window, demo_epsilon,

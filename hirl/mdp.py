@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from .validation import check_array, check_int, check_real, check_seed
+from .validation import check_array, check_int, check_real, check_rng
 
 __all__ = [
     "TabularMDP",
@@ -310,9 +310,7 @@ def sample_trajectories(mdp: TabularMDP, policy, n: int, rng=None, horizon: int 
     if T is None:
         raise ValueError("sampling needs a positive horizon (the MDP's or the argument)")
     T = check_int("horizon", T, low=1)
-    if not isinstance(rng, np.random.Generator):
-        rng = None if rng is None else check_seed("rng (a seed)", rng)
-    rng = np.random.default_rng(rng)
+    rng = np.random.default_rng(check_rng("rng", rng))
     pi = _policy_matrix(mdp, policy)
     S, A = mdp.n_states, mdp.n_actions
     P = mdp.P

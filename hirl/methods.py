@@ -58,6 +58,7 @@ from .envs.gridworld import GridModel
 from .irl import MaxEntIRL, one_hot_states
 from .mdp import TabularMDP
 from .segmentation import TransitionStateClustering
+from .validation import check_choice
 
 __all__ = [
     "METHODS", "LearningProblem", "grid_subgoal_cells", "learned_subgoals",
@@ -244,6 +245,7 @@ def hirl_problem(model: GridModel, demos: Demonstrations, cells, features: str =
     ``features="local"`` gives one reward per cell and progress value (the local
     reward sequence); ``"progress"`` the paper's formula ``f^T theta_f + v^T theta_s``.
     """
+    check_choice("features", features, ("local", "progress"))
     name = "HIRL" if features == "local" else "HIRL [f; v]"
     return _augmented_irl(name, model, demos, cells, features)
 

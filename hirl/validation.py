@@ -22,7 +22,8 @@ import numbers
 
 import numpy as np
 
-__all__ = ["WrongTypeError", "check_int", "check_real", "check_seed", "check_seeds", "check_array", "check_choice"]
+__all__ = ["WrongTypeError", "check_int", "check_real", "check_seed", "check_seeds", "check_array", "check_choice",
+           "check_rng", "check_reset_options", "check_reset_called"]
 
 
 class WrongTypeError(TypeError, ValueError):
@@ -193,3 +194,17 @@ def check_reset_called(env) -> None:
         from gymnasium.error import ResetNeeded
 
         raise ResetNeeded(f"call {type(env).__name__}.reset() before step()")
+
+
+def check_rng(name: str, rng):
+    """What ``numpy.random.default_rng`` takes, with seeds checked: None, a
+    Generator, BitGenerator or SeedSequence, a non-negative integer, or a
+    sequence of them. Returns it unchanged (a seed as a Python int)."""
+    if rng is None or isinstance(rng, (np.random.Generator, np.random.BitGenerator, np.random.SeedSequence)):
+        return rng
+    if isinstance(rng, (numbers.Real, np.number, bool, np.bool_)):
+        return check_seed(f"{name} (a seed)", rng)
+    if isinstance(rng, (list, tuple, np.ndarray)):
+        check_seeds(f"{name} (seeds)", rng)
+        return rng
+    raise WrongTypeError(f"{name} must be a seed, a numpy Generator or None, got {type(rng).__name__}")

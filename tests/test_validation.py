@@ -297,3 +297,36 @@ def test_an_mdp_built_around_create_cannot_reach_the_compiled_loops():
         q_learning(bad, R, seeds=[0], episodes=2)
     with pytest.raises(ValueError, match="mdp is inconsistent"):
         evaluate_greedy(bad, np.zeros((1, 2, 2)), R)
+
+
+@pytest.mark.parametrize("case, match", [
+    ("demos_seed", "rng \\(a seed\\) must be a non-negative integer, got -1"),
+    ("demos_tries", "max_tries must be a positive integer, got 0"),
+    ("hirl_features", "features must be one of"),
+    ("reach_shapes", r"eval_episodes must have shape \(2,\), got \(3,\)"),
+    ("reach_level", "level must be a number, got NaN"),
+    ("grid_domain", "unknown domain 'maze'"),
+])
+def test_grid_experiment_inputs(case, match):
+    from hirl import experiments as E
+    from hirl import methods as M
+    from hirl.demonstrations import grid_demonstrations
+
+    env = GridWorldEnv(SMALL)
+    calls = {
+        "demos_seed": lambda: grid_demonstrations(env, n=2, rng=-1),
+        "demos_tries": lambda: grid_demonstrations(env, n=2, max_tries=0),
+        "hirl_features": lambda: M.hirl_problem(env.tabular_model(), None, [1], features="foo"),
+        "reach_shapes": lambda: E.episodes_to_reach(np.array([0.1, 0.5]), np.array([1, 2, 3]), 0.2),
+        "reach_level": lambda: E.episodes_to_reach(np.array([0.1, 0.5]), np.array([1, 2]), math.nan),
+        "grid_domain": lambda: E.run_grid_experiment("maze", n_seeds=1, progress=False),
+    }
+    with pytest.raises(ValueError, match=match):
+        calls[case]()
+
+
+def test_parking_vector_env_refuses_to_step_before_reset():
+    from hirl.envs.parking import ParkingVectorEnv
+
+    with pytest.raises(gym.error.ResetNeeded, match=r"ParkingVectorEnv.reset\(\) before step\(\)"):
+        ParkingVectorEnv(2).step(np.zeros(2, dtype=int))

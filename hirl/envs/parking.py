@@ -856,9 +856,11 @@ class ParkingVectorEnv(VectorEnv):
                 self._rngs[i], _ = seeding.np_random(seeds[i])
             self._reset_car(i)
         self._done[mask] = False
+        self._hirl_reset_done = True
         return self._obs(), {}
 
     def step(self, actions):
+        check_reset_called(self)
         n = self.num_envs
         a = _as_actions(actions, n)
         mode = self.autoreset_mode
