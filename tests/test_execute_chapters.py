@@ -119,6 +119,21 @@ def test_a_failing_chapter_keeps_the_previous_results_and_page(tiny_book, capsys
     B.check_current(res / "maze_seeds.json")
 
 
+def test_a_complete_run_retires_files_it_no_longer_writes(tiny_book):
+    res = tiny_book / "_build" / "results"
+    assert X.main(["--root", str(tiny_book), "maze"]) == 2
+    B.atomic_write_text(res / "maze_old.csv", "x\n")  # as if an earlier version had written it
+    m = B.load_manifest(res)
+    m["files"]["maze_old.csv"] = dict(m["files"]["maze_seeds.json"], run_id="an-earlier-run")
+    B.save_manifest(m, res)
+    with pytest.raises(B.MixedRunsError, match=r"stale files from earlier runs: \['maze_old.csv'\]"):
+        B.check_current(res / "maze_seeds.json")
+    assert X.main(["--root", str(tiny_book), "maze"]) == 2
+    assert not (res / "maze_old.csv").exists()
+    assert (tiny_book / "_build" / "stale" / "book" / "maze" / "maze_old.csv").exists()
+    B.check_current(res / "maze_seeds.json")
+
+
 def test_summary_refuses_results_of_a_run_that_failed_half_way(tmp_path, monkeypatch):
     """A chapter run by hand (no guard) that dies after its first file."""
     monkeypatch.setenv("HIRL_RESULTS_DIR", str(tmp_path))

@@ -23,7 +23,8 @@ Trust in the results:
 - A chapter that fails (or is interrupted) leaves the previous complete results
   and the previous rendered notebook in place: the files it had written are
   moved to ``_build/failed/``, with its notebook and traceback, and the
-  message says so.
+  message says so. A chapter that completes retires (to ``_build/stale/``)
+  the files of its earlier runs that it no longer writes.
 - SIGINT and SIGTERM stop every process the build started (the kernel and its
   joblib/loky workers) before the build exits.
 
@@ -242,6 +243,37 @@ class ResultsGuard:
         shutil.rmtree(self.keep, ignore_errors=True)
 
 
+def end_run_environment() -> None:
+    """The run's kernel is gone: what this process does next is not part of the run."""
+    for var in ("HIRL_RUN_ID", "HIRL_CHAPTER"):
+        os.environ.pop(var, None)
+
+
+def retire_stale(chapter: str, run_id: str) -> list[str]:
+    """Move aside the chapter's files that its complete run ``run_id`` did not write.
+
+    They are earlier results the chapter no longer produces (other parameters,
+    a renamed table); left in place, they would make the summary refuse to mix.
+    """
+    from hirl.book import load_manifest, save_manifest
+
+    m = load_manifest(RESULTS)
+    stale = sorted(n for n, e in m["files"].items() if e["chapter"] == chapter and e["run_id"] != run_id)
+    if not stale:
+        return []
+    dest = BUILD / "stale" / chapter
+    for name in stale:
+        p = RESULTS / name
+        if p.is_file():
+            (dest / name).parent.mkdir(parents=True, exist_ok=True)
+            os.replace(p, dest / name)
+        del m["files"][name]
+    save_manifest(m, RESULTS)
+    print(f"{chapter}: moved {len(stale)} result file(s) its complete run no longer writes to "
+          f"{dest.relative_to(REPO)}: {stale}", flush=True)
+    return stale
+
+
 def execute(entry: str, params: dict) -> float:
     import papermill as pm
     from hirl.book import begin_run, finish_run
@@ -263,6 +295,7 @@ def execute(entry: str, params: dict) -> float:
             request_save_on_cell_execute=False,
         )
     except (Exception, Interrupted) as err:
+        end_run_environment()
         finish_run(entry, run["run_id"], ok=False, results=RESULTS)
         kept = guard.restore(run["run_id"])
         failed_nb = BUILD / "failed" / (entry + ".ipynb")
@@ -285,8 +318,10 @@ def execute(entry: str, params: dict) -> float:
         if isinstance(err, Interrupted):
             raise
         raise ChapterFailed(entry) from None
+    end_run_environment()
     finish_run(entry, run["run_id"], ok=True, results=RESULTS)
     guard.discard()
+    retire_stale(entry, run["run_id"])
     os.replace(tmp, out)
     return time.perf_counter() - t0
 
