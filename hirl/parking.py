@@ -287,6 +287,7 @@ def demonstrate(n: int, seed: int = 0, *, gap: float = GAP, noise: float = NOISE
     if isinstance(n, bool) or int(n) != n or n < 1:
         raise ValueError(f"n must be a positive integer, got {n!r}")
     n = int(n)
+    check_seed("seed", seed)
     config = ParkingConfig(gap, noise, init_sigma, obstacle_sigma, start=start)
     tries = n if not successful_only else (10 * n if max_tries is None else int(max_tries))
     if tries < n:
@@ -302,6 +303,7 @@ def demonstrate(n: int, seed: int = 0, *, gap: float = GAP, noise: float = NOISE
 
 def episode_seeds(seed: int, n: int) -> np.ndarray:
     """The environment reset seeds of :func:`demonstrate`: (n,) int64."""
+    seed, n = check_seed("seed", seed), check_int("n", n, low=0)
     return np.random.SeedSequence(int(seed)).generate_state(n, dtype=np.uint32).astype(np.int64)
 
 

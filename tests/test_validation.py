@@ -330,3 +330,16 @@ def test_parking_vector_env_refuses_to_step_before_reset():
 
     with pytest.raises(gym.error.ResetNeeded, match=r"ParkingVectorEnv.reset\(\) before step\(\)"):
         ParkingVectorEnv(2).step(np.zeros(2, dtype=int))
+
+
+@pytest.mark.parametrize("call", ["parking_demo", "parking_seeds", "acrobot_seeds", "acrobot_eval"])
+def test_episode_seeds_name_a_negative_seed(call):
+    from hirl import parking
+    from hirl.envs import acrobot
+
+    f = {"parking_demo": lambda: parking.demonstrate(2, seed=-1),
+         "parking_seeds": lambda: parking.episode_seeds(-1, 3),
+         "acrobot_seeds": lambda: acrobot.episode_seeds(3, -1),
+         "acrobot_eval": lambda: acrobot.evaluate(lambda o: 0, 1, seed=-1)}[call]
+    with pytest.raises(ValueError, match="seed must be a non-negative integer, got -1"):
+        f()
