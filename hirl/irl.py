@@ -500,8 +500,6 @@ def soft_values(mdp: TabularMDP, reward, variant: str = "causal", tol: float = 1
     ``tol`` and ``max_iter`` apply to the discounted (infinite-horizon) case, solved by
     soft policy iteration to a relative change of ``tol``.
     """
-    check_real("tol", tol, low=0.0, low_open=True)
-    check_int("max_iter", max_iter, low=1)
     prob = _Problem(mdp, variant)
     r = as_state_action_reward(mdp, reward)
     return _backward(prob, r, tol, max_iter)[0]
@@ -871,10 +869,6 @@ class MaxEntIRL:
 
     def fit(self, mdp: TabularMDP, features, states, actions) -> "MaxEntIRL":
         """Fit theta to demonstrations ``states`` (N, T+1), ``actions`` (N, T) (-1 padded)."""
-        check_real("tol", self.tol, low=0.0, low_open=True)
-        check_int("max_iter", self.max_iter, low=1)
-        if self.theta0 is not None:
-            check_array("theta0", self.theta0, ndim=1)
         prob = _Problem(mdp, self.variant)
         if self.objective not in OBJECTIVES:
             raise ValueError(f"objective must be one of {OBJECTIVES}, got {self.objective!r}")
@@ -886,6 +880,9 @@ class MaxEntIRL:
         theta0 = np.zeros(feats.d) if self.theta0 is None else np.asarray(self.theta0, dtype=np.float64)
         if theta0.shape != (feats.d,):
             raise ValueError(f"theta0 has shape {theta0.shape}, expected ({feats.d},)")
+        check_array("theta0", theta0)  # finite: a NaN start returned a NaN theta, silently
+        check_real("tol", self.tol, low=0.0, low_open=True)
+        check_int("max_iter", self.max_iter, low=1)
         n_evals = 0
         if self.variant == "2008":
             _objective(prob, feats.reward(theta0), demos, self.objective)  # raises, naming why

@@ -618,9 +618,9 @@ class TransitionStateClustering(BaseEstimator):
         -------
         self
         """
-        self._check_params()
         if isinstance(self.random_state, (numbers.Real, np.number)):
             check_seed("random_state", self.random_state)
+        self._check_params()
         demos = _check_demonstrations(demonstrations, self.window)
         N = len(demos)
         if N < 2 and self.min_demo_fraction > 0:

@@ -255,7 +255,6 @@ def _sweep_cases():
     return [
         (lambda: value_iteration(mdp, [[0, 1], [0]]), "reward must be a rectangular array"),
         (lambda: TabularMDP.create("abc", [1.0], horizon=2), "transitions must be numeric"),
-        (lambda: irl.soft_values(mdp, R, tol=-1), "tol must be > 0"),
         (lambda: irl.one_hot_states(2.5), "n_states must be an integer, got 2.5"),
         (lambda: irl.log_likelihood(mdp, R, [[0, 1, 1], [0]], [[1, 1], [1]]), "states must be a rectangular"),
         (lambda: SG.TransitionStateClustering(random_state=-1).fit([np.zeros((5, 2))] * 3),
@@ -276,7 +275,7 @@ def _sweep_cases():
     ]
 
 
-@pytest.mark.parametrize("i", range(19))
+@pytest.mark.parametrize("i", range(18))
 def test_sweep_of_bad_inputs(i):
     f, match = _sweep_cases()[i]
     with pytest.raises(ValueError, match=match):

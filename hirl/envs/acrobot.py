@@ -23,8 +23,6 @@ import numpy as np
 from gymnasium.envs.classic_control.acrobot import AcrobotEnv as _GymAcrobotEnv
 from gymnasium.utils import seeding
 
-from ..validation import check_reset_options, check_seed
-
 __all__ = [
     "AcrobotEnv",
     "AcrobotSimulator",
@@ -274,6 +272,8 @@ class AcrobotEnv(_GymAcrobotEnv):
         self._t = 0
 
     def reset(self, *, seed=None, options=None):
+        from ..validation import check_reset_options  # local: keeps this module's imports as they were
+
         options = check_reset_options(type(self).__name__, options, allowed=("state", "low", "high"))
         state = options.pop("state", None)
         super().reset(seed=seed, options=options or None)
@@ -459,6 +459,8 @@ def episode_seeds(n: int, seed: int) -> list[int]:
     """``n`` independent per-episode seeds; the first ``m`` do not depend on ``n``."""
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
         raise ValueError(f"the number of episodes must be a positive integer, got {n!r}")
+    from ..validation import check_seed
+
     seed = check_seed("seed", seed)
     return [int(c.generate_state(1)[0]) for c in np.random.SeedSequence(seed).spawn(int(n))]
 
@@ -509,6 +511,8 @@ def evaluate(policy, n_episodes: int, seed: int = 0, noise: float = NOISE,
     Returns ``(success, steps)``: (n_episodes,) bool and int64 steps to the end.
     """
     if seed is not None:
+        from ..validation import check_seed
+
         check_seed("seed", seed)
     env = BatchedAcrobot(n_episodes, noise=noise, max_steps=max_steps)
     env.reset(seed=seed)
