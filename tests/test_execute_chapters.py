@@ -215,3 +215,17 @@ def test_sigterm_stops_the_kernel_and_its_joblib_workers(tiny_book):
     m = B.load_manifest(tiny_book / "_build" / "results")
     assert m["runs"] == {}  # restored: no run of it had completed
     assert [r["status"] for r in m["failed_runs"]] == ["failed"]
+
+
+def test_make_dry_run_of_a_chapter_executes_nothing(tmp_path):
+    import shutil
+
+    if shutil.which("make") is None:
+        pytest.skip("no make")
+    env = dict(os.environ, HIRL_RESULTS_DIR=str(tmp_path))
+    r = subprocess.run(["make", "-n", "-C", str(REPO), "chapter", "NAME=mdp", "PARAMS=-p n_seeds 2"],
+                       capture_output=True, text=True, env=env, timeout=60)
+    assert r.returncode == 0, r.stderr
+    assert "tools/execute_chapters.py --render mdp -p n_seeds 2" in r.stdout
+    assert "=== executing" not in r.stdout + r.stderr  # printed only when a chapter really runs
+    assert list(tmp_path.iterdir()) == []
