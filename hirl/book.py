@@ -250,10 +250,17 @@ def check_current(path, results: Path | None = None, allow_mixed: bool | None = 
     """
     if allow_mixed is None:
         allow_mixed = os.environ.get("HIRL_ALLOW_MIXED_RUNS") == "1"
-    path = Path(path)
-    d = Path(results) if results is not None else path.parent
+    path = Path(path).resolve()
+    if results is not None:
+        d = Path(results).resolve()
+    else:  # the results directory the file lies in (it may sit in a sub-directory of it)
+        env = os.environ.get("HIRL_RESULTS_DIR")
+        d = Path(env).resolve() if env and Path(env).resolve() in path.parents else path.parent
     m = load_manifest(d)
-    name = path.name if path.parent.resolve() == d.resolve() else str(path)
+    try:
+        name = str(path.relative_to(d))
+    except ValueError:
+        name = str(path)
     entry = m["files"].get(name)
     if entry is None or allow_mixed or entry["run_id"] == os.environ.get("HIRL_RUN_ID"):
         return entry  # unknown to the manifest, allowed, or written by the run now reading it
