@@ -191,7 +191,9 @@ class ResultsGuard:
         shutil.rmtree(self.keep, ignore_errors=True)
         self.keep.mkdir(parents=True)
         m = load_manifest(RESULTS)
-        names = [n for n, e in m["files"].items() if e["chapter"] == chapter]
+        # Every known result, not only this chapter's: a failing chapter may have
+        # overwritten another's file of the same name.
+        names = list(m["files"])
         self.saved = []
         for name in names + ["claims.json", MANIFEST, "timings.json"]:
             p = RESULTS / name
