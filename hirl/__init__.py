@@ -19,7 +19,8 @@ Modules are named for the paper's concepts:
 - :mod:`hirl.composite` -- sub-tasks with stopping rules and composite tasks (Sec. VII)
 - :mod:`hirl.streams` -- independent random streams for the compiled loops
 - :mod:`hirl.stats`, :mod:`hirl.figures`, :mod:`hirl.book` -- intervals, plots,
-  result files, glue
+  result files and their provenance (the run manifest), glue
+- :mod:`hirl.validation` -- the argument checks every public function makes first
 """
 
 __version__ = "0.1.0"
