@@ -14,13 +14,14 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: book html test chapter benchmark clean help
+.PHONY: book html test chapter benchmark clean help browser-check
 
 help:
 	@echo "make book      execute every chapter (papermill) and build _build/html"
 	@echo "make test      run the test suite"
 	@echo "make chapter NAME=mdp PARAMS=\"-p n_seeds 3\"   rerun one chapter with other parameters"
 	@echo "make benchmark run the benchmarks (ratios against a peer, printed)"
+	@echo "make browser-check  open every page of the built book in headless Chromium and check it"
 
 # The environment is rebuilt when the pinned requirements or the package metadata change.
 $(STAMP): requirements.txt pyproject.toml
@@ -49,6 +50,12 @@ chapter: $(STAMP)
 	if [ $$rc -eq 0 ]; then $(MAKE) html; \
 	elif [ $$rc -eq 2 ]; then echo "Executed into _build/src; run make book once to render the whole book."; \
 	else exit $$rc; fi
+
+# Open every page of _build/html in headless Chromium (installed with apt-get when
+# missing): raw TeX, images that do not load, nan/np.float64(/Traceback in outputs,
+# broken internal links, requests outside the build. Screenshots in _build/screens.
+browser-check: $(STAMP)
+	$(PY) tools/browser_check.py
 
 benchmark: $(STAMP)
 	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done

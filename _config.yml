@@ -17,6 +17,11 @@ html:
   use_download_button: true
 
 sphinx:
+  # tools/hirl_sphinx.py: MathJax served from the build (no CDN), plumbing code
+  # folded, figures numbered as in the paper, the front page's build time. The
+  # path is relative to this file's copy in _build/src.
+  local_extensions:
+    hirl_sphinx: ../../tools
   config:
     bibtex_reference_style: author_year
     nb_merge_streams: true
