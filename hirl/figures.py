@@ -1,4 +1,13 @@
-"""Plotting helpers shared by the chapters (matplotlib)."""
+"""Plotting helpers shared by the chapters (matplotlib), and the book's figure style.
+
+The style: a figure is shown at the width of the text column, about
+``PAGE_WIDTH_IN`` inches, so a wider figure is scaled down and its text with it.
+``readable_font_size`` is the smallest font, in points, that still reads as
+``MIN_FONT_PT`` at page width; ``enforce_min_font`` raises every text of a figure
+to it just before the figure is drawn. ``tools/matplotlibrc`` (which
+``tools/execute_chapters.py`` points every chapter's kernel at) installs that
+as a figure hook, so every chapter's figures get it without a line of their own.
+"""
 
 from __future__ import annotations
 
@@ -6,7 +15,50 @@ import numpy as np
 
 from .stats import mean_ci
 
-__all__ = ["plot_mean_ci", "draw_grid_values", "draw_grid_map"]
+__all__ = ["plot_mean_ci", "draw_grid_values", "draw_grid_map", "readable_font_size",
+           "enforce_min_font", "book_figure_hook", "MIN_FONT_PT", "PAGE_WIDTH_IN"]
+
+#: Smallest font a reader should see at page width [pt].
+MIN_FONT_PT = 9.0
+#: Width at which a figure is shown without scaling [in] (the theme's text column at 100 dpi).
+PAGE_WIDTH_IN = 7.5
+
+
+def readable_font_size(fig_width_in: float, min_pt: float = MIN_FONT_PT,
+                       page_width_in: float = PAGE_WIDTH_IN) -> float:
+    """The font size [pt] that shows as ``min_pt`` once a figure this wide is fitted to the page."""
+    if not np.isfinite(fig_width_in) or fig_width_in <= 0:
+        raise ValueError(f"fig_width_in must be a positive width in inches, got {fig_width_in!r}")
+    if min_pt <= 0 or page_width_in <= 0:
+        raise ValueError(f"min_pt and page_width_in must be positive, got {min_pt!r}, {page_width_in!r}")
+    return float(min_pt * max(1.0, fig_width_in / page_width_in))
+
+
+def enforce_min_font(fig, min_pt: float = MIN_FONT_PT) -> float:
+    """Raise every text of ``fig`` smaller than the readable size to it; returns that size."""
+    from matplotlib.text import Text
+
+    size = readable_font_size(fig.get_figwidth(), min_pt)
+    for ax in fig.axes:   # tick labels are made at draw time from the axis' label size
+        for name, axis in (("x", ax.xaxis), ("y", ax.yaxis)):
+            ticks = axis.get_major_ticks()
+            if ticks and ticks[0].label1.get_fontsize() < size:
+                ax.tick_params(axis=name, labelsize=size)
+    for t in fig.findobj(Text):
+        if t.get_fontsize() < size:
+            t.set_fontsize(size)
+    return size
+
+
+def book_figure_hook(fig) -> None:
+    """``figure.hooks`` entry: ``enforce_min_font`` runs each time the figure is drawn."""
+    draw = fig.draw
+
+    def draw_readable(renderer):
+        enforce_min_font(fig)
+        return draw(renderer)
+
+    fig.draw = draw_readable
 
 
 def plot_mean_ci(ax, x, values, label=None, color=None, level=0.95, **kw):

@@ -126,6 +126,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     os.environ["HIRL_RESULTS_DIR"] = str(RESULTS)
     os.environ.setdefault("MPLBACKEND", "module://matplotlib_inline.backend_inline")
+    os.environ.setdefault("MATPLOTLIBRC", str(REPO / "tools" / "matplotlibrc"))  # hirl.figures' style (reader)
     # Parallelism is over processes (joblib); BLAS threads on top of that
     # oversubscribe the cores and made small mixture fits ten times slower here.
     for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
