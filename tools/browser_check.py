@@ -202,7 +202,7 @@ PAGE_SCRIPT = r"""
   const skip = 'script,style,noscript,textarea,mjx-container,mjx-assistive-mml,.cell_input';
   const raw = [], bad = [];
   const texRe = new RegExp(RAW_TEX), badRe = new RegExp(BAD_OUTPUT, 'i');
-  const walker = document.createTreeWalker(document.body, NodeFilter.SHOW_TEXT);
+  const walker = document.createTreeWalker(document.body || document.documentElement, NodeFilter.SHOW_TEXT);
   for (let n = walker.nextNode(); n; n = walker.nextNode()) {
     const el = n.parentElement;
     if (!el || el.closest(skip)) continue;
@@ -304,6 +304,12 @@ def check_book(root: Path, screens: Path | None = None, max_height: int = 12000,
         for page in pages:
             name = str(page.relative_to(root))
             links = [f"broken internal link: {r}" for r in broken_links(root, page, ids)]
+            # A redirect (the root index.html Jupyter Book writes) has nothing to render.
+            redirect = re.search(r'http-equiv="refresh"[^>]*url=([^"]+)"', page.read_text(errors="replace"), re.I)
+            if redirect:
+                target = (page.parent / unquote(urlsplit(redirect.group(1)).path)).resolve()
+                result[name] = links + ([] if target.exists() else [f"redirect to a missing page: {redirect.group(1)}"])
+                continue
             result[name] = links + check_page(browser, root, page, screens, max_height)
     finally:
         browser.close()
