@@ -34,28 +34,41 @@ def readable_font_size(fig_width_in: float, min_pt: float = MIN_FONT_PT,
     return float(min_pt * max(1.0, fig_width_in / page_width_in))
 
 
-def enforce_min_font(fig, min_pt: float = MIN_FONT_PT) -> float:
-    """Raise every text of ``fig`` smaller than the readable size to it; returns that size."""
+def enforce_min_font(fig, min_pt: float = MIN_FONT_PT) -> int:
+    """Raise every text of ``fig`` smaller than ``readable_font_size`` to it; returns how many were raised."""
     from matplotlib.text import Text
 
     size = readable_font_size(fig.get_figwidth(), min_pt)
+    raised = 0
     for ax in fig.axes:   # tick labels are made at draw time from the axis' label size
         for name, axis in (("x", ax.xaxis), ("y", ax.yaxis)):
             ticks = axis.get_major_ticks()
             if ticks and ticks[0].label1.get_fontsize() < size:
                 ax.tick_params(axis=name, labelsize=size)
+                raised += 1
     for t in fig.findobj(Text):
         if t.get_fontsize() < size:
             t.set_fontsize(size)
-    return size
+            raised += 1
+    return raised
 
 
 def book_figure_hook(fig) -> None:
-    """``figure.hooks`` entry: ``enforce_min_font`` runs each time the figure is drawn."""
+    """``figure.hooks`` entry: ``enforce_min_font`` runs each time the figure is drawn.
+
+    When it had to raise a font of a figure laid out once by ``tight_layout``
+    (no layout engine left on the figure), the layout is redone so that the
+    larger labels do not overlap.
+    """
+    import warnings
+
     draw = fig.draw
 
     def draw_readable(renderer):
-        enforce_min_font(fig)
+        if enforce_min_font(fig) and fig.get_layout_engine() is None:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")   # "not compatible with tight_layout" for odd axes
+                fig.tight_layout()
         return draw(renderer)
 
     fig.draw = draw_readable

@@ -24,9 +24,12 @@ def test_enforce_min_font_raises_small_text_and_leaves_large_text():
     a.set_title("small", fontsize=6)
     b.set_title("large", fontsize=30)
     a.tick_params(labelsize=5)
-    size = F.enforce_min_font(fig, min_pt=9)
-    assert size == 18.0
+    from matplotlib.text import Text
+
+    assert F.enforce_min_font(fig, min_pt=9) > 0
+    assert all(t.get_fontsize() >= 18.0 for t in fig.findobj(Text))   # 9 pt at half size
     assert a.title.get_fontsize() == 18.0 and b.title.get_fontsize() == 30.0
+    assert F.enforce_min_font(fig, min_pt=9) == 0   # nothing left to raise
     assert a.xaxis.get_major_ticks()[0].label1.get_fontsize() == 18.0
     plt.close(fig)
 

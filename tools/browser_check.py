@@ -278,10 +278,12 @@ def check_page(browser: Browser, root: Path, page: Path, screens: Path | None,
         if screens is not None:
             out = screens / page.relative_to(root).with_suffix(".png")
             out.parent.mkdir(parents=True, exist_ok=True)
-            h = min(int(found["height"]), max_height)
-            shot = browser.send("Page.captureScreenshot", {
-                "format": "png", "captureBeyondViewport": True,
-                "clip": {"x": 0, "y": 0, "width": WIDTH, "height": h, "scale": 1}}, session)
+            # A viewport as tall as the page (up to max_height), seen from its top-left corner.
+            h = max(HEIGHT, min(int(found["height"]), max_height))
+            browser.send("Emulation.setDeviceMetricsOverride",
+                         {"width": WIDTH, "height": h, "deviceScaleFactor": 1, "mobile": False}, session)
+            browser.send("Runtime.evaluate", {"expression": "window.scrollTo(0, 0)"}, session)
+            shot = browser.send("Page.captureScreenshot", {"format": "png"}, session)
             out.write_bytes(base64.b64decode(shot["data"]))
         return problems
     finally:
