@@ -52,7 +52,7 @@ WIDTH, HEIGHT = 1280, 900
 #: What must not appear in an output: a numpy repr, a missing value, an error.
 BAD_OUTPUT = r"np\.(?:float|int|uint|bool|complex|str)\w*\(|np\.(?:True|False)_|\bnan\b|Traceback|<Figure size"
 #: Raw TeX: delimiters or environments that MathJax would have replaced.
-RAW_TEX = r"\\\(|\\\)|\\\[|\\\]|\$\$|\\begin\{|(?:^|[^\\\w$])\$[^$\s][^$\n]{0,200}?[^$\s\\]\$(?!\w)"
+RAW_TEX = r"\\\(|\\\)|\\\[|\\\]|\$\$|\\begin\{|(?:^|[^\\\w$])\$[^$\s](?:[^$\n]{0,200}?[^$\s\\])?\$(?!\w)"
 
 
 def find_chromium() -> str | None:
@@ -288,6 +288,7 @@ def check_page(browser: Browser, root: Path, page: Path, screens: Path | None,
         return problems
     finally:
         browser.send("Target.closeTarget", {"targetId": target})
+        browser.events.clear()
 
 
 def check_book(root: Path, screens: Path | None = None, max_height: int = 12000,
