@@ -111,22 +111,37 @@ def region_membership(regions: Sequence, X) -> np.ndarray:
     return np.stack(rows)
 
 
-def progress_counts(inside: np.ndarray) -> np.ndarray:
+def _entry_only(entry_only, k: int) -> np.ndarray:
+    if entry_only is None:
+        return np.zeros(k, dtype=bool)
+    e = np.asarray(entry_only)
+    if e.dtype != bool or e.shape != (k,):
+        raise ValueError(f"entry_only must be a bool array of shape ({k},), got {e.dtype} {e.shape}")
+    return e
+
+
+def progress_counts(inside: np.ndarray, entry_only=None) -> np.ndarray:
     """Progress counts ``j_t`` in 0..k from a membership array ``inside`` (k, T).
 
     ``inside[i, t]`` says whether point ``t`` lies in region ``i``. The count
     increases by one at step ``t`` exactly when ``inside[j_{t-1}, t]`` holds (Algorithm
     3, see the module docstring); ``j_{-1} = 0``.
+
+    ``entry_only`` (k,) bool marks regions that count only when *entered*: bit ``i``
+    then also needs point ``t - 1`` outside ``rho_i`` (and never turns on at ``t = 0``).
+    This is for a region that contains the start (a task that ends where it began):
+    without it, the sequence could be completed by standing still.
     """
     inside = np.asarray(inside, dtype=bool)
     if inside.ndim != 2:
         raise ValueError(f"membership must have shape (k, T), got {inside.shape}")
     k, T = inside.shape
+    entry = _entry_only(entry_only, k)
     out = np.empty(T, dtype=np.int64)
     j = 0
     # A sequential scan: step t's update depends on the count after step t-1.
     for t in range(T):
-        if j < k and inside[j, t]:
+        if j < k and inside[j, t] and not (entry[j] and (t == 0 or inside[j, t - 1])):
             j += 1
         out[t] = j
     return out
@@ -138,7 +153,7 @@ def progress_vectors(counts, k: int) -> np.ndarray:
     return (np.arange(k) < counts[..., None]).astype(np.uint8)
 
 
-def encode_progress(regions: Sequence, history) -> np.ndarray:
+def encode_progress(regions: Sequence, history, entry_only=None) -> np.ndarray:
     """Algorithm 3: the progress vectors ``v_t`` (T, k) of a history of features (T, p).
 
     ``regions`` is the ordered list of sub-goals (objects with ``contains``). Row ``t``
@@ -153,7 +168,7 @@ def encode_progress(regions: Sequence, history) -> np.ndarray:
     if not np.all(np.isfinite(X)):
         raise ValueError("the history contains NaN or infinite values")
     inside = region_membership(regions, X)
-    return progress_vectors(progress_counts(inside), len(regions))
+    return progress_vectors(progress_counts(inside, entry_only), len(regions))
 
 
 # --- the augmented tabular MDP -------------------------------------------------
@@ -172,12 +187,15 @@ class AugmentedMDP:
     base_state : (S (k+1),) base state of each augmented state.
     progress : (S (k+1),) progress count j in 0..k of each augmented state.
     in_region : (k, S) bool, the sub-goal membership of the base states.
+    entry_only : (k,) bool, regions that count only when entered from outside
+        (see :func:`progress_counts`).
     """
 
     mdp: TabularMDP
     base_state: np.ndarray
     progress: np.ndarray
     in_region: np.ndarray
+    entry_only: np.ndarray | None = None
 
     @property
     def n_base(self) -> int:
@@ -221,6 +239,8 @@ class AugmentedMDP:
         j = np.zeros(N, dtype=np.int64)
         out = np.full_like(st, -1, dtype=np.int64)
         k = self.k
+        entry = _entry_only(self.entry_only, k)
+        prev = np.full(N, -1)
         # Vectorized over trajectories; the scan over time is inherent (Algorithm 3).
         for t in range(L):
             ok = valid[:, t]
@@ -228,6 +248,12 @@ class AugmentedMDP:
             can = ok & (j < k)
             hit = np.zeros(N, dtype=bool)
             hit[can] = self.in_region[j[can], s[can]]
+            # an entry-only region needs the previous state outside it (none at t = 0)
+            was_in = np.zeros(N, dtype=bool)
+            had = can & (prev >= 0)
+            was_in[had] = self.in_region[j[had], prev[had]]
+            hit &= ~(entry[np.minimum(j, k - 1)] & (was_in | (prev < 0)))
+            prev = np.where(ok, s, prev)
             j = j + hit
             out[ok, t] = j[ok] * S + st[ok, t]
         return out
@@ -249,7 +275,8 @@ class AugmentedMDP:
         return seen
 
 
-def augment_mdp(mdp: TabularMDP, in_region, terminal_on_completion: bool = False) -> AugmentedMDP:
+def augment_mdp(mdp: TabularMDP, in_region, terminal_on_completion: bool = False,
+                entry_only=None) -> AugmentedMDP:
     """The product MDP of ``mdp`` with the progress counts of ordered sub-goals.
 
     Parameters
@@ -259,6 +286,8 @@ def augment_mdp(mdp: TabularMDP, in_region, terminal_on_completion: bool = False
         in sub-goal ``rho_i``.
     terminal_on_completion : also end the episode when the last sub-goal is reached
         (progress ``k``), as the grid world does.
+    entry_only : (k,) bool or None; region ``i`` then counts only on a step from a
+        state outside it into it, and never at the start (:func:`progress_counts`).
 
     Transitions: from ``(s, j)`` under action ``a`` the base state moves to ``s'``
     with ``P(s' | s, a)`` and the count becomes ``j + 1`` if ``j < k`` and ``s'`` lies
@@ -283,11 +312,19 @@ def augment_mdp(mdp: TabularMDP, in_region, terminal_on_completion: bool = False
             raise ValueError("in_region must be a bool (or 0/1) array")
         R = R.astype(bool)
     k = R.shape[0]
+    entry = _entry_only(entry_only, k)
     P = mdp.P
     nnz = P.nnz
     inc = np.vstack([R, np.zeros((1, S), dtype=bool)])  # no progress after the last goal
     cols = P.indices.astype(np.int64)
-    indices = np.concatenate([cols + S * (j + inc[j][cols]) for j in range(k + 1)])
+    src = np.repeat(np.arange(S * A) // A, np.diff(P.indptr))  # source state of each entry
+    blocks = []
+    for j in range(k + 1):
+        step = inc[j][cols]
+        if j < k and entry[j]:
+            step = step & ~R[j][src]
+        blocks.append(cols + S * (j + step))
+    indices = np.concatenate(blocks)
     data = np.tile(P.data, k + 1)
     indptr = np.concatenate(
         [P.indptr[:-1].astype(np.int64) + j * nnz for j in range(k + 1)] + [np.array([(k + 1) * nnz])]
@@ -295,14 +332,14 @@ def augment_mdp(mdp: TabularMDP, in_region, terminal_on_completion: bool = False
     W = S * (k + 1)
     Pa = sp.csr_array((data, indices, indptr), shape=(W * A, W))
     initial = np.zeros(W)
-    j0 = R[0].astype(np.int64)
+    j0 = (R[0] & ~entry[0]).astype(np.int64)
     np.add.at(initial, j0 * S + np.arange(S), mdp.initial)
     progress = np.repeat(np.arange(k + 1), S)
     terminal = np.tile(mdp.terminal, k + 1)
     if terminal_on_completion:
         terminal = terminal | (progress == k)
     aug = TabularMDP.create(Pa, initial, mdp.horizon, mdp.discount, terminal, n_actions=A)
-    return AugmentedMDP(aug, np.tile(np.arange(S), k + 1), progress, R.copy())
+    return AugmentedMDP(aug, np.tile(np.arange(S), k + 1), progress, R.copy(), entry.copy())
 
 
 def grid_cell_mdp(model, horizon: int | None = None) -> TabularMDP:

@@ -27,7 +27,7 @@ from .rl import evaluate_greedy, q_learning
 from .stats import mean_ci
 
 __all__ = ["QLearningSettings", "ExperimentResult", "run_method", "run_grid_experiment",
-           "episodes_to_reach"]
+           "episodes_to_reach", "planned_success", "SUBGOAL_MODES"]
 
 
 @dataclass(frozen=True)
@@ -158,17 +158,28 @@ def _check_common(n_seeds, n_demos, methods):
         raise ValueError(f"unknown methods {unknown}; choose from {M.METHODS}")
 
 
+SUBGOAL_MODES = ("regions", "snapped")
+
+
 def _grid_seed(domain: str, methods, seed: int, n_demos: int, settings: QLearningSettings,
-               window: int, demo_epsilon: float, env_kwargs: dict):
+               window: int, demo_epsilon: float, env_kwargs: dict, subgoals: str = "regions",
+               planned: bool = False):
     env = make_domain(domain, **env_kwargs)
     model = env.tabular_model()
     demos = grid_demonstrations(env, n_demos, epsilon=demo_epsilon,
                                 rng=np.random.SeedSequence([seed, 1]), model=model)
     need_tsc = {"TSC+Endpoints", "HIRL", "HIRL [f; v]", "K-RL"} & set(methods)
     cells = None
+    seg = {}
     if need_tsc:
-        _, centres = M.learned_subgoals(demos, random_state=seed)
-        cells = M.grid_subgoal_cells(model, demos, centres)
+        tsc, centres = M.learned_subgoals(demos, random_state=seed)
+        if subgoals == "regions":
+            cells = M.grid_subgoal_regions(model, demos, tsc)
+        else:   # the authors' rule, an ablation: each centre snapped to one cell
+            cells = M._cell_regions(model, M.grid_subgoal_cells(model, demos, centres))
+        seg = {"goals_in_order": M.goals_in_order(model, cells, env.goals),
+               "region_sizes": [int(r.sum()) for r in cells],
+               "n_tsc_subgoals": len(tsc.subgoals_)}
     curves, info = {}, {}
     for m in methods:
         if m == "RL":
@@ -193,18 +204,55 @@ def _grid_seed(domain: str, methods, seed: int, n_demos: int, settings: QLearnin
             prob = M.svm_policy(model, demos, "rbf", random_state=seed)
         curves[m], checks = run_method(prob, seed, settings)
         info[m] = {k: v for k, v in prob.info.items() if k != "theta"}
-        if "subgoal_cells" in info[m]:
-            info[m]["subgoal_rc"] = model.cells[info[m]["subgoal_cells"]].tolist()
+        if "subgoal_regions" in info[m]:
+            info[m]["subgoal_rc"] = [model.cells[r].tolist() for r in info[m]["subgoal_regions"]]
+        if planned:
+            info[m]["planned_success"] = planned_success(prob)
     demo_info = {"lengths": demos.lengths.tolist(), "n_discarded": demos.n_discarded,
-                 "paths": [f.astype(int).tolist() for f in demos.features]}
+                 "paths": [f.astype(int).tolist() for f in demos.features], **seg}
     return curves, checks, info, demo_info
+
+
+def planned_success(problem: M.LearningProblem, discount: float = 0.9) -> float:
+    """The true return of the policy that is optimal for the method's reward, planned on
+    the model: value iteration (the learner's discount) on the method's MDP with its
+    reward, the greedy policy scored exactly by the task's true reward (``hirl.mdp``).
+
+    For a method without a reward (a fixed policy) it is that policy's true return.
+    """
+    from .mdp import expected_return, value_iteration
+
+    mdp = problem.mdp
+    if problem.policy is not None:
+        pi = problem.policy[problem.observation]
+    else:
+        _, Q, _ = value_iteration(mdp.with_horizon(None, discount), problem.reward)
+        # The agent sees only its observation: states that look alike get one action,
+        # the best for the observation on average (exact for observations that are
+        # the state, as for every reward here but the RL baseline's cell view).
+        Qs = np.asarray(Q[0] if np.ndim(Q) == 3 else Q)
+        L = int(problem.observation.max()) + 1
+        Qo = np.zeros((L, mdp.n_actions))
+        np.add.at(Qo, problem.observation, Qs)
+        pi = np.argmax(Qo, axis=1)[problem.observation]
+    pol = np.broadcast_to(pi, (mdp.horizon, mdp.n_states))
+    return float(expected_return(mdp, pol, problem.true_reward))
 
 
 def run_grid_experiment(domain: str, methods=None, n_seeds: int = 10, n_demos: int = 5,
                         settings: QLearningSettings | None = None, first_seed: int = 0,
                         window: int = 2, demo_epsilon: float = 0.3, n_jobs: int = 2,
-                        progress: bool = True, **env_kwargs) -> ExperimentResult:
-    """Run ``methods`` (default: all) on a grid domain over ``n_seeds`` seeds."""
+                        progress: bool = True, subgoals: str = "regions", planned: bool = False,
+                        **env_kwargs) -> ExperimentResult:
+    """Run ``methods`` (default: all) on a grid domain over ``n_seeds`` seeds.
+
+    ``subgoals="regions"`` (default) hands the methods TSC's sub-goals as regions of
+    cells (:func:`hirl.methods.grid_subgoal_regions`); ``"snapped"`` is the authors'
+    rule, one cell per sub-goal (an ablation). ``planned=True`` also records each
+    method's planned success (:func:`planned_success`) in ``info``.
+    """
+    if subgoals not in SUBGOAL_MODES:
+        raise ValueError(f"subgoals must be one of {SUBGOAL_MODES}, got {subgoals!r}")
     from joblib import Parallel, delayed
     from tqdm import tqdm  # text bars: readable in papermill's log and in a terminal
 
@@ -215,7 +263,7 @@ def run_grid_experiment(domain: str, methods=None, n_seeds: int = 10, n_demos: i
     settings = QLearningSettings() if settings is None else settings
     seeds = np.arange(first_seed, first_seed + n_seeds)
     jobs = (delayed(_grid_seed)(domain, methods, int(s), n_demos, settings, window, demo_epsilon,
-                                env_kwargs) for s in seeds)
+                                env_kwargs, subgoals, planned) for s in seeds)
     out = Parallel(n_jobs=n_jobs, return_as="generator")(jobs)
     if progress:
         out = tqdm(out, total=n_seeds, desc=f"{domain}: seeds", leave=False)

@@ -51,7 +51,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
-from .augment import augment_mdp, grid_cell_mdp
+from .augment import augment_mdp, grid_cell_mdp, progress_counts
 from .irl import local_features, progress_features
 from .demonstrations import Demonstrations
 from .envs.gridworld import GridModel
@@ -60,7 +60,8 @@ from .mdp import TabularMDP
 from .segmentation import TransitionStateClustering
 
 __all__ = [
-    "METHODS", "LearningProblem", "grid_subgoal_cells", "learned_subgoals",
+    "METHODS", "LearningProblem", "grid_subgoal_cells", "learned_subgoals", "grid_subgoal_regions",
+    "regions_in_demo_order", "goals_in_order", "start_entry_only", "GRID_TSC",
     "rl_problem", "irl_problem", "tsc_endpoints_problem", "hirl_problem",
     "sliding_window_problem", "k_rl_problem", "oracle_problem", "svm_policy",
 ]
@@ -112,16 +113,26 @@ def _snap(model: GridModel, demos: Demonstrations, point) -> int:
     return int(best)
 
 
-def learned_subgoals(demos: Demonstrations, min_demo_fraction: float = 0.5, random_state=None,
+#: TSC's settings on the grids, chosen on development seeds 0-9 of 2D-MP-1, 2D-MP-2 and
+#: Two-Rooms (book/tsc.md): stage 1 on the displacement over the last 2 steps (the
+#: direction of travel; with the state beside it, or over 3 steps, fewer seeds had their
+#: goals in order), a weaker stage-1 prior (w = 1: with w = 10 most seeds kept one or two
+#: components); the authors' 0.5 for the demonstration fraction in grid worlds.
+GRID_TSC = dict(segment_on="displacements", window=2, prior_weight=1.0, min_demo_fraction=0.5)
+
+
+def learned_subgoals(demos: Demonstrations, min_demo_fraction: float | None = None, random_state=None,
                      **tsc_kwargs) -> tuple[TransitionStateClustering, list[np.ndarray]]:
     """TSC on the demonstrations' features, plus their common end point.
 
     Returns the fitted estimator and the ordered sub-goal centres in feature
     space (the TSC sub-goals, then the mean final state of the demonstrations).
-    The authors used ``min_demo_fraction = 0.5`` in the grid worlds.
+    Settings default to :data:`GRID_TSC` (keyword arguments override them).
     """
-    tsc = TransitionStateClustering(min_demo_fraction=min_demo_fraction, random_state=random_state,
-                                    **tsc_kwargs).fit(demos.features)
+    kw = {**GRID_TSC, **tsc_kwargs}
+    if min_demo_fraction is not None:
+        kw["min_demo_fraction"] = min_demo_fraction
+    tsc = TransitionStateClustering(random_state=random_state, **kw).fit(demos.features)
     centres = [g.mean for g in tsc.subgoals_]
     centres.append(np.mean([f[-1] for f in demos.features], axis=0))  # the common end point
     return tsc, centres
@@ -137,6 +148,102 @@ def grid_subgoal_cells(model: GridModel, demos: Demonstrations, centres) -> list
         if not cells or cells[-1] != cell:
             cells.append(cell)
     return cells
+
+
+def start_entry_only(model: GridModel, regions: np.ndarray) -> np.ndarray:
+    """(k,) bool: the regions that contain a start cell count only when entered.
+
+    A task that ends where it starts (Two-Rooms) must not be completed at t = 0, nor by
+    standing still: such a region is passed only by stepping into it after the
+    previous ones (:func:`hirl.augment.progress_counts`).
+    """
+    start = np.unique(model.cell[np.flatnonzero(model.mdp.initial > 0)])
+    return np.asarray(regions, dtype=bool)[:, start].any(axis=1)
+
+
+def regions_in_demo_order(model: GridModel, demos: Demonstrations, regions, min_fraction: float = 0.5):
+    """Keep the regions that most demonstrations pass through in order.
+
+    Algorithm 3 is run on every demonstration's cells; while some region is passed
+    (in order, after the ones before it) by no more than ``min_fraction`` of the
+    demonstrations, the first such region is dropped and the test redone; the last
+    region (the common end point) is never dropped. Consecutive identical regions are
+    merged first. Returns the kept (k', n_cells) regions and the indices kept.
+    """
+    R = np.asarray(regions, dtype=bool)
+    keep = [0] + [i for i in range(1, len(R)) if not np.array_equal(R[i], R[i - 1])]
+    cells = _demo_cells(model, demos)
+    while True:
+        sub = R[keep]
+        entry = start_entry_only(model, sub)
+        passed = np.zeros(len(keep))
+        for c, L in zip(cells, demos.lengths):
+            j = progress_counts(sub[:, c[: L + 1]], entry)[-1]
+            passed[:j] += 1
+        frac = passed / len(cells)
+        bad = [i for i in range(len(keep) - 1) if frac[i] <= min_fraction]
+        if not bad and (len(keep) == 1 or frac[-1] > min_fraction):
+            return sub, keep
+        if not bad:      # only the end fails: the region just before it blocks it
+            bad = [len(keep) - 2]
+        del keep[bad[0]]
+
+
+def grid_subgoal_regions(model: GridModel, demos: Demonstrations, tsc: TransitionStateClustering,
+                         min_fraction: float = 0.5) -> np.ndarray:
+    """TSC's sub-goals as regions of cells, then the demonstrations' common end cell.
+
+    A cell lies in sub-goal ``i`` when its (row, col) lies in the ``z_alpha`` region
+    of ``tsc.subgoals_[i]`` or a transition state of that sub-goal stands on it (so
+    that the demonstrations' own entries count, as in :func:`hirl.continuous.subgoal_regions`).
+    The end region is the cell where most demonstrations ended. Regions that most
+    demonstrations do not pass in order are dropped (:func:`regions_in_demo_order`).
+    Returns (k, n_cells) bool.
+    """
+    F = model.cells.astype(np.float64)
+    cells = _demo_cells(model, demos)
+    R = []
+    for k, g in enumerate(tsc.subgoals_):
+        r = np.asarray(g.contains(F), dtype=bool).copy()
+        for (i, t), j in zip(tsc.transitions_, tsc.transition_subgoal_):
+            if j == k:
+                r[cells[i, t]] = True
+        R.append(r)
+    ends = [int(c[L]) for c, L in zip(cells, demos.lengths)]
+    end = np.zeros(model.n_cells, dtype=bool)
+    end[max(sorted(set(ends)), key=ends.count)] = True
+    R.append(end)
+    return regions_in_demo_order(model, demos, np.array(R), min_fraction)[0]
+
+
+def goals_in_order(model: GridModel, regions, goals) -> bool:
+    """Whether the regions contain every true goal in order: regions
+    ``i_0 < i_1 < ...`` with goal ``m`` in region ``i_m`` (a greedy scan finds them)."""
+    R = np.asarray(regions, dtype=bool)
+    i = 0
+    for g in goals:
+        c = model.cell_index(g)
+        while i < len(R) and not R[i, c]:
+            i += 1
+        if i == len(R):
+            return False
+        i += 1
+    return True
+
+
+def _as_regions(model: GridModel, sub) -> np.ndarray:
+    """Sub-goals given as cell indices (one cell each) or as (k, n_cells) bool regions."""
+    a = np.asarray(sub)
+    if a.ndim == 2:
+        if a.dtype != bool or a.shape[1] != model.n_cells or a.shape[0] == 0 or not a.any(axis=1).all():
+            raise ValueError(f"sub-goal regions must be a (k, {model.n_cells}) bool array, each region "
+                             f"non-empty; got {a.dtype} {a.shape}")
+        return a
+    return _cell_regions(model, sub)
+
+
+def _region_info(model: GridModel, R: np.ndarray) -> dict:
+    return {"subgoal_regions": [np.flatnonzero(r).tolist() for r in R]}
 
 
 def _cell_regions(model: GridModel, cells) -> np.ndarray:
@@ -162,7 +269,8 @@ def rl_problem(model: GridModel) -> LearningProblem:
 def _world_with_progress(model: GridModel, regions: np.ndarray):
     """The world (cell, true progress) times the learned progress j, and the agent's
     observation (cell, j) indexed ``j * n_cells + cell``."""
-    aug = augment_mdp(model.mdp, regions[:, model.cell])
+    aug = augment_mdp(model.mdp, regions[:, model.cell],
+                      entry_only=start_entry_only(model, regions))
     obs = aug.progress * model.n_cells + model.cell[aug.base_state]
     return aug, obs
 
@@ -222,10 +330,10 @@ def irl_problem(model: GridModel, demos: Demonstrations) -> LearningProblem:
 
 def _augmented_irl(name: str, model: GridModel, demos: Demonstrations, cells,
                    features: str = "local") -> LearningProblem:
-    regions = _cell_regions(model, cells)
+    regions = _as_regions(model, cells)
     # The learner's model: cells times learned progress, ending at the last sub-goal.
     caug = augment_mdp(_irl_model(grid_cell_mdp(model)), regions,
-                       terminal_on_completion=True)
+                       terminal_on_completion=True, entry_only=start_entry_only(model, regions))
     aug_states, actions, n_cut = _cut_at_terminal(
         caug.mdp, caug.lift_trajectories(_demo_cells(model, demos)), demos.actions)
     build = {"progress": progress_features, "local": local_features}[features]
@@ -234,7 +342,7 @@ def _augmented_irl(name: str, model: GridModel, demos: Demonstrations, cells,
     r = est.reward_[obs]
     return LearningProblem(name, world.mdp, np.repeat(r[:, None], 4, axis=1),
                            model.reward[world.base_state], obs,
-                           info={"subgoal_cells": list(cells), "theta": est.theta_,
+                           info={**_region_info(model, regions), "theta": est.theta_,
                                  "demos_cut_short": n_cut})
 
 
@@ -255,19 +363,21 @@ def oracle_problem(model: GridModel, demos: Demonstrations, goals) -> LearningPr
 
 
 def tsc_endpoints_problem(model: GridModel, cells) -> LearningProblem:
-    regions = _cell_regions(model, cells)
+    regions = _as_regions(model, cells)
     world, obs = _world_with_progress(model, regions)
-    mu = np.vstack([model.cells[cells].astype(float), np.zeros((1, 2))])  # row k unused
+    # Each region's centre: the mean (row, col) of its cells.
+    centre = [model.cells[r].astype(float).mean(axis=0) for r in regions]
+    mu = np.vstack(centre + [np.zeros(2)])  # row k unused
     f = model.cells[model.cell[world.base_state]].astype(float)
     j = world.progress
     r = -np.sum((f - mu[j]) ** 2, axis=1)
     r[j == len(cells)] = 0.0     # every sub-goal reached: nothing left to approach
     return LearningProblem("TSC+Endpoints", world.mdp, np.repeat(r[:, None], 4, axis=1),
-                           model.reward[world.base_state], obs, info={"subgoal_cells": list(cells)})
+                           model.reward[world.base_state], obs, info=_region_info(model, regions))
 
 
 def k_rl_problem(model: GridModel, cells) -> LearningProblem:
-    regions = _cell_regions(model, cells)
+    regions = _as_regions(model, cells)
     world, obs = _world_with_progress(model, regions)
     # Reward 1 for the step that reaches the current segment's sub-goal.
     P = world.mdp.P
@@ -276,7 +386,7 @@ def k_rl_problem(model: GridModel, cells) -> LearningProblem:
     gain = (world.progress[P.indices] > world.progress[rows // A]).astype(float)
     r = np.bincount(rows, weights=P.data * gain, minlength=P.shape[0]).reshape(-1, A)
     return LearningProblem("K-RL", world.mdp, r, model.reward[world.base_state], obs,
-                           segment=world.progress.copy(), info={"subgoal_cells": list(cells)})
+                           segment=world.progress.copy(), info=_region_info(model, regions))
 
 
 def sliding_window_problem(model: GridModel, window: int = 2) -> LearningProblem:

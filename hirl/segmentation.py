@@ -13,9 +13,11 @@ Garg et al., ISRR 2015):
    (Appendix B), so a change of the most likely component between ``t`` and ``t+1``
    marks a *transition* at ``t``; ``x_t`` is the *transition state*.
 2. **Transition state clustering** (Algorithm 2). A second DP-GMM is fitted to the
-   transition states, in the original feature space; clusters through which too few
+   transition states and their times (the paper's density over features and time);
+   clusters whose regions overlap are merged; clusters through which too few
    demonstrations pass are pruned; the remaining ones, ordered by mean time, are the
-   sub-goals ``G = [rho_1, ..., rho_k]``, each the ``z_alpha`` region of a Gaussian.
+   sub-goals ``G = [rho_1, ..., rho_k]``, each the ``z_alpha`` region of a Gaussian in
+   feature space, with the time interval of its transitions.
 
 The DP-GMM is scikit-learn's variational
 ``BayesianGaussianMixture(weight_concentration_prior_type="dirichlet_process")``, the
@@ -42,6 +44,7 @@ __all__ = [
     "match_transitions",
     "transition_precision_recall",
     "stack_windows",
+    "stack_displacement_windows",
     "smooth_labels",
     "gaussian_conditional",
     "least_squares_dynamics",
@@ -65,6 +68,7 @@ class SubGoal:
     z_alpha : Mahalanobis radius of the region.
     n_demonstrations : number of demonstrations with a transition in this cluster.
     n_transitions : number of transition states in this cluster.
+    time_interval : (first, last) normalised time of its transitions.
     """
 
     mean: np.ndarray
@@ -73,6 +77,7 @@ class SubGoal:
     z_alpha: float
     n_demonstrations: int = 0
     n_transitions: int = 0
+    time_interval: tuple = (0.0, 1.0)
 
     def mahalanobis(self, X) -> np.ndarray:
         """Mahalanobis distance of points of shape (n, p) or (p,) to the region's centre."""
@@ -107,6 +112,24 @@ def stack_windows(x: np.ndarray, window: int) -> np.ndarray:
     """
     T = x.shape[0]
     return np.hstack([x[j : T - window + 1 + j] for j in range(window)])
+
+
+def stack_displacement_windows(x: np.ndarray, window: int, with_state: bool = False) -> np.ndarray:
+    """The displacement over the last ``l`` steps, ``x_t - x_{t-l}``, for ``t = l .. T-1``.
+
+    Shape ``(T - l, p)``; with ``with_state`` the state is prepended,
+    ``[x_t, x_t - x_{t-l}]`` of shape ``(T - l, 2 p)``. The displacement is what the
+    actions did, so ``[x_t, x_t - x_{t-l}]`` is the paper's state-action feature
+    ``f(s, a)`` with the action written in the units of the state (summed over ``l``
+    steps, which averages out single random moves). A mixture component of these
+    vectors is a direction of travel, so arriving somewhere and turning back on the
+    same axis changes it. It is the sum of the window ``[d_{t-l+1}, ..., d_t]`` of
+    one-step displacements ``d_t = x_t - x_{t-1}``; the window itself, ``l p``
+    lattice values on a grid, was carved into dozens of components on the
+    development seeds.
+    """
+    D = x[window:] - x[:-window]
+    return np.hstack([x[window:], D]) if with_state else D
 
 
 def smooth_labels(labels: np.ndarray) -> np.ndarray:
@@ -207,6 +230,51 @@ def transition_precision_recall(detected, true_switch_times, tolerance: int = 3)
     return precision, recall
 
 
+#: Ridge added to each cluster's covariance (standardised units) in the overlap test, so
+#: that a single transition state has a region; 0.02, 0.05 and 0.1 gave the same
+#: sub-goals on the development seeds.
+_MERGE_RIDGE = 0.05
+
+
+def _merge_overlapping(Z: np.ndarray, labels: np.ndarray, z: float) -> np.ndarray:
+    """Merge clusters of the points Z (n, d) whose ``z`` regions overlap, until none do.
+
+    Cluster ``a`` has the region ``{x : (x - m_a)^T S_a^{-1} (x - m_a) <= z^2}`` with its
+    sample mean and unbiased covariance (plus ``_MERGE_RIDGE * I``, which gives a single
+    point a region). Two regions are merged when
+    ``(m_a - m_b)^T (S_a + S_b)^{-1} (m_a - m_b) <= z^2``: then the point
+    ``m_a + S_a (S_a + S_b)^{-1} (m_b - m_a)`` lies in both (a sufficient condition for
+    overlap). Returns labels renumbered ``0 ..``; the closest pair is merged first.
+    """
+    d = Z.shape[1]
+    groups = [np.flatnonzero(labels == c) for c in np.unique(labels)]
+    ridge = _MERGE_RIDGE * np.eye(d)
+
+    def stats_of(idx):
+        X = Z[idx]
+        cov = np.cov(X, rowvar=False, bias=False) if len(idx) > 1 else np.zeros((d, d))
+        return X.mean(axis=0), np.atleast_2d(cov) + ridge
+
+    while len(groups) > 1:
+        ms = [stats_of(g) for g in groups]
+        best, pair = np.inf, None
+        for a in range(len(groups)):
+            for b in range(a + 1, len(groups)):
+                diff = ms[a][0] - ms[b][0]
+                q = float(diff @ np.linalg.solve(ms[a][1] + ms[b][1], diff))
+                if q <= z * z and q < best:
+                    best, pair = q, (a, b)
+        if pair is None:
+            break
+        a, b = pair
+        groups[a] = np.sort(np.concatenate([groups[a], groups[b]]))
+        del groups[b]
+    out = np.empty(labels.shape[0], dtype=np.int64)
+    for k, g in enumerate(sorted(groups, key=lambda g: g[0])):
+        out[g] = k
+    return out
+
+
 # ---------------------------------------------------------------------------
 # Validation
 # ---------------------------------------------------------------------------
@@ -257,6 +325,8 @@ def _is_int(x) -> bool:
     return isinstance(x, numbers.Integral) and not isinstance(x, bool)
 
 
+_SEGMENT_ON = ("states", "displacements", "state+displacements")
+
 _INIT_PARAMS = ("kmeans", "k-means++", "random", "random_from_data")
 
 
@@ -278,6 +348,17 @@ class TransitionStateClustering(BaseEstimator):
         Window length ``l`` of Algorithm 1 (the authors' default). With ``l = 2`` a
         window is ``(x_{t-1}, x_t)``, whose Gaussian components are local linear models
         (Appendix B).
+    segment_on : {"states", "displacements", "state+displacements"}, default "states"
+        What stage 1 clusters. ``"states"``: windows of states (Algorithm 1 as the
+        authors ran it). ``"displacements"``: the displacement over the last ``l``
+        steps, ``x_t - x_{t-l}`` (:func:`stack_displacement_windows`), i.e. the
+        direction of travel; ``"state+displacements"``: ``[x_t, x_t - x_{t-l}]``, the
+        paper's state-action features ``f(s, a)`` with the action written as the move
+        it made. Where the state holds no velocity (grid worlds, whose features are
+        (row, col)) windows of states are split by the *axis* of motion, and a visit to
+        a dead end (arrive, turn back) makes no transition; the displacements separate
+        the directions (book/tsc.md). The continuous domains' states carry their
+        velocities, so the default stays.
     kernel : {None, "rbf"}, default None
         ``"rbf"`` embeds the windows with kernel PCA before the first DP-GMM (Sec.
         "Embedding For Segmentation"). Off by default, as in the authors' code
@@ -328,6 +409,30 @@ class TransitionStateClustering(BaseEstimator):
         0.9, 0.5 in grid worlds). With 0.9 and fewer than 10 demonstrations every
         demonstration must pass through. Must lie in [0, 1); needs at least two
         demonstrations unless 0.
+    subgoal_time : bool, default True
+        Fit the stage-2 mixture over ``(features, normalised time)``, the paper's "density
+        over the feature-space and time": transitions at one place but at different
+        times of the task (a passage crossed twice) are different sub-goals.
+    merge_overlapping : bool, default True
+        Merge stage-2 clusters whose ``z_alpha`` regions overlap before pruning
+        (:func:`_merge_overlapping`), so that one sub-goal split 4 + 1 by the mixture
+        is counted, and kept, as one.
+    n_init : int, default 5
+        Restarts of the stage-2 mixture; the one with the best variational bound is
+        kept (scikit-learn's ``n_init``). Stage 1 uses one start.
+    subgoal_covariance : {"diag", "full"}, default "diag"
+        Covariance type of the stage-2 mixture's components. Departure from our
+        earlier full covariances, and the authors' own choice for their final
+        sub-goal Gaussian (scikit-learn's old ``GMM`` default): with a handful of
+        transition states per sub-goal, lying along a line in (features, time), one
+        full-covariance Gaussian stretched along the line beats two tight ones, and
+        two sub-goals came back as one. On the development seeds of
+        :mod:`hirl.synthetic` (three controllers: 4 demo seeds x 10 starts; the
+        vehicle and the four-target agent: seeds 0-9) full covariances with time,
+        merging and restarts recovered both intermediate targets in 15 of 40 fits,
+        vehicle sub-goal recall 0.53; diagonal covariances alone 40 of 40 but recall
+        0.50 and the agent's targets in 0 of 10; all four together 40 of 40, recall
+        1.0, the agent's targets in 10 of 10.
     alpha : float, default 0.05
         Sub-goal regions are the ``1 - alpha`` quantile sets,
         ``z_alpha = sqrt(chi2.ppf(1 - alpha, p))`` (1.96 in one dimension, the paper's
@@ -360,7 +465,7 @@ class TransitionStateClustering(BaseEstimator):
         Seed of the initialisations and of the kernel eigen-solver.
 
     Other settings, fixed: full covariances; ``reg_covar = 1e-6`` (on standardised
-    data); one initialisation; the sub-goal of a cluster is the sample mean and the
+    data); one initialisation of stage 1; the sub-goal of a cluster is the sample mean and the
     maximum-likelihood covariance of its transition states, plus ``1e-3`` times the
     variance of all transition states on the diagonal (the authors fitted a one-component
     scikit-learn ``GMM``, whose defaults were a *diagonal* covariance and
@@ -380,13 +485,14 @@ class TransitionStateClustering(BaseEstimator):
     transition_times_ : ndarray of shape (n_transitions,)
         Their normalised times ``t / (T_i - 1)``.
     transition_cluster_ : ndarray of shape (n_transitions,)
-        Stage-2 mixture component of each transition, before pruning.
+        Stage-2 cluster of each transition (after merging), before pruning.
     transition_subgoal_ : ndarray of shape (n_transitions,)
         Index into ``subgoals_`` of each transition's cluster, -1 if it was pruned.
     subgoal_transitions_ : list of (demonstration index, time) pairs
         The transitions whose cluster was kept: those TSC reports as sub-goal entries.
     subgoals_ : list of SubGoal
-        The sub-goal regions, ordered by mean normalised time.
+        The sub-goal regions, ordered by mean normalised time (each with the time
+        interval of its transitions).
     n_segment_components_ : int
         Number of stage-1 components kept by the mass cut.
     segment_mixture_, subgoal_mixture_ : BayesianGaussianMixture
@@ -426,6 +532,7 @@ class TransitionStateClustering(BaseEstimator):
         self,
         window: int = 2,
         *,
+        segment_on: str = "states",
         kernel: str | None = None,
         n_kernel_components: int | None = None,
         kernel_gamma: float | None = None,
@@ -435,6 +542,10 @@ class TransitionStateClustering(BaseEstimator):
         subgoal_prior_weight: float = 1.0,
         mass_threshold: float = 0.9,
         min_demo_fraction: float = 0.9,
+        subgoal_time: bool = True,
+        merge_overlapping: bool = True,
+        n_init: int = 5,
+        subgoal_covariance: str = "diag",
         alpha: float = 0.05,
         smooth: bool = True,
         standardize: bool = True,
@@ -445,6 +556,7 @@ class TransitionStateClustering(BaseEstimator):
         random_state=None,
     ):
         self.window = window
+        self.segment_on = segment_on
         self.kernel = kernel
         self.n_kernel_components = n_kernel_components
         self.kernel_gamma = kernel_gamma
@@ -454,6 +566,10 @@ class TransitionStateClustering(BaseEstimator):
         self.subgoal_prior_weight = subgoal_prior_weight
         self.mass_threshold = mass_threshold
         self.min_demo_fraction = min_demo_fraction
+        self.subgoal_time = subgoal_time
+        self.merge_overlapping = merge_overlapping
+        self.n_init = n_init
+        self.subgoal_covariance = subgoal_covariance
         self.alpha = alpha
         self.smooth = smooth
         self.standardize = standardize
@@ -477,6 +593,14 @@ class TransitionStateClustering(BaseEstimator):
         integer("window", self.window)
         integer("n_components", self.n_components)
         integer("max_iter", self.max_iter)
+        integer("n_init", self.n_init)
+        if self.subgoal_covariance not in ("full", "diag"):
+            raise ValueError(f"subgoal_covariance must be 'full' or 'diag', got {self.subgoal_covariance!r}")
+        for name in ("subgoal_time", "merge_overlapping"):
+            if not isinstance(getattr(self, name), (bool, np.bool_)):
+                raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
+        if self.segment_on not in _SEGMENT_ON:
+            raise ValueError(f"segment_on must be one of {_SEGMENT_ON}, got {self.segment_on!r}")
         if self.kernel not in (None, "rbf"):
             raise ValueError(f"kernel must be None or 'rbf', got {self.kernel!r}")
         if self.n_kernel_components is not None:
@@ -503,7 +627,8 @@ class TransitionStateClustering(BaseEstimator):
 
     # -- one DP-GMM --------------------------------------------------------
 
-    def _fit_mixture(self, Z: np.ndarray, seed: int, stage: str, prior_weight: float):
+    def _fit_mixture(self, Z: np.ndarray, seed: int, stage: str, prior_weight: float, n_init: int = 1,
+                     covariance_type: str = "full"):
         """Fit a DP-GMM to Z (n, d); return it and the kept components (mass cut)."""
         n, d = Z.shape
         w = float(prior_weight)
@@ -512,16 +637,16 @@ class TransitionStateClustering(BaseEstimator):
         cov = cov + 1e-6 * np.eye(d) * max(1.0, float(np.trace(cov)) / d)
         gm = BayesianGaussianMixture(
             n_components=min(self.n_components, n),
-            covariance_type="full",
+            covariance_type=covariance_type,
             weight_concentration_prior_type="dirichlet_process",
             weight_concentration_prior=float(self.weight_concentration_prior),
             mean_precision_prior=w,
             mean_prior=Z.mean(axis=0),
             degrees_of_freedom_prior=d - 1.0 + w,
-            covariance_prior=w * cov,
+            covariance_prior=w * cov if covariance_type == "full" else w * np.diag(cov),
             max_iter=self.max_iter,
             tol=float(self.tol) * n,
-            n_init=1,
+            n_init=int(n_init),
             init_params=self.init_params,
             random_state=seed,
         )
@@ -571,14 +696,23 @@ class TransitionStateClustering(BaseEstimator):
             Z = self.embedding_.transform(Z)
         return Z
 
+    def _min_steps(self) -> int:
+        """Steps a trajectory needs for one stage-1 window."""
+        return self.window if self.segment_on == "states" else self.window + 1
+
+    def _stage1_windows(self, x: np.ndarray) -> np.ndarray:
+        if self.segment_on == "states":
+            return stack_windows(x, self.window)
+        return stack_displacement_windows(x, self.window, with_state=self.segment_on == "state+displacements")
+
     def _window_labels(self, x: np.ndarray) -> np.ndarray:
         """Smoothed per-step labels (T,) of one validated trajectory."""
-        lab = self._assign(self.segment_mixture_, self.kept_components_, self._embed(stack_windows(x, self.window)))
+        lab = self._assign(self.segment_mixture_, self.kept_components_, self._embed(self._stage1_windows(x)))
         if self.smooth:
             lab = smooth_labels(lab)
         elif lab.size >= 2:
             lab[0], lab[-1] = lab[1], lab[-2]
-        return np.concatenate([np.full(self.window - 1, lab[0]), lab])
+        return np.concatenate([np.full(self._min_steps() - 1, lab[0]), lab])
 
     # -- fit / predict ----------------------------------------------------
 
@@ -596,7 +730,7 @@ class TransitionStateClustering(BaseEstimator):
         self
         """
         self._check_params()
-        demos = _check_demonstrations(demonstrations, self.window)
+        demos = _check_demonstrations(demonstrations, self._min_steps())
         N = len(demos)
         if N < 2 and self.min_demo_fraction > 0:
             raise ValueError(
@@ -610,7 +744,7 @@ class TransitionStateClustering(BaseEstimator):
         seed_segment, seed_kernel, seed_subgoal = (int(s) for s in seeds)
 
         # Algorithm 1: windows of all demonstrations, one DP-GMM, label changes.
-        G = np.vstack([stack_windows(d, self.window) for d in demos])
+        G = np.vstack([self._stage1_windows(d) for d in demos])
         if G.shape[0] < 2:
             raise ValueError("need at least 2 windows over all demonstrations to fit a mixture")
         self.window_loc_, self.window_scale_ = self._scaler(G)
@@ -650,6 +784,7 @@ class TransitionStateClustering(BaseEstimator):
 
     def _fit_subgoals(self, N: int, p: int, seed: int) -> None:
         Y = self.transition_states_
+        tau = self.transition_times_
         n = Y.shape[0]
         self.transition_subgoal_ = np.full(n, -1, dtype=np.int64)
         self.transition_cluster_ = np.full(n, -1, dtype=np.int64)
@@ -659,12 +794,23 @@ class TransitionStateClustering(BaseEstimator):
         if n < 2:
             warnings.warn(f"only {n} transition(s) found: no sub-goal can be estimated", RuntimeWarning, stacklevel=3)
             return
-        loc, scale = self._scaler(Y)
-        Ys = (Y - loc) / scale
+        # The paper's correspondence: a density over the features AND time, so that
+        # transitions close in space but far apart in time (a passage crossed twice)
+        # are different sub-goals.
+        F = np.hstack([Y, tau[:, None]]) if self.subgoal_time else Y
+        loc, scale = self._scaler(F)
+        Fs = (F - loc) / scale
         self.subgoal_mixture_, kept = self._fit_mixture(
-            Ys, seed, "transition-state (Algorithm 2)", self.subgoal_prior_weight
+            Fs, seed, "transition-state (Algorithm 2)", self.subgoal_prior_weight, n_init=self.n_init,
+            covariance_type=self.subgoal_covariance,
         )
-        cluster = self._assign(self.subgoal_mixture_, kept, Ys)
+        cluster = self._assign(self.subgoal_mixture_, kept, Fs)
+        # A DP-GMM over a few points often splits one sub-goal's transition states
+        # (4 + 1); pruning each piece on its own would then drop the sub-goal. Merge
+        # clusters whose z_alpha regions overlap (in the space of the mixture), and
+        # count the demonstrations of the merged clusters.
+        if self.merge_overlapping:
+            cluster = _merge_overlapping(Fs, cluster, float(np.sqrt(stats.chi2.ppf(1.0 - self.alpha, F.shape[1]))))
         self.transition_cluster_ = cluster
         z = float(np.sqrt(stats.chi2.ppf(1.0 - self.alpha, p)))
         ridge = 1e-3 * np.diag(np.var(Y, axis=0) + 1e-12)
@@ -675,7 +821,7 @@ class TransitionStateClustering(BaseEstimator):
             n_demos = int(np.unique(demo_of[members]).size)
             # The authors' test is strict: more than min_demo_fraction of the demos.
             if n_demos / N > self.min_demo_fraction:
-                found.append((float(self.transition_times_[members].mean()), int(c), n_demos))
+                found.append((float(tau[members].mean()), int(c), n_demos))
         found.sort()
         for k, (time, c, n_demos) in enumerate(found):
             members = cluster == c
@@ -689,6 +835,7 @@ class TransitionStateClustering(BaseEstimator):
                     z_alpha=z,
                     n_demonstrations=n_demos,
                     n_transitions=int(members.sum()),
+                    time_interval=(float(tau[members].min()), float(tau[members].max())),
                 )
             )
         self.subgoal_transitions_ = [tr for tr, g in zip(self.transitions_, self.transition_subgoal_) if g >= 0]
@@ -700,7 +847,7 @@ class TransitionStateClustering(BaseEstimator):
     def predict(self, trajectory) -> np.ndarray:
         """Smoothed stage-1 component of every step of a trajectory: (T, p) -> (T,) ints."""
         self._check_fitted()
-        (x,) = _check_demonstrations([trajectory], self.window, what="trajectory")
+        (x,) = _check_demonstrations([trajectory], self._min_steps(), what="trajectory")
         if x.shape[1] != self.n_features_in_:
             raise ValueError(
                 f"trajectory has p={x.shape[1]} features, the model was fitted with p={self.n_features_in_}"

@@ -238,3 +238,45 @@ def test_encoder_rejects_bad_input():
         encode_progress([], np.zeros((3, 1)))
     with pytest.raises(ValueError, match="low <= high"):
         BoxRegion([1.0], [0.0])
+
+
+def test_entry_only_regions_against_a_dense_loop_and_the_encoder():
+    # A region that contains the start counts only when entered from outside
+    # (Two-Rooms ends where it starts): the start gives progress 0, and standing still
+    # inside the region never advances. Checked against a dense loop written from the
+    # definition, and the lifted trajectories against progress_counts.
+    rng = np.random.default_rng(5)
+    S, A, k = 6, 3, 2
+    P = rng.random((S, A, S)) * (rng.random((S, A, S)) < 0.6)
+    P[:, :, 0] += 1e-3
+    P /= P.sum(axis=2, keepdims=True)
+    p0 = np.zeros(S)
+    p0[[0, 3]] = 0.5
+    mdp = TabularMDP.create(P, p0, horizon=9, discount=1.0)
+    R = np.zeros((k, S), dtype=bool)
+    R[0, [0, 1]] = True     # contains start state 0
+    R[1, [3, 4]] = True     # contains start state 3
+    entry = np.array([True, True])
+    aug = augment_mdp(mdp, R, entry_only=entry)
+    W = S * (k + 1)
+    Pd = np.zeros((W, A, W))
+    for j in range(k + 1):
+        for s in range(S):
+            for a in range(A):
+                for s2 in range(S):
+                    j2 = j + 1 if j < k and R[j, s2] and not R[j, s] else j
+                    Pd[j * S + s, a, j2 * S + s2] += P[s, a, s2]
+    np.testing.assert_allclose(aug.mdp.dense(), Pd, atol=1e-15)
+    np.testing.assert_allclose(aug.mdp.initial[:S], p0)        # progress 0 at the start
+    # known answers: standing in the start region never counts; leaving and re-entering does
+    assert progress_counts(R[:, [0, 0, 1, 1]], entry).tolist() == [0, 0, 0, 0]
+    assert progress_counts(R[:, [0, 2, 1, 3, 4]], entry).tolist() == [0, 0, 1, 2, 2]
+    assert progress_counts(R[:, [0, 2, 1, 2, 4]], entry).tolist() == [0, 0, 1, 1, 2]
+    assert progress_counts(R[:, [0, 0, 1, 3]]).tolist() == [1, 1, 1, 2]  # without: counts at t = 0
+    st, ac, _ = sample_trajectories(mdp, np.full((S, A), 1 / A), 60, rng=4)
+    lifted = aug.lift_trajectories(st)
+    for i in range(st.shape[0]):
+        L = int((st[i] >= 0).sum())
+        np.testing.assert_array_equal(aug.progress[lifted[i, :L]], progress_counts(R[:, st[i, :L]], entry))
+        rows = lifted[i, : L - 1] * A + ac[i, : L - 1]
+        assert np.all(np.asarray(aug.mdp.P[rows, lifted[i, 1:L]]).ravel() > 0)

@@ -70,7 +70,7 @@ def test_k_rl_pays_one_per_segment_and_cuts_bootstrapping(corridor):
 def test_oracle_subgoals_are_the_true_goals(corridor):
     env, model, demos = corridor
     prob = M.oracle_problem(model, demos, env.goals)
-    assert [tuple(model.cells[c]) for c in prob.info["subgoal_cells"]] == env.goals
+    assert [[tuple(model.cells[c]) for c in r] for r in prob.info["subgoal_regions"]] == [[g] for g in env.goals]
     # IRL from perfect demonstrations: its reward, planned on the model, solves the task.
     V, Q, pi = value_iteration(prob.mdp.with_horizon(None, 0.9), prob.reward)
     from hirl.mdp import expected_return
@@ -135,3 +135,61 @@ def test_more_subgoals_than_states_raise(corridor):
     env, model, demos = corridor
     with pytest.raises(ValueError, match="more sub-goals"):
         M.k_rl_problem(model, list(range(model.n_cells + 1)))
+
+
+def test_regions_not_passed_in_order_by_most_demos_are_dropped(corridor):
+    env, model, demos = corridor
+    c = {col: model.cell_index((1, col)) for col in range(1, 6)}
+    R = np.zeros((4, model.n_cells), dtype=bool)
+    # The demos walk straight from (1, 1) to (1, 5).
+    R[0, c[4]] = True          # passed by every demo
+    R[1, c[2]] = True          # lies behind region 0: never passed after it, dropped
+    R[2, c[4]] = True          # region 0 again: would need a second visit, dropped
+    R[3, c[5]] = True          # the end: passed
+    kept, idx = M.regions_in_demo_order(model, demos, R)
+    assert idx == [0, 3]
+    np.testing.assert_array_equal(kept, R[[0, 3]])
+    assert M.goals_in_order(model, kept, [(1, 4), (1, 5)])
+    assert not M.goals_in_order(model, kept, [(1, 5), (1, 4)])
+    assert not M.goals_in_order(model, kept, [(1, 3)])
+
+
+def test_a_region_containing_the_start_cannot_complete_at_t0():
+    # Two-Rooms ends where it starts: a learned sequence [start region] must be neither
+    # complete at t = 0 nor completed by moving inside the region; stepping into it
+    # from outside completes it.
+    from hirl.envs.gridworlds import make_domain
+    env = make_domain("Two-Rooms")
+    model = env.tabular_model()
+    start = model.cell_index(env.goals[-1])
+    R = np.zeros((1, model.n_cells), dtype=bool)
+    R[0, [start, model.cell_index((3, 4))]] = True
+    prob = M.tsc_endpoints_problem(model, R)
+    n = model.n_cells
+    w0 = np.flatnonzero(prob.mdp.initial > 0)
+    assert w0.size and np.all(prob.observation[w0] < n)          # progress 0 at the start
+    P = prob.mdp.P
+    succ = np.unique(P[np.ravel([w * 4 + np.arange(4) for w in w0])].nonzero()[1])
+    assert np.all(prob.observation[succ] < n)                      # moving inside: still 0
+    # from (2, 5), outside, the step down into the start enters the region: progress 1
+    w = int(np.flatnonzero((prob.observation == model.cell_index((2, 5))))[0])
+    nxt = P[[w * 4 + 1]].nonzero()[1]                              # action 1 is down
+    assert any(prob.observation[v] == n + start for v in nxt)
+
+
+def test_grid_stage1_marks_the_dead_end_goal_on_held_out_seeds():
+    # 2D-MP-1's goal 0 is a dead end: the demonstrations arrive and turn back on the
+    # same axis. With the direction of travel in stage 1 (GRID_TSC) at least 4 of 5
+    # held-out seeds have 3 or more of their 5 demonstrations with a transition
+    # within one cell of goal 0 (on main with windows of states: 3 of 10 dev seeds).
+    from hirl.envs.gridworlds import make_domain
+    env = make_domain("2D-MP-1")
+    model = env.tabular_model()
+    goal = np.array(env.goals[0])
+    good = 0
+    for seed in range(1000, 1005):
+        demos = grid_demonstrations(env, 5, epsilon=0.3, rng=np.random.SeedSequence([seed, 1]), model=model)
+        tsc, _ = M.learned_subgoals(demos, random_state=seed)
+        near = {i for i, t in tsc.transitions_ if np.abs(demos.features[i][t] - goal).max() <= 1}
+        good += len(near) >= 3
+    assert good >= 4, good

@@ -24,7 +24,8 @@ from hirl.segmentation import (
     stack_windows,
     transition_precision_recall,
 )
-from hirl.synthetic import VEHICLE_DT, VEHICLE_SPEED, feedback_controllers, switched_linear_system
+from hirl.segmentation import _merge_overlapping, stack_displacement_windows
+from hirl.synthetic import AGENT_TARGETS, VEHICLE_DT, VEHICLE_SPEED, feedback_controllers, switched_linear_system
 
 HELD_OUT_SEEDS = range(1000, 1010)
 TOLERANCE = 3  # [steps] a detected transition within 3 steps of a true switch is correct
@@ -40,6 +41,12 @@ def test_stack_windows_oldest_step_first():
     np.testing.assert_array_equal(W[0], np.r_[x[0], x[1], x[2]])
     np.testing.assert_array_equal(W[-1], np.r_[x[3], x[4], x[5]])
     np.testing.assert_array_equal(stack_windows(x, 1), x)
+
+
+def test_displacement_windows_are_the_net_move_over_the_window():
+    x = np.array([[0.0, 0.0], [0.0, 1.0], [0.0, 2.0], [1.0, 2.0], [1.0, 1.0]])
+    np.testing.assert_array_equal(stack_displacement_windows(x, 2), [[0, 2], [1, 1], [1, -1]])
+    np.testing.assert_array_equal(stack_displacement_windows(x, 1, with_state=True)[:, :2], x[1:])
 
 
 def test_smooth_labels():
@@ -219,16 +226,6 @@ def test_switched_subgoals_are_within_the_stated_distance(switched_fits):
     assert near / max(reported, 1) >= 0.9, near / max(reported, 1)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason=(
-        "measured on the held-out seeds: 22 of 40 true sub-goals recovered (0.55). "
-        "Algorithm 1 finds every switch (precision = recall = 1.0), but the stage-2 "
-        "DP-GMM on 20 transition states in 4-D often splits one sub-goal's five states "
-        "or merges two sub-goals, and the authors' pruning (more than 90% of 5 "
-        "demonstrations, i.e. all of them) then drops the whole sub-goal."
-    ),
-)
 def test_switched_subgoals_recovered(switched_fits):
     # Recall of the sub-goals themselves: each true sub-goal has a reported sub-goal
     # within the stated distance.
@@ -240,6 +237,43 @@ def test_switched_subgoals_recovered(switched_fits):
             total += 1
             hit += bool(len(means) and np.min(np.linalg.norm(means - mu, axis=1)) <= radius)
     assert hit / total >= 0.9, hit / total
+
+
+def test_three_controllers_every_intermediate_target_in_95_percent_of_fits():
+    # Appendix A: a point driven by three stable feedback controllers in turn, 5 demos.
+    # Both intermediate targets (where the controller switches) must be recovered:
+    # some sub-goal mean within 0.5 m (half the 1 m between targets), in at least
+    # 95% of 40 fits (4 held-out demonstration seeds x 10 random_states). Stage 1 finds
+    # every switch here; before stage 2 was fitted over (features, time) with
+    # diagonal covariances, restarts and merging, it returned one intermediate sub-goal
+    # instead of two in 37 of 40 fits.
+    targets = np.array(AGENT_TARGETS[:3])
+    ok = total = 0
+    for demo_seed in range(1000, 1004):
+        data = feedback_controllers(5, targets=targets, random_state=demo_seed)
+        for rs in range(10):
+            tsc = TransitionStateClustering(random_state=rs).fit(data.demonstrations)
+            means = np.array([g.mean for g in tsc.subgoals_]).reshape(-1, 2)
+            total += 1
+            ok += bool(len(means)) and all(
+                np.min(np.linalg.norm(means - mu, axis=1)) <= 0.5 for mu in targets[:2])
+    assert ok / total >= 0.95, (ok, total)
+
+
+def test_overlapping_clusters_are_merged_and_distant_ones_kept():
+    # Known answer: five points of one tight group split 4 + 1 by a mixture, and a
+    # second group far away. The 4 + 1 regions overlap (the singleton lies within the
+    # group's spread), so they are merged; the far group stays apart.
+    rng = np.random.default_rng(0)
+    a = rng.normal(0.0, 0.1, size=(5, 2))
+    b = rng.normal(5.0, 0.1, size=(5, 2))
+    Z = np.vstack([a, b])
+    labels = np.array([0, 0, 0, 0, 1, 2, 2, 2, 2, 2])
+    merged = _merge_overlapping(Z, labels, 2.45)
+    assert merged.tolist() == [0] * 5 + [1] * 5
+    # two far groups, each split: both merges happen, the groups stay two
+    labels = np.array([0, 0, 1, 1, 1, 2, 2, 2, 3, 3])
+    assert len(np.unique(_merge_overlapping(Z, labels, 2.45))) == 2
 
 
 # -- the estimator: behaviour -------------------------------------------------
