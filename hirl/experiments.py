@@ -27,7 +27,8 @@ from .rl import evaluate_greedy, q_learning
 from .stats import mean_ci
 
 __all__ = ["QLearningSettings", "ExperimentResult", "run_method", "run_grid_experiment",
-           "episodes_to_reach", "planned_success", "SUBGOAL_MODES"]
+           "episodes_to_reach", "planned_success", "SUBGOAL_MODES", "subgoal_rows", "planned_rows",
+           "PLANNED_HEADER", "record_grid_pipeline"]
 
 
 @dataclass(frozen=True)
@@ -213,6 +214,22 @@ def _grid_seed(domain: str, methods, seed: int, n_demos: int, settings: QLearnin
     return curves, checks, info, demo_info
 
 
+def _reachable(mdp) -> np.ndarray:
+    """(S,) bool: states reachable from the initial distribution, through non-terminal states."""
+    import scipy.sparse as sp
+
+    P = mdp.P
+    src = np.repeat(np.arange(P.shape[0]) // mdp.n_actions, np.diff(P.indptr))
+    adj = sp.csr_array((np.ones(P.nnz), (src, P.indices)), shape=(mdp.n_states, mdp.n_states))
+    seen = mdp.initial > 0
+    frontier = seen.copy()
+    while frontier.any():
+        nxt = (adj.T @ (frontier & ~mdp.terminal).astype(np.float64)) > 0
+        frontier = nxt & ~seen
+        seen |= nxt
+    return seen
+
+
 def planned_success(problem: M.LearningProblem, discount: float = 0.9) -> float:
     """The true return of the policy that is optimal for the method's reward, planned on
     the model: value iteration (the learner's discount) on the method's MDP with its
@@ -231,9 +248,12 @@ def planned_success(problem: M.LearningProblem, discount: float = 0.9) -> float:
         # the best for the observation on average (exact for observations that are
         # the state, as for every reward here but the RL baseline's cell view).
         Qs = np.asarray(Q[0] if np.ndim(Q) == 3 else Q)
+        # Only reachable states speak for their observation (the product with a
+        # learned progress holds combinations no episode can produce).
+        live = _reachable(mdp)
         L = int(problem.observation.max()) + 1
         Qo = np.zeros((L, mdp.n_actions))
-        np.add.at(Qo, problem.observation, Qs)
+        np.add.at(Qo, problem.observation[live], Qs[live])
         pi = np.argmax(Qo, axis=1)[problem.observation]
     pol = np.broadcast_to(pi, (mdp.horizon, mdp.n_states))
     return float(expected_return(mdp, pol, problem.true_reward))
@@ -276,3 +296,59 @@ def run_grid_experiment(domain: str, methods=None, n_seeds: int = 10, n_demos: i
     V, _, _ = value_iteration(model.mdp, model.reward)
     return ExperimentResult(domain, curves, checks, seeds, float(model.mdp.initial @ V[0]), info,
                             [r[3] for r in results])
+
+
+# --- the pipeline's links, per seed (the grid chapters' tables) -------------------------
+
+def subgoal_rows(result: ExperimentResult) -> list[list]:
+    """Per seed: whether the learned regions contain every true goal in order, how many
+    regions were kept (the common end included) and their sizes in cells."""
+    return [[int(s), bool(d["goals_in_order"]), len(d["region_sizes"]), d["region_sizes"]]
+            for s, d in zip(result.seeds, result.demos_info)]
+
+
+def planned_rows(result: ExperimentResult, methods) -> list[list]:
+    """Per method: mean planned success (:func:`planned_success`) over seeds with its 95%
+    interval, beside the mean Max of its learning curves; the true reward's row is the
+    optimum of the task (value iteration on the world's own state)."""
+    rows = [["true reward (world state)", result.optimum, result.optimum, result.optimum, len(result.seeds),
+             float("nan"), float("nan"), float("nan")]]
+    for m in methods:
+        ps = mean_ci(np.array([i["planned_success"] for i in result.info[m]]))
+        mx = mean_ci(result.max_reward(m))
+        rows.append([m, float(ps.mean), float(ps.low), float(ps.high), ps.n,
+                     float(mx.mean), float(mx.low), float(mx.high)])
+    return rows
+
+
+PLANNED_HEADER = ["reward", "planned", "planned_ci_low", "planned_ci_high", "n_seeds",
+                  "max", "max_ci_low", "max_ci_high"]
+
+
+def record_grid_pipeline(prefix: str, result: ExperimentResult, methods) -> None:
+    """One :func:`hirl.summary.record_pipeline` entry for a grid domain.
+
+    ``competence`` is the Oracle's (Q-learning on the IRL reward over the cells and the
+    true goals' progress): the learner shown a reward that knows the segmentation.
+    ``final_success`` is the true return of each method's greedy policy at the last
+    evaluation (goals collected minus step costs).
+    """
+    from .summary import record_pipeline
+
+    ok = np.array([bool(d["goals_in_order"]) for d in result.demos_info], dtype=float)
+    p = mean_ci(ok)   # a t-interval over the per-seed 0/1 outcomes, as for every other cell
+    sub = {"mean": float(ok.mean()), "ci": [float(p.low), float(p.high)]}
+    planned = {"true reward": float(result.optimum)}
+    for m in methods:
+        c = mean_ci(np.array([i["planned_success"] for i in result.info[m]]))
+        planned[m] = {"mean": float(c.mean), "ci": [float(c.low), float(c.high)]}
+    final = {}
+    for m in methods:
+        c = mean_ci(result.curves[m][:, -1])
+        final[m] = {"mean": float(c.mean), "ci": [float(c.low), float(c.high)]}
+    comp = dict(final["Oracle"]) if "Oracle" in final else None
+    if comp is not None:
+        comp["learner"] = ("tabular Q-learning (eps 0.3, rate 0.1, discount 0.9) on the Oracle's IRL "
+                           "reward over (cell, true-goal progress)")
+    record_pipeline(prefix, result.domain, subgoals=sub, planned_success=planned, competence=comp,
+                    final_success=final)

@@ -61,7 +61,8 @@ from .segmentation import TransitionStateClustering
 
 __all__ = [
     "METHODS", "LearningProblem", "grid_subgoal_cells", "learned_subgoals", "grid_subgoal_regions",
-    "regions_in_demo_order", "goals_in_order", "start_entry_only", "GRID_TSC",
+    "regions_in_demo_order", "goals_in_order", "start_entry_only", "GRID_TSC", "direction_purity",
+    "transitions_near",
     "rl_problem", "irl_problem", "tsc_endpoints_problem", "hirl_problem",
     "sliding_window_problem", "k_rl_problem", "oracle_problem", "svm_policy",
 ]
@@ -244,6 +245,37 @@ def _as_regions(model: GridModel, sub) -> np.ndarray:
 
 def _region_info(model: GridModel, R: np.ndarray) -> dict:
     return {"subgoal_regions": [np.flatnonzero(r).tolist() for r in R]}
+
+
+def direction_purity(tsc: TransitionStateClustering, demos: Demonstrations) -> dict:
+    """How stage 1 splits the moves of grid demonstrations: by direction, or by axis.
+
+    Each move ``x_t -> x_{t+1}`` takes the stage-1 label of step ``t + 1`` (the window
+    that ends with it). For each axis, the purity is the fraction of that axis's moves
+    (left/right, or up/down) that fall in a component whose majority move on that axis
+    is their own direction: 1 when the components separate the two directions, about
+    0.5 when each component mixes them (a split by the axis of motion). Returns
+    ``{"horizontal": ..., "vertical": ..., "n_components": ...}``.
+    """
+    labs = np.concatenate([lab[1:] for lab in tsc.labels_])
+    moves = np.vstack([np.diff(f, axis=0) for f in demos.features])
+    out = {"n_components": int(np.unique(labs).size)}
+    for name, axis in (("vertical", 0), ("horizontal", 1)):
+        on = (moves[:, axis] != 0) & (moves[:, 1 - axis] == 0)
+        plus = moves[:, axis] > 0
+        good = 0
+        for c in np.unique(labs[on]):
+            m = on & (labs == c)
+            good += max(int(np.sum(m & plus)), int(np.sum(m & ~plus)))
+        out[name] = good / max(int(on.sum()), 1)
+    return out
+
+
+def transitions_near(tsc: TransitionStateClustering, demos: Demonstrations, goal, radius: int = 1) -> int:
+    """Number of demonstrations with a stage-1 transition within ``radius`` cells
+    (Chebyshev distance) of ``goal``."""
+    g = np.asarray(goal)
+    return len({i for i, t in tsc.transitions_ if np.abs(demos.features[i][t] - g).max() <= radius})
 
 
 def _cell_regions(model: GridModel, cells) -> np.ndarray:

@@ -16,6 +16,13 @@ CORRIDOR = """
 #######
 """
 
+# Goal 0 at the right end, goal 1 back at the left: the way back needs memory.
+TWO_GOALS_BACK = """
+#######
+#1S..0#
+#######
+"""
+
 
 @pytest.fixture(scope="module")
 def corridor():
@@ -193,3 +200,25 @@ def test_grid_stage1_marks_the_dead_end_goal_on_held_out_seeds():
         near = {i for i, t in tsc.transitions_ if np.abs(demos.features[i][t] - goal).max() <= 1}
         good += len(near) >= 3
     assert good >= 4, good
+
+
+def test_planned_success_of_the_true_reward_on_the_world_state_is_the_optimum(corridor):
+    # Known answer: planning the true reward on the world's own state (cell, progress)
+    # gives the optimal policy, whose true return is the optimum of the task; planning
+    # it on the cells alone in a task that needs memory cannot do better.
+    from hirl.experiments import planned_success
+    env, model, demos = corridor
+    W = model.mdp.n_states
+    full = M.LearningProblem("x", model.mdp, model.reward, model.reward, np.arange(W))
+    best = value_iteration(model.mdp, model.reward)[0][0] @ model.mdp.initial
+    assert planned_success(full) == pytest.approx(best, abs=1e-9)
+    two = GridWorldEnv(TWO_GOALS_BACK, noise=0.0, step_reward=-0.001)
+    m2 = two.tabular_model()
+    best2 = value_iteration(m2.mdp, m2.reward)[0][0] @ m2.mdp.initial
+    cells_only = planned_success(M.rl_problem(m2))
+    assert cells_only < best2 - 0.5      # the return trip needs to remember goal 0
+
+
+def test_subgoal_mode_is_validated():
+    with pytest.raises(ValueError, match="subgoals must be one of"):
+        run_grid_experiment("Maze", subgoals="cells", progress=False)
