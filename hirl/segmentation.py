@@ -413,10 +413,15 @@ class TransitionStateClustering(BaseEstimator):
         Fit the stage-2 mixture over ``(features, normalised time)``, the paper's "density
         over the feature-space and time": transitions at one place but at different
         times of the task (a passage crossed twice) are different sub-goals.
-    merge_overlapping : bool, default True
+    merge_overlapping : bool, default False
         Merge stage-2 clusters whose ``z_alpha`` regions overlap before pruning
         (:func:`_merge_overlapping`), so that one sub-goal split 4 + 1 by the mixture
-        is counted, and kept, as one.
+        is counted, and kept, as one. Off by default: with diagonal covariances,
+        time and restarts the synthetic sub-goals were recovered as well without it
+        (below), and on the grids' development seeds it merged the noisy
+        demonstrator's scattered transitions into regions twice as large (mean 23
+        against 11 cells on 2D-MP-2) with fewer seeds holding every goal in order
+        (0.6 against 0.9 on 2D-MP-2; 0.8 either way on Two-Rooms).
     n_init : int, default 5
         Restarts of the stage-2 mixture; the one with the best variational bound is
         kept (scikit-learn's ``n_init``). Stage 1 uses one start.
@@ -431,8 +436,9 @@ class TransitionStateClustering(BaseEstimator):
         vehicle and the four-target agent: seeds 0-9) full covariances with time,
         merging and restarts recovered both intermediate targets in 15 of 40 fits,
         vehicle sub-goal recall 0.53; diagonal covariances alone 40 of 40 but recall
-        0.50 and the agent's targets in 0 of 10; all four together 40 of 40, recall
-        1.0, the agent's targets in 10 of 10.
+        0.50 and the agent's targets in 0 of 10; diagonal covariances with time and
+        restarts, with or without merging, 40 of 40, recall 1.0, the agent's targets
+        in 10 of 10.
     alpha : float, default 0.05
         Sub-goal regions are the ``1 - alpha`` quantile sets,
         ``z_alpha = sqrt(chi2.ppf(1 - alpha, p))`` (1.96 in one dimension, the paper's
@@ -543,7 +549,7 @@ class TransitionStateClustering(BaseEstimator):
         mass_threshold: float = 0.9,
         min_demo_fraction: float = 0.9,
         subgoal_time: bool = True,
-        merge_overlapping: bool = True,
+        merge_overlapping: bool = False,
         n_init: int = 5,
         subgoal_covariance: str = "diag",
         alpha: float = 0.05,

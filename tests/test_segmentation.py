@@ -245,7 +245,7 @@ def test_three_controllers_every_intermediate_target_in_95_percent_of_fits():
     # some sub-goal mean within 0.5 m (half the 1 m between targets), in at least
     # 95% of 40 fits (4 held-out demonstration seeds x 10 random_states). Stage 1 finds
     # every switch here; before stage 2 was fitted over (features, time) with
-    # diagonal covariances, restarts and merging, it returned one intermediate sub-goal
+    # diagonal covariances and restarts, it returned one intermediate sub-goal
     # instead of two in 37 of 40 fits.
     targets = np.array(AGENT_TARGETS[:3])
     ok = total = 0
