@@ -89,7 +89,7 @@ from .rl import check_learner_settings
 from .simulated_rl import CompiledDomain, _cell, reward_table  # shared with the tabular learner
 from .streams import epsilon_greedy, next_uniform, seed_streams
 
-__all__ = ["RBFFeatures", "CellFeatures", "TileFeatures", "parking_features", "LinearQResult", "linear_q_learning",
+__all__ = ["FeatureMap", "RBFFeatures", "CellFeatures", "TileFeatures", "FourierFeatures", "parking_features", "LinearQResult", "linear_q_learning",
            "LinearRolloutEvaluator"]
 
 
@@ -198,7 +198,7 @@ def _rbf_kernel(x, ip, fp, iwork, fwork, idx, val):
 
 @nb.njit(cache=True)
 def _cell_kernel(x, ip, fp, iwork, fwork, idx, val):
-    # ip: [D, dims(D), bins(D), periodic(D), strides(D)]; fp: [low(D), width(D)].
+    # ip: [D, dims(D), bins(D), periodic(D), strides(D), use_lookup, lookup(C)]; fp: [low(D), width(D)].
     # The same arithmetic as UniformDiscretizer.transform, so the cell is the same.
     D = ip[0]
     c = 0
@@ -212,6 +212,8 @@ def _cell_kernel(x, ip, fp, iwork, fwork, idx, val):
         elif k >= bins:
             k = bins - 1
         c += k * ip[1 + 3 * D + d]
+    if ip[1 + 4 * D] != 0:  # a table row per cell (the tabular learner's observation)
+        c = ip[2 + 4 * D + c]
     idx[0] = c
     val[0] = 1.0
     return 1
@@ -226,12 +228,14 @@ def _tile_kernel(x, ip, fp, iwork, fwork, idx, val):
     nt = ip[1 + 6 * D]
     per_tiling = ip[2 + 6 * D]
     inv = 1.0 / nt
+    for d in range(D):  # the point in bin units, once per dimension
+        fwork[d] = (x[ip[1 + d]] - fp[d]) / fp[D + d]
     for t in range(nt):
         f = t * per_tiling
         for d in range(D):
             bins = ip[1 + D + d]
             shift = ((t * ip[1 + 5 * D + d]) % nt) * inv
-            k = int(np.floor((x[ip[1 + d]] - fp[d]) / fp[D + d] + shift))
+            k = int(np.floor(fwork[d] + shift))
             if ip[1 + 2 * D + d] != 0:
                 k %= bins
             elif k < 0:
@@ -245,6 +249,33 @@ def _tile_kernel(x, ip, fp, iwork, fwork, idx, val):
 
 
 @nb.njit(cache=True)
+def _fourier_kernel(x, ip, fp, iwork, fwork, idx, val):
+    # ip: [D, dims(D), periodic(D), K]; fp: [low(D), span(D), coef(K * D), phase(K), scale(K)].
+    # Feature k = scale_k cos(sum_d coef_kd u_d + phase_k), u the point scaled to [0, 1].
+    D = ip[0]
+    K = ip[1 + 2 * D]
+    for d in range(D):
+        u = (x[ip[1 + d]] - fp[d]) / fp[D + d]
+        if ip[1 + D + d] != 0:
+            u -= np.floor(u)
+        elif u < 0.0:
+            u = 0.0
+        elif u > 1.0:
+            u = 1.0
+        fwork[d] = u
+    c0 = 2 * D
+    p0 = c0 + K * D
+    s0 = p0 + K
+    for k in range(K):
+        arg = fp[p0 + k]
+        for d in range(D):
+            arg += fp[c0 + k * D + d] * fwork[d]
+        idx[k] = k
+        val[k] = fp[s0 + k] * np.cos(arg)
+    return K
+
+
+@nb.njit(cache=True)
 def _dense(kernel, X, ip, fp, iwork, fwork, idx, val, out):
     for i in range(X.shape[0]):
         m = kernel(X[i], ip, fp, iwork, fwork, idx, val)
@@ -252,8 +283,16 @@ def _dense(kernel, X, ip, fp, iwork, fwork, idx, val, out):
             out[i, idx[k]] += val[k]
 
 
-class _FeatureMap:
-    """What the learner needs from a feature map (see the kernel protocol above)."""
+class FeatureMap:
+    """The one interface of the learner's feature maps (see the kernel protocol above).
+
+    A map reads a coordinate vector of length ``n_inputs`` and has ``n_features``
+    features of which at most ``max_active`` are non-zero at a point. The learner
+    and the evaluator call only ``kernel`` with the packed ``ip``/``fp``;
+    :meth:`initial_weights` says which weights give every state the value ``q_init``.
+    Instances: :class:`CellFeatures`, :class:`TileFeatures`, :class:`RBFFeatures`,
+    :class:`FourierFeatures`.
+    """
 
     kernel: Callable
     ip: np.ndarray
@@ -263,6 +302,11 @@ class _FeatureMap:
     max_active: int    # an upper bound on the active features of a point
     iwork_size: int
     fwork_size: int
+
+    def initial_weights(self, q_init: float) -> np.ndarray:
+        """(F,) weights with ``Q(s) = q_init`` at every point: every weight ``q_init``
+        for the maps whose features sum to 1 (cells, tiles, RBFs)."""
+        return np.full(self.n_features, float(q_init))
 
     def _buffers(self):
         return (np.zeros(self.iwork_size, dtype=np.int64), np.zeros(self.fwork_size),
@@ -319,7 +363,7 @@ def _check_dims(dims, d):
     return dd
 
 
-class RBFFeatures(_FeatureMap):
+class RBFFeatures(FeatureMap):
     """Normalized Gaussian RBFs on a uniform grid of centres (see the module docstring).
 
     Parameters
@@ -409,13 +453,19 @@ class RBFFeatures(_FeatureMap):
         return float(2.0 * (1.0 - (1.0 - beta) ** k))
 
 
-class CellFeatures(_FeatureMap):
+class CellFeatures(FeatureMap):
     """One-hot feature of the cell of ``discretizer`` (F = its cells), or of the
-    sub-grid of ``dims`` (:meth:`UniformDiscretizer.project`)."""
+    sub-grid of ``dims`` (:meth:`UniformDiscretizer.project`).
+
+    ``lookup`` (optional, (C',) int over the cells of that grid): the feature of
+    cell ``c`` is ``lookup[c]`` (F = ``lookup.max() + 1``), i.e. one weight row per
+    *class* of cells: the tabular learner's ``observation`` (several cells may
+    share a row). With it the linear learner is the tabular one, bit for bit.
+    """
 
     kernel = staticmethod(_cell_kernel)
 
-    def __init__(self, discretizer: UniformDiscretizer, *, dims=None):
+    def __init__(self, discretizer: UniformDiscretizer, *, dims=None, lookup=None):
         if not isinstance(discretizer, UniformDiscretizer):
             raise TypeError(f"discretizer must be a UniformDiscretizer, got {type(discretizer).__name__}")
         d = discretizer.n_dims
@@ -423,9 +473,22 @@ class CellFeatures(_FeatureMap):
         sub = discretizer if dims.size == d and np.all(dims == np.arange(d)) else discretizer.project(dims)[0]
         self.discretizer, self.sub, self.dims, self.n_inputs = discretizer, sub, dims, d
         D = dims.size
-        self.ip = np.concatenate([[D], dims, sub.bins, sub.periodic.astype(np.int64), sub.strides]).astype(np.int64)
+        if lookup is None:
+            tail = [0]
+            self.n_features = sub.n_cells
+        else:
+            lk = np.asarray(lookup)
+            if lk.dtype.kind not in "iu" or lk.shape != (sub.n_cells,):
+                raise ValueError(f"lookup must be an integer array of shape ({sub.n_cells},), "
+                                 f"got {lk.dtype} {lk.shape}")
+            if lk.min() < 0:
+                raise ValueError("lookup rows must be non-negative")
+            tail = np.concatenate([[1], lk.astype(np.int64)])
+            self.n_features = int(lk.max()) + 1
+        self.lookup = None if lookup is None else np.asarray(lookup, dtype=np.int64)
+        self.ip = np.concatenate([[D], dims, sub.bins, sub.periodic.astype(np.int64), sub.strides,
+                                  tail]).astype(np.int64)
         self.fp = np.concatenate([sub.low, sub.width]).astype(np.float64)
-        self.n_features = sub.n_cells
         self.max_active = 1
         self.iwork_size = self.fwork_size = 1
 
@@ -433,7 +496,7 @@ class CellFeatures(_FeatureMap):
         return f"CellFeatures(dims={self.dims.tolist()}, n_features={self.n_features})"
 
 
-class TileFeatures(_FeatureMap):
+class TileFeatures(FeatureMap):
     """Tile coding: ``n_tilings`` offset copies of a discretizer's grid, one active tile each.
 
     Tiling ``t`` shifts the grid by ``(t * (2 d + 1) mod n_tilings) / n_tilings`` of a
@@ -472,10 +535,110 @@ class TileFeatures(_FeatureMap):
         self.fp = np.concatenate([sub.low, sub.width]).astype(np.float64)
         self.n_features = self.n_tilings * per_tiling
         self.max_active = self.n_tilings
-        self.iwork_size = self.fwork_size = 1
+        self.iwork_size, self.fwork_size = 1, D
 
     def __repr__(self):
         return f"TileFeatures(n_tilings={self.n_tilings}, dims={self.dims.tolist()}, n_features={self.n_features})"
+
+
+class FourierFeatures(FeatureMap):
+    """The Fourier basis of order ``n`` (Konidaris, Osentoski and Thomas 2011), coupled.
+
+    Each used coordinate is scaled to ``u_d = (x_d - low_d) / (high_d - low_d)`` in
+    [0, 1] (a bounded one clamped to it, a periodic one wrapped: ``u_d mod 1``).
+
+    - bounded dimensions only: the paper's basis ``cos(pi c . u)`` for every
+      integer vector ``c`` in ``{0, ..., n}^D``: ``(n + 1)^D`` features.
+    - periodic dimensions (why different: ``cos(pi c u)`` with odd ``c`` is not
+      periodic, so wrapping the heading would put a jump at ``low``): a periodic
+      coordinate enters with whole periods, ``2 pi k u_d``, ``k`` in ``{-n, ..., n}``,
+      and both phases, ``cos`` and ``sin`` of ``pi c_b . u_b + 2 pi k . u_p``, so the
+      products of the bounded cosines with ``cos`` and ``sin`` of every periodic
+      frequency up to ``n`` are spanned. Duplicates are dropped: with ``c_b = 0`` only
+      ``k`` whose first non-zero entry is positive, and ``k = 0`` has no ``sin``.
+      The features are then continuous across the wrap and periodic.
+
+    Learning rates: Konidaris et al. scale the rate of feature ``i`` by
+    ``1 / ||c_i||`` (1 for the constant). A per-feature rate is the same
+    algorithm as a single rate on the features scaled by the root of theirs
+    (reparametrize ``w_i = sqrt(s_i) v_i``), so feature ``i`` carries
+    ``sqrt(s_i / S) cos(...)`` with ``s_i = 1 / ||c_i||`` (a periodic ``k``
+    counts as the frequency ``2 k``) and ``S = sum_i s_i``: then ``|phi|^2 <= 1``,
+    so a step changes ``Q(s, a)`` by at most ``alpha * delta`` and the tabular
+    learning rate keeps its meaning as for the other maps. ``q_init`` sets the
+    constant feature's weight (:meth:`initial_weights`).
+
+    Attributes: ``coefficients`` (K, D) integer frequency vectors of the used dims
+    (periodic entries are ``k``; the first row is the constant ``c = 0``),
+    ``phase`` (K,) 0 (cos) or -pi/2 (sin), ``scale`` (K,).
+    """
+
+    kernel = staticmethod(_fourier_kernel)
+
+    def __init__(self, low, high, order: int, periodic=None, *, dims=None):
+        import itertools
+
+        low = np.asarray(low, dtype=np.float64).ravel()
+        high = np.asarray(high, dtype=np.float64).ravel()
+        d = low.size
+        if d == 0 or high.size != d:
+            raise ValueError(f"low and high must have the same positive length, got {low.size} and {high.size}")
+        if not (np.all(np.isfinite(low)) and np.all(np.isfinite(high))):
+            raise ValueError("low and high must be finite")
+        if np.any(high <= low):
+            raise ValueError(f"every dimension needs low < high, not so in dimensions "
+                             f"{np.flatnonzero(high <= low).tolist()}")
+        if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or order < 0:
+            raise ValueError(f"order must be a non-negative integer, got {order!r}")
+        per = np.zeros(d, dtype=bool) if periodic is None else np.asarray(periodic, dtype=bool).ravel()
+        if per.size != d:
+            raise ValueError(f"periodic must have length {d}, got {per.size}")
+        dims = _check_dims(dims, d)
+        pp = per[dims]
+        D = dims.size
+        n = int(order)
+        ranges = [range(-n, n + 1) if pp[i] else range(0, n + 1) for i in range(D)]
+        coefs, phases = [], []
+        for c in itertools.product(*ranges):
+            c = np.array(c, dtype=np.int64)
+            kp = c[pp]
+            if kp.size and np.any(kp != 0):
+                if not np.any(c[~pp] != 0) and kp[np.flatnonzero(kp)[0]] < 0:
+                    continue  # the same feature as -c (up to the sign of its sin)
+                coefs += [c, c]
+                phases += [0.0, -np.pi / 2]
+            else:
+                if np.any(kp != 0):
+                    continue
+                coefs.append(c)
+                phases.append(0.0)
+        C = np.array(coefs, dtype=np.int64).reshape(-1, D)
+        first = np.lexsort((np.array(phases), np.abs(C).sum(axis=1)), axis=0)[:1]  # the constant
+        order_ = np.concatenate([first, np.delete(np.arange(C.shape[0]), first)])
+        C, phases = C[order_], [phases[i] for i in order_]
+        freq = np.where(pp[None, :], 2 * C, C).astype(np.float64)  # in units of pi
+        norm = np.sqrt((freq ** 2).sum(axis=1))
+        s_i = np.where(norm > 0, 1.0 / np.where(norm > 0, norm, 1.0), 1.0)
+        scale = np.sqrt(s_i / s_i.sum())
+        self.low, self.high, self.periodic, self.order = low, high, per, n
+        self.dims, self.n_inputs = dims, d
+        self.coefficients, self.phase, self.scale = C, np.array(phases), scale
+        K = C.shape[0]
+        self.ip = np.concatenate([[D], dims, pp.astype(np.int64), [K]]).astype(np.int64)
+        self.fp = np.concatenate([low[dims], high[dims] - low[dims], (np.pi * freq).ravel(), self.phase,
+                                  scale]).astype(np.float64)
+        self.n_features = self.max_active = K
+        self.iwork_size, self.fwork_size = 1, D
+
+    def initial_weights(self, q_init: float) -> np.ndarray:
+        """Only the constant feature (the first) is weighted: ``Q = q_init`` everywhere."""
+        w = np.zeros(self.n_features)
+        w[0] = float(q_init) / self.scale[0]
+        return w
+
+    def __repr__(self):
+        return (f"FourierFeatures(order={self.order}, dims={self.dims.tolist()}, "
+                f"periodic={self.periodic[self.dims].tolist()}, n_features={self.n_features})")
 
 
 def parking_features(discretizer: UniformDiscretizer, *, dims=None, cutoff: float | None = 3.0,
@@ -525,9 +688,12 @@ def _qval(Wb, idx, val, m, a):
 
 
 @nb.njit(cache=True)
-def _learn(step, coords, feat, params, ip, fp, iwork, fwork, starts, e0, e1, W, qbuf, streams, use_cells,
-           advance, reward, r_succ, r_fail, epsilon, alpha, gamma, T, low, width, bins, periodic, strides,
-           coord_dim, max_active, steps_out, outcome_out):
+def _learn(step, coords, feat, params, ip, fp, iwork, fwork, starts, e1, target_steps, ep_next, cum, W, qbuf,
+           streams, use_cells, advance, reward, r_succ, r_fail, epsilon, alpha, gamma, lam, trace_tol, z, zpos,
+           T, low, width, bins, periodic, strides, coord_dim, max_active, steps_out, outcome_out):
+    # Seed i runs whole episodes from ep_next[i] while ep_next[i] < e1 and (target_steps < 0 or
+    # its cumulative steps cum[i] < target_steps). lam > 0: Watkins Q(lambda) with accumulating
+    # traces z (flat over (P, F, A), zero outside the zpos[:nz] list of live entries).
     n, P, F, A = W.shape
     D = starts.shape[2]
     s = np.empty(D)
@@ -538,9 +704,12 @@ def _learn(step, coords, feat, params, ip, fp, iwork, fwork, starts, e0, e1, W, 
     idx2 = np.empty(max_active, dtype=np.int64)
     val2 = np.empty(max_active)
     q2 = np.empty(A)
+    gl = gamma * lam
     for i in range(n):
         q = qbuf[i, 0]
-        for e in range(e0, e1):
+        Wflat = W[i].reshape(P * F * A)
+        while ep_next[i] < e1 and (target_steps < 0 or cum[i] < target_steps):
+            e = ep_next[i]
             for d in range(D):
                 s[d] = starts[i, e, d]
             coords(s, params, x)
@@ -552,8 +721,37 @@ def _learn(step, coords, feat, params, ip, fp, iwork, fwork, starts, e0, e1, W, 
             _qvals(W[i, j], idx, val, m, q)
             t = 0
             outcome = 0
+            nz = 0
             while t < T:
                 a = epsilon_greedy(qbuf, i, 0, epsilon, streams)
+                if lam > 0.0:
+                    mx = q[0]
+                    for b in range(1, A):
+                        if q[b] > mx:
+                            mx = q[b]
+                    if q[a] < mx:  # exploratory: Watkins cuts the traces
+                        for p in range(nz):
+                            z[zpos[p]] = 0.0
+                        nz = 0
+                    else:
+                        k2 = 0
+                        for p in range(nz):
+                            pos = zpos[p]
+                            v = z[pos] * gl
+                            if abs(v) <= trace_tol:
+                                z[pos] = 0.0
+                            else:
+                                z[pos] = v
+                                zpos[k2] = pos
+                                k2 += 1
+                        nz = k2
+                    base = j * F * A + a
+                    for k in range(m):
+                        pos = base + idx[k] * A
+                        if z[pos] == 0.0:
+                            zpos[nz] = pos
+                            nz += 1
+                        z[pos] += val[k]
                 u = next_uniform(streams, i)
                 status = step(s, a, u, params, s2)
                 r = reward[j, c]
@@ -577,11 +775,16 @@ def _learn(step, coords, feat, params, ip, fp, iwork, fwork, starts, e0, e1, W, 
                         if q2[b] > mx:
                             mx = q2[b]
                     target = r + gamma * mx
-                # semi-gradient step: w[j, :, a] += alpha * (target - Q(s, j, a)) * phi(s)
+                # semi-gradient step: w[j, :, a] += alpha * (target - Q(s, j, a)) * phi(s)  (or * z)
                 g = alpha * (target - q[a])
-                Wb = W[i, j]
-                for k in range(m):
-                    Wb[idx[k], a] += g * val[k]
+                if lam > 0.0:
+                    for p in range(nz):
+                        pos = zpos[p]
+                        Wflat[pos] += g * z[pos]
+                else:
+                    Wb = W[i, j]
+                    for k in range(m):
+                        Wb[idx[k], a] += g * val[k]
                 if status != 0:
                     outcome = status
                     break
@@ -591,14 +794,21 @@ def _learn(step, coords, feat, params, ip, fp, iwork, fwork, starts, e0, e1, W, 
                     idx[k] = idx2[k]
                     val[k] = val2[k]
                 m = m2
-                for b in range(A):
-                    q[b] = q2[b]
-                if j2 == j:  # the update moved Q(s', j, a) too (the features overlap)
-                    q[a] = _qval(Wb, idx, val, m, a)
+                if lam > 0.0:  # the traced update may have moved every Q(s', j', .)
+                    _qvals(W[i, j2], idx, val, m, q)
+                else:
+                    for b in range(A):
+                        q[b] = q2[b]
+                    if j2 == j:  # the update moved Q(s', j, a) too (the features overlap)
+                        q[a] = _qval(W[i, j], idx, val, m, a)
                 c = c2
                 j = j2
+            for p in range(nz):
+                z[zpos[p]] = 0.0
             steps_out[i, e] = t
             outcome_out[i, e] = outcome
+            cum[i] += t
+            ep_next[i] = e + 1
 
 
 @nb.njit(cache=True)
@@ -656,8 +866,9 @@ def _check_domain_features(domain, features):
     if not isinstance(domain, CompiledDomain):
         raise TypeError(f"domain must be a CompiledDomain (see hirl.simulated_rl.parking_domain), "
                         f"got {type(domain).__name__}")
-    if not isinstance(features, _FeatureMap):
-        raise TypeError(f"features must be an RBFFeatures or CellFeatures, got {type(features).__name__}")
+    if not isinstance(features, FeatureMap):
+        raise TypeError(f"features must be a FeatureMap (CellFeatures, TileFeatures, RBFFeatures, "
+                        f"FourierFeatures), got {type(features).__name__}")
     if features.n_inputs != domain.coord_dim:
         raise ValueError(f"the features read {features.n_inputs} coordinates, the domain has {domain.coord_dim}")
 
@@ -782,9 +993,13 @@ class LinearQResult:
 
     weights : (n_seeds, P, F, A) final weights. curve : (n_seeds, n_checks)
     evaluator scores (success rates). eval_episodes : (n_checks,) episodes
-    completed at each check (also ``checks``). steps : (n_seeds, episodes)
-    simulator steps per learning episode. outcome : (n_seeds, episodes) 0 time-out,
-    1 success, 2 failure.
+    completed at each check (also ``checks``; with a ``steps`` budget the seeds'
+    mean, rounded). steps : (n_seeds, E) simulator steps per learning episode.
+    outcome : (n_seeds, E) 0 time-out, 1 success, 2 failure, -1 not run (a seed
+    whose ``steps`` budget ended first). check_steps, check_episodes :
+    (n_seeds, n_checks) each seed's cumulative simulator steps and episodes at
+    each check: the x axis of a curve against time-steps. budget : "episodes" or
+    "steps".
     """
 
     weights: np.ndarray
@@ -792,26 +1007,46 @@ class LinearQResult:
     eval_episodes: np.ndarray
     steps: np.ndarray
     outcome: np.ndarray
+    check_steps: np.ndarray | None = None
+    check_episodes: np.ndarray | None = None
+    budget: str = "episodes"
 
     @property
     def checks(self) -> np.ndarray:
         return self.eval_episodes
 
+    def total_steps(self) -> np.ndarray:
+        """(n_seeds,) simulator steps each seed learned from."""
+        return self.steps.sum(axis=1)
 
-def linear_q_learning(domain: CompiledDomain, features, *, seeds, episodes: int, reward=None,
-                   success_reward: float = 1.0, failure_reward: float = 0.0,
-                   discretizer: UniformDiscretizer | None = None, advance=None, epsilon: float = 0.3,
-                   learning_rate: float = 0.1, discount: float = 0.9, eval_every: int = 100,
-                   eval_episodes: int = 100, eval_seed: int = 12345, evaluator=None, q_init: float = 0.0,
-                   progress: bool = False) -> LinearQResult:
+    def curve_at_steps(self, grid) -> np.ndarray:
+        """(n_seeds, len(grid)) each seed's score at cumulative steps ``grid``: the last
+        check at or before the grid point (NaN before the first check)."""
+        g = np.asarray(grid, dtype=np.float64).ravel()
+        out = np.full((self.curve.shape[0], g.size), np.nan)
+        for i in range(self.curve.shape[0]):
+            k = np.searchsorted(self.check_steps[i], g, side="right") - 1
+            ok = k >= 0
+            out[i, ok] = self.curve[i, k[ok]]
+        return out
+
+
+def linear_q_learning(domain: CompiledDomain, features, *, seeds, episodes: int | None = None, reward=None,
+                      success_reward: float = 1.0, failure_reward: float = 0.0,
+                      discretizer: UniformDiscretizer | None = None, advance=None, epsilon: float = 0.3,
+                      learning_rate: float = 0.1, discount: float = 0.9, eval_every: int = 100,
+                      eval_episodes: int = 100, eval_seed: int = 12345, evaluator=None, q_init: float = 0.0,
+                      trace_decay: float = 0.0, trace_tol: float = 1e-6, steps: int | None = None,
+                      eval_every_steps: int | None = None, progress: bool = False) -> LinearQResult:
     """Epsilon-greedy linear (semi-gradient) Q-learning stepping the real simulator, one car per seed.
 
     Parameters
     ----------
     domain : :class:`hirl.simulated_rl.CompiledDomain` (e.g. ``parking_domain``).
-    features : :class:`RBFFeatures` or :class:`CellFeatures` over the domain's coordinates (F features).
+    features : a :class:`FeatureMap` (cells, tiles, RBFs, Fourier) over the domain's coordinates (F features).
     seeds : ints, one independent learner each (the streams of ``simulated_q_learning``).
-    episodes : learning episodes per seed.
+    episodes : learning episodes per seed; with ``steps``, the most episodes a seed may run
+        (default ``steps // 10``).
     reward : None (zeros), (C,) or (P, C): reward per step taken from (progress, cell); needs ``discretizer``.
     success_reward, failure_reward : paid on the step that ends the episode so.
     discretizer : the cells ``reward`` and ``advance`` are indexed by (C cells).
@@ -820,20 +1055,41 @@ def linear_q_learning(domain: CompiledDomain, features, *, seeds, episodes: int,
     eval_every : the greedy policies are scored after every this many episodes.
     eval_episodes, eval_seed : of the default :class:`LinearRolloutEvaluator`.
     evaluator : optional callable ``weights (n, P, F, A) -> (n,)`` replacing the default.
-    q_init : initial weight, hence (features summing to 1) the initial Q value.
+    q_init : the initial Q value of every state (:meth:`FeatureMap.initial_weights`);
+        optimistic values (the largest return) make a greedy learner explore.
+    trace_decay : lambda of Watkins's Q(lambda) (accumulating traces ``z <- gamma
+        lambda z + phi(s)`` on the action taken, all weights moved by
+        ``alpha delta z``, traces cut after an exploratory action); 0 is one-step
+        Q-learning, bit for bit. Trace entries that decay to ``trace_tol`` or less are dropped.
+    steps : a budget in simulator time-steps per seed instead of episodes: each seed
+        runs whole episodes until its cumulative steps reach ``steps`` (the last
+        episode completes), scored every ``eval_every_steps`` steps (default
+        ``steps // 20``) and at the end; ``eval_every`` is then unused.
     progress : show a progress bar over the checks.
     """
     _check_domain_features(domain, features)
     seeds = np.atleast_1d(np.asarray(seeds))
     if seeds.size == 0 or seeds.dtype.kind not in "iu" or seeds.ndim != 1:
         raise ValueError("seeds must be a non-empty 1-d sequence of integers")
-    E = _positive_int("episodes", episodes)
-    every = _positive_int("eval_every", eval_every)
+    if steps is None:
+        if episodes is None:
+            raise ValueError("give a budget: episodes (per seed) or steps (per seed)")
+        E = _positive_int("episodes", episodes)
+        every = _positive_int("eval_every", eval_every)
+    else:
+        S = _positive_int("steps", steps)
+        E = _positive_int("episodes", max(S // 10, 1) if episodes is None else episodes)
+        every = _positive_int("eval_every_steps", max(S // 20, 1) if eval_every_steps is None else eval_every_steps)
     _positive_int("eval_episodes", eval_episodes)
     check_learner_settings(epsilon, learning_rate, discount)
-    for name, v in (("success_reward", success_reward), ("failure_reward", failure_reward), ("q_init", q_init)):
-        if not np.isfinite(float(v)):
-            raise ValueError(f"{name} must be finite, got {v!r}")
+    for name, v in (("success_reward", success_reward), ("failure_reward", failure_reward), ("q_init", q_init),
+                    ("trace_tol", trace_tol)):
+        if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) or not np.isfinite(v):
+            raise ValueError(f"{name} must be finite (a number), got {v!r}")
+    if not (isinstance(trace_decay, (int, float, np.integer, np.floating)) and 0.0 <= trace_decay <= 1.0):
+        raise ValueError(f"trace_decay (lambda) must lie in [0, 1], got {trace_decay!r}")
+    if trace_tol < 0:
+        raise ValueError(f"trace_tol must be >= 0, got {trace_tol!r}")
     if (reward is not None or advance is not None) and discretizer is None:
         raise ValueError("reward and advance are indexed by cell: pass the discretizer")
     if discretizer is not None:
@@ -853,34 +1109,56 @@ def linear_q_learning(domain: CompiledDomain, features, *, seeds, episodes: int,
     starts = np.stack([np.asarray(domain.reset_batch(E, np.random.default_rng([int(s), 1])), dtype=np.float64)
                        for s in seeds])
     streams = seed_streams(seeds, 2)
-    W = np.full((n, P, F, A), float(q_init))
+    w0 = np.asarray(features.initial_weights(float(q_init)), dtype=np.float64)
+    W = np.empty((n, P, F, A))
+    W[...] = w0[None, None, :, None]
     qbuf = np.zeros((n, 1, A))  # Q(s, j, .) of each seed's current state, read by epsilon_greedy
-    steps = np.zeros((n, E), dtype=np.int64)
-    outcome = np.zeros((n, E), dtype=np.int8)
-    checks = np.arange(every, E + 1, every)
-    curve = np.zeros((n, checks.size))
+    steps_ep = np.zeros((n, E), dtype=np.int64)
+    outcome = np.full((n, E), -1 if steps is not None else 0, dtype=np.int8)
+    lam = float(trace_decay)
+    z = np.zeros(P * F * A if lam > 0 else 1)
+    zpos = np.zeros(P * F * A if lam > 0 else 1, dtype=np.int64)
+    ep_next = np.zeros(n, dtype=np.int64)
+    cum = np.zeros(n, dtype=np.int64)
+    if steps is None:
+        schedule = [(int(e1), -1) for e1 in np.arange(every, E + 1, every)]
+    else:
+        targets = list(range(every, S, every)) + [S]
+        schedule = [(E, int(tg)) for tg in targets]
+    checks_n = len(schedule)
+    curve = np.zeros((n, checks_n))
+    check_steps = np.zeros((n, checks_n), dtype=np.int64)
+    check_eps = np.zeros((n, checks_n), dtype=np.int64)
     iw, fw, _, _ = features._buffers()
     use_cells = discretizer is not None
 
-    def learn(a, b):
+    def learn(e1, target):
         _learn(domain.step, domain.coordinates, features.kernel, domain.params, features.ip, features.fp, iw, fw,
-               starts, a, b, W, qbuf, streams, use_cells, adv, R, float(success_reward), float(failure_reward),
-               float(epsilon), float(learning_rate), float(discount), int(domain.max_steps), *grid,
-               int(domain.coord_dim), int(features.max_active), steps, outcome)
+               starts, e1, target, ep_next, cum, W, qbuf, streams, use_cells, adv, R, float(success_reward),
+               float(failure_reward), float(epsilon), float(learning_rate), float(discount), lam,
+               float(trace_tol), z, zpos, int(domain.max_steps), *grid, int(domain.coord_dim),
+               int(features.max_active), steps_ep, outcome)
 
     bar = None
     if progress:
         from tqdm.auto import tqdm
-        bar = tqdm(total=checks.size, desc="checks", leave=False)
-    e0 = 0
-    for k, e1 in enumerate(checks):
-        learn(e0, int(e1))
+        bar = tqdm(total=checks_n, desc="checks", leave=False)
+    for k, (e1, target) in enumerate(schedule):
+        learn(e1, target)
         curve[:, k] = np.asarray(evaluator(W), dtype=np.float64)
-        e0 = int(e1)
+        check_steps[:, k] = cum
+        check_eps[:, k] = ep_next
         if bar is not None:
             bar.update(1)
-    if e0 < E:  # episodes after the last check
-        learn(e0, E)
+    if steps is None and (not schedule or schedule[-1][0] < E):  # episodes after the last check
+        learn(E, -1)
     if bar is not None:
         bar.close()
-    return LinearQResult(W, curve, checks, steps, outcome)
+    if steps is not None:
+        used = int(ep_next.max())
+        steps_ep, outcome = steps_ep[:, :used].copy(), outcome[:, :used].copy()
+        eval_eps = np.round(check_eps.mean(axis=0)).astype(np.int64)
+    else:
+        eval_eps = np.array([e1 for e1, _ in schedule], dtype=np.int64)
+    return LinearQResult(W, curve, eval_eps, steps_ep, outcome, check_steps, check_eps,
+                         "episodes" if steps is None else "steps")

@@ -43,8 +43,13 @@ process noise, and a start-state generator; so a seed's run does not depend on
 the seeds beside it and the same seeds give bit-identical results.
 
 Evaluation: every ``eval_every`` episodes the greedy policies of all seeds are
-scored together by an ``evaluator`` (default :class:`RolloutEvaluator` in the
-same simulator, with common random numbers across policies and checks).
+scored together by an ``evaluator`` (default
+:class:`hirl.linear_q.LinearRolloutEvaluator` in the same simulator, with common
+random numbers across policies and checks).
+
+One learner: :func:`simulated_q_learning` is :func:`hirl.linear_q.linear_q_learning`
+with one-hot cell features (the table is a weight block per progress value), so
+there is one learner loop for tables, tiles, RBFs and the Fourier basis.
 """
 
 from __future__ import annotations
@@ -55,9 +60,8 @@ from typing import Any, Callable
 import numba as nb
 import numpy as np
 
-from .discretize import RolloutEvaluator, UniformDiscretizer
+from .discretize import UniformDiscretizer
 from .rl import check_learner_settings
-from .streams import epsilon_greedy, next_uniform, seed_streams
 
 __all__ = ["CompiledDomain", "parking_domain", "SimulatedQResult", "simulated_q_learning",
            "region_advance", "track_progress"]
@@ -148,59 +152,6 @@ def _cell(x, low, width, bins, periodic, strides):
     return c
 
 
-@nb.njit(cache=True)
-def _learn(step, coords, params, starts, e0, e1, Q, streams, obs, advance, reward, r_succ, r_fail,
-           epsilon, alpha, gamma, T, low, width, bins, periodic, strides, coord_dim, steps_out,
-           outcome_out):
-    n, L, A = Q.shape
-    D = starts.shape[2]
-    s = np.empty(D)
-    s2 = np.empty(D)
-    x = np.empty(coord_dim)
-    for i in range(n):
-        for e in range(e0, e1):
-            for d in range(D):
-                s[d] = starts[i, e, d]
-            coords(s, params, x)
-            c = _cell(x, low, width, bins, periodic, strides)
-            j = advance[0, c]
-            t = 0
-            outcome = 0
-            while t < T:
-                o = obs[j, c]
-                a = epsilon_greedy(Q, i, o, epsilon, streams)
-                u = next_uniform(streams, i)
-                status = step(s, a, u, params, s2)
-                c2 = c
-                j2 = j
-                r = reward[j, c]
-                t += 1
-                if status == 1:
-                    target = r + r_succ
-                elif status == 2:
-                    target = r + r_fail
-                else:
-                    coords(s2, params, x)
-                    c2 = _cell(x, low, width, bins, periodic, strides)
-                    j2 = advance[j, c2]
-                    o2 = obs[j2, c2]
-                    m = Q[i, o2, 0]
-                    for b in range(1, A):
-                        if Q[i, o2, b] > m:
-                            m = Q[i, o2, b]
-                    target = r + gamma * m
-                Q[i, o, a] += alpha * (target - Q[i, o, a])
-                if status != 0:
-                    outcome = status
-                    break
-                for d in range(D):
-                    s[d] = s2[d]
-                c = c2
-                j = j2
-            steps_out[i, e] = t
-            outcome_out[i, e] = outcome
-
-
 @dataclass
 class SimulatedQResult:
     """What :func:`simulated_q_learning` returns.
@@ -264,9 +215,15 @@ def simulated_q_learning(domain: CompiledDomain, discretizer: UniformDiscretizer
     observation : (C,) or (P, C) int Q-table row; default ``j * C + c`` (full observation).
     epsilon, learning_rate, discount : the usual (the authors': 0.3, 0.1, 0.9).
     eval_every : the greedy policies are scored after every this many episodes.
-    eval_episodes, eval_seed : of the default evaluator (:class:`RolloutEvaluator`).
+    eval_episodes, eval_seed : of the default evaluator
+        (:class:`hirl.linear_q.LinearRolloutEvaluator` on one-hot features: the same
+        episodes as :class:`RolloutEvaluator` with this seed on domains with ``noise_streams``).
     evaluator : optional callable ``Q (n, L, A) -> (n,)`` replacing the default.
     q_init : initial Q value.
+
+    This is :func:`hirl.linear_q.linear_q_learning` with one-hot cell features
+    (:class:`hirl.linear_q.CellFeatures` with ``lookup = observation[0]``): one learner
+    loop. ``observation`` must therefore be a per-progress copy of one cell map.
     """
     if not isinstance(domain, CompiledDomain):
         raise TypeError(f"domain must be a CompiledDomain (see parking_domain), got {type(domain).__name__}")
@@ -304,41 +261,25 @@ def simulated_q_learning(domain: CompiledDomain, discretizer: UniformDiscretizer
         if obs.min() < 0:
             raise ValueError("observation rows must be non-negative")
     obs = np.ascontiguousarray(obs, dtype=np.int64)
-    L = int(obs.max()) + 1
-    R = reward_table(reward, P, C)
-    if evaluator is None:
-        evaluator = RolloutEvaluator(domain.simulator, discretizer, episodes=int(eval_episodes),
-                                     seed=int(eval_seed), observation=obs if P > 1 else obs[0],
-                                     advance=adv if P > 1 else None, horizon=domain.max_steps)
-    n, E = seeds.size, int(episodes)
-    starts = np.stack([np.asarray(domain.reset_batch(E, np.random.default_rng([int(s), 1])), dtype=np.float64)
-                       for s in seeds])
-    streams = seed_streams(seeds, 2)
-    Q = np.full((n, L, A), float(q_init))
-    steps = np.zeros((n, E), dtype=np.int64)
-    outcome = np.zeros((n, E), dtype=np.int8)
-    checks = np.arange(int(eval_every), E + 1, int(eval_every))
-    curve = np.zeros((n, checks.size))
-    d = discretizer
-    bar = None
-    if progress:
-        from tqdm.auto import tqdm
-        bar = tqdm(total=checks.size, desc="checks", leave=False)
-    e0 = 0
-    for k, e1 in enumerate(checks):
-        _learn(domain.step, domain.coordinates, domain.params, starts, e0, int(e1), Q, streams, obs, adv, R,
-               float(success_reward), float(failure_reward), float(epsilon), float(learning_rate),
-               float(discount), int(domain.max_steps), d.low, d.width, d.bins, d.periodic, d.strides,
-               int(domain.coord_dim), steps, outcome)
-        curve[:, k] = np.asarray(evaluator(Q), dtype=np.float64)
-        e0 = int(e1)
-        if bar is not None:
-            bar.update(1)
-    if e0 < E:  # episodes after the last check
-        _learn(domain.step, domain.coordinates, domain.params, starts, e0, E, Q, streams, obs, adv, R,
-               float(success_reward), float(failure_reward), float(epsilon), float(learning_rate),
-               float(discount), int(domain.max_steps), d.low, d.width, d.bins, d.periodic, d.strides,
-               int(domain.coord_dim), steps, outcome)
-    if bar is not None:
-        bar.close()
-    return SimulatedQResult(Q, curve, checks, steps, outcome)
+    # The table is the one-hot case of the linear learner: one weight block per progress value
+    # over the rows of one cell map, so the rows must be j * L0 + obs[0, c].
+    L0 = int(obs[0].max()) + 1
+    if np.any(obs != np.arange(P)[:, None] * L0 + obs[0][None, :]):
+        raise ValueError("observation must give each progress value its own copy of one cell map: "
+                         "observation[j, c] == j * (observation[0].max() + 1) + observation[0, c]")
+    L = P * L0
+    from .linear_q import CellFeatures, linear_q_learning  # the one learner loop (imports this module)
+
+    identity = L0 == C and np.array_equal(obs[0], np.arange(C))
+    feats = CellFeatures(discretizer, lookup=None if identity else obs[0])
+    n = seeds.size
+    ev = None
+    if evaluator is not None:
+        ev = lambda W: evaluator(W.reshape(W.shape[0], L, A))  # noqa: E731  (tables (n, L, A))
+    res = linear_q_learning(domain, feats, seeds=seeds, episodes=int(episodes), reward=reward,
+                            success_reward=success_reward, failure_reward=failure_reward,
+                            discretizer=discretizer, advance=None if advance is None else adv,
+                            epsilon=epsilon, learning_rate=learning_rate, discount=discount,
+                            eval_every=int(eval_every), eval_episodes=int(eval_episodes),
+                            eval_seed=int(eval_seed), evaluator=ev, q_init=q_init, progress=progress)
+    return SimulatedQResult(res.weights.reshape(n, L, A), res.curve, res.eval_episodes, res.steps, res.outcome)
