@@ -504,8 +504,11 @@ class TileFeatures(FeatureMap):
     Sutton and Barto recommend, which avoid the diagonal artefacts of equal shifts),
     so the tiles of all tilings together resolve ``n_tilings`` times finer than one
     grid while every update generalizes over a bin's width. Each active tile has
-    value ``1 / n_tilings`` (the features sum to 1, as the normalized RBFs, so the
-    tabular learning rate keeps its meaning). A bounded dimension has ``bins + 1``
+    value ``1 / n_tilings`` (the features sum to 1, as the normalized RBFs, so a
+    weight is a Q value and ``q_init`` the initial one). A step moves ``Q(s, a)``
+    itself by ``alpha delta |phi|^2 = alpha delta / n_tilings``: at the same
+    ``learning_rate`` a state's own value moves ``n_tilings`` times less than a
+    table's, the rest of the step generalizing to the neighbours. A bounded dimension has ``bins + 1``
     tiles per tiling (the shifted grid must cover the range; points beyond it are
     clamped, as the discretizer's edge bins are), a periodic one ``bins``.
     """
@@ -1046,7 +1049,8 @@ def linear_q_learning(domain: CompiledDomain, features, *, seeds, episodes: int 
     features : a :class:`FeatureMap` (cells, tiles, RBFs, Fourier) over the domain's coordinates (F features).
     seeds : ints, one independent learner each (the streams of ``simulated_q_learning``).
     episodes : learning episodes per seed; with ``steps``, the most episodes a seed may run
-        (default ``steps // 10``).
+        (default ``steps // 10``; a seed that runs out first is warned about, and its
+        ``total_steps`` shows it).
     reward : None (zeros), (C,) or (P, C): reward per step taken from (progress, cell); needs ``discretizer``.
     success_reward, failure_reward : paid on the step that ends the episode so.
     discretizer : the cells ``reward`` and ``advance`` are indexed by (C cells).
@@ -1155,6 +1159,11 @@ def linear_q_learning(domain: CompiledDomain, features, *, seeds, episodes: int 
     if bar is not None:
         bar.close()
     if steps is not None:
+        short = np.flatnonzero(cum < S)
+        if short.size:
+            import warnings
+            warnings.warn(f"seeds {seeds[short].tolist()} ran out of episodes (episodes={E}) before the "
+                          f"budget of {S} steps; raise episodes", RuntimeWarning, stacklevel=2)
         used = int(ep_next.max())
         steps_ep, outcome = steps_ep[:, :used].copy(), outcome[:, :used].copy()
         eval_eps = np.round(check_eps.mean(axis=0)).astype(np.int64)

@@ -344,3 +344,271 @@ def test_tile_coding_matches_its_definition():
         TileFeatures(disc, 0)
     with pytest.raises(TypeError, match="UniformDiscretizer"):
         TileFeatures("grid")
+
+
+# --- the Fourier basis against its definition ------------------------------------------
+
+def _fourier_by_hand(X, low, high, order, periodic):
+    """The set of functions of FourierFeatures, written out: cos(pi c . u) over bounded dims;
+    with periodic dims cos and sin of pi c_b . u_b + 2 pi k . u_p, k in {-n..n}, deduplicated."""
+    import itertools
+
+    X = np.atleast_2d(X)
+    low, high, per = np.asarray(low, float), np.asarray(high, float), np.asarray(periodic, bool)
+    U = (X - low) / (high - low)
+    U = np.where(per, U - np.floor(U), np.clip(U, 0.0, 1.0))
+    cols = {}
+    rng_ = [range(-order, order + 1) if p else range(order + 1) for p in per]
+    for c in itertools.product(*rng_):
+        c = np.array(c)
+        arg = np.pi * (U[:, ~per] @ c[~per]) + 2 * np.pi * (U[:, per] @ c[per])
+        kp = c[per]
+        if kp.size == 0 or not np.any(kp):
+            cols[(tuple(c), "cos")] = np.cos(arg)
+        elif np.any(c[~per]) or kp[np.flatnonzero(kp)[0]] > 0:
+            cols[(tuple(c), "cos")] = np.cos(arg)
+            cols[(tuple(c), "sin")] = np.sin(arg)
+    return cols
+
+
+@pytest.mark.parametrize("periodic", [[False, False, False], [False, True, False], [True, True, False]])
+def test_fourier_features_are_the_written_out_basis(periodic):
+    from hirl.linear_q import FourierFeatures
+
+    low, high, order = [0.0, -np.pi, -2.0], [3.0, np.pi, 2.0], 2
+    f = FourierFeatures(low, high, order, periodic)
+    rng = np.random.default_rng(5)
+    X = np.column_stack([rng.uniform(-0.5, 3.5, 400), rng.uniform(-9, 9, 400), rng.uniform(-2.5, 2.5, 400)])
+    Phi = f.transform(X)
+    ref = _fourier_by_hand(X, low, high, order, periodic)
+    assert f.n_features == len(ref) == f.max_active
+    for k in range(f.n_features):
+        key = (tuple(int(v) for v in f.coefficients[k]), "sin" if f.phase[k] != 0 else "cos")
+        np.testing.assert_allclose(Phi[:, k] / f.scale[k], ref[key], atol=1e-12)
+    if not any(periodic):
+        assert f.n_features == (order + 1) ** 3
+    # scale: sqrt(s_i / sum s) with s_i = 1 / ||c_i|| (periodic k counts as frequency 2k)
+    freq = np.where(np.asarray(periodic)[None, :], 2 * f.coefficients, f.coefficients)
+    nrm = np.linalg.norm(freq, axis=1)
+    s = np.where(nrm > 0, 1 / np.where(nrm > 0, nrm, 1), 1.0)
+    np.testing.assert_allclose(f.scale, np.sqrt(s / s.sum()))
+    assert np.all((Phi ** 2).sum(axis=1) <= 1 + 1e-12)
+    # no two features are the same function: full column rank on random points
+    assert np.linalg.matrix_rank(Phi) == f.n_features
+    # periodic dims are periodic and continuous across the wrap
+    for d in np.flatnonzero(periodic):
+        Y = X.copy()
+        Y[:, d] = low[d]
+        Z = X.copy()
+        Z[:, d] = high[d] - 1e-9
+        np.testing.assert_allclose(f.transform(Y), f.transform(Z), atol=1e-7)
+    # q_init sets Q everywhere
+    np.testing.assert_allclose(Phi @ f.initial_weights(0.37), 0.37, atol=1e-12)
+
+
+# --- a continuous-state chain: the learner reaches the value-iteration optimum ------------
+# Position x in [0, N); action 1 moves +1, action 0 moves -1, each flipped with probability
+# FLIP. Beyond the right end: success (pays 1); beyond the left end: failure (pays LEFT, a
+# nearer but smaller prize). The start is uniform in [0, N): the fractional part of x never
+# changes, so the cell floor(x) is a sufficient state and value iteration on the cells gives
+# the optimum Q*(x) = Q*(floor(x)).
+N_CH, FLIP_CH, LEFT_CH = 6, 0.1, 0.6
+
+
+@nb.njit(cache=True)
+def _chain_step(s, a, u, p, out):
+    d = 1.0 if a == 1 else -1.0
+    if u < p[0]:
+        d = -d
+    out[0] = s[0] + d
+    if out[0] >= p[1]:
+        return 1
+    if out[0] < 0.0:
+        return 2
+    return 0
+
+
+def _chain_domain(max_steps=60, start=None):
+    if start is None:
+        reset = lambda n, rng: rng.uniform(0.0, N_CH, size=(int(n), 1))  # noqa: E731
+    else:
+        reset = lambda n, rng: np.full((int(n), 1), float(start))  # noqa: E731
+    return CompiledDomain(_chain_step, _track_coords, np.array([FLIP_CH, N_CH], dtype=np.float64), 2,
+                          max_steps, 1, reset, None)
+
+
+def _chain_vi(gamma):
+    Q = np.zeros((N_CH, 2))
+    for _ in range(3000):
+        V = Q.max(axis=1)
+        new = np.zeros_like(Q)
+        for c in range(N_CH):
+            for a in range(2):
+                d = 1 if a == 1 else -1
+                for st, pr in ((d, 1 - FLIP_CH), (-d, FLIP_CH)):
+                    c2 = c + st
+                    new[c, a] += pr * (1.0 if c2 >= N_CH else LEFT_CH if c2 < 0 else gamma * V[c2])
+        Q = new
+    return Q
+
+
+@pytest.mark.parametrize("kind", ["cells", "tiles"])
+def test_learner_reaches_the_value_iteration_optimum_on_a_continuous_chain(kind):
+    from hirl.linear_q import TileFeatures
+
+    gamma = 0.9
+    disc = UniformDiscretizer([0.0], [float(N_CH)], [N_CH])
+    feats = CellFeatures(disc) if kind == "cells" else TileFeatures(disc, 8)
+    # a step moves Q(s, a) by alpha delta |phi|^2: 1 for a cell, 1/8 for 8 tilings; the same
+    # effective rate for both
+    lr = 0.02 if kind == "cells" else 0.02 * 8
+    res = linear_q_learning(_chain_domain(), feats, seeds=range(6), episodes=4000, epsilon=1.0,
+                            learning_rate=lr, discount=gamma, success_reward=1.0, failure_reward=LEFT_CH,
+                            eval_every=4000, eval_episodes=5)
+    q_star = _chain_vi(gamma)
+    pol = q_star.argmax(axis=1)
+    assert 0 < pol.sum() < N_CH  # the optimum goes left near the left end and right elsewhere
+    xs = np.arange(N_CH) + 0.5  # cell centres
+    Phi = feats.transform(xs[:, None])
+    Q = np.einsum("cf,sfa->sca", Phi, res.weights[:, 0]).mean(axis=0)
+    np.testing.assert_allclose(Q, q_star, atol=0.04)
+    np.testing.assert_array_equal(Q.argmax(axis=1), pol)
+    # a wrong discount is far from these values: the test can tell
+    assert np.abs(_chain_vi(0.7) - q_star).max() > 0.1
+
+
+# --- eligibility traces -------------------------------------------------------------------
+
+def test_traces_by_hand_on_the_track():
+    """Watkins Q(lambda) on 0.5 -> 1.5 -> success (one action: every step is greedy)."""
+    f = RBFFeatures([0.0], [2.0], [2], cutoff=None)
+    p0, p1 = f.transform([[0.5]])[0], f.transform([[1.5]])[0]
+    alpha, gamma, lam = 0.1, 0.9, 0.7
+    res = linear_q_learning(_track(10), f, seeds=[0], episodes=2, learning_rate=alpha, discount=gamma,
+                            epsilon=0.0, eval_every=2, eval_episodes=1, trace_decay=lam, trace_tol=0.0)
+    w = np.zeros(2)
+    for _ in range(2):
+        z = p0.copy()
+        w = w + alpha * (gamma * (w @ p1) - w @ p0) * z
+        z = gamma * lam * z + p1
+        w = w + alpha * (1.0 - w @ p1) * z
+    np.testing.assert_allclose(res.weights[0, 0, :, 0], w, rtol=1e-13)
+    # without traces the first success does not reach s0's weights beyond the overlap
+    res0 = linear_q_learning(_track(10), f, seeds=[0], episodes=2, learning_rate=alpha, discount=gamma,
+                             epsilon=0.0, eval_every=2, eval_episodes=1)
+    assert not np.allclose(res0.weights, res.weights)
+
+
+@pytest.mark.parametrize("kind", ["tiles", "fourier"])
+def test_traces_with_lambda_vanishing_are_the_one_step_learner_bit_for_bit(kind):
+    from hirl.linear_q import FourierFeatures, TileFeatures
+
+    feats = TileFeatures(DISC, 4) if kind == "tiles" else FourierFeatures(
+        [-1.6, -1.0, -np.pi, -0.3], [1.6, 0.2, np.pi, 0.3], 2, [False, False, True, False])
+    kw = dict(seeds=[0, 4], episodes=60, eval_every=30, eval_episodes=10, q_init=0.5, epsilon=0.3,
+              learning_rate=0.1, discount=0.9)
+    a = linear_q_learning(DOM, feats, **kw)                       # the one-step path (lambda = 0)
+    b = linear_q_learning(DOM, feats, trace_decay=1e-300, **kw)   # the trace path, traces vanish at once
+    np.testing.assert_array_equal(a.weights, b.weights)
+    np.testing.assert_array_equal(a.curve, b.curve)
+    np.testing.assert_array_equal(a.steps, b.steps)
+    c = linear_q_learning(DOM, feats, trace_decay=0.9, **kw)
+    assert not np.array_equal(a.weights, c.weights)  # real traces change the learner
+
+
+def _watkins_reference(seed, episodes, epsilon, alpha, gamma, lam, max_steps, start=2.5):
+    """Watkins's Q(lambda) on the chain's cells, written out with dense traces and the
+    learner's random streams (same draws in the same order)."""
+    from hirl.streams import epsilon_greedy, next_uniform, seed_streams
+
+    params = np.array([FLIP_CH, N_CH], dtype=np.float64)
+    streams = seed_streams(np.array([seed]), 2)
+    Q = np.zeros((1, N_CH, 2))
+    out = np.empty(1)
+    cuts = 0
+    for _ in range(episodes):
+        x = np.array([start])
+        c = int(np.floor(x[0]))
+        z = np.zeros((N_CH, 2))
+        for _t in range(max_steps):
+            a = epsilon_greedy(Q, 0, c, epsilon, streams)
+            if Q[0, c, a] < Q[0, c].max():  # exploratory: cut
+                z[:] = 0.0
+                cuts += 1
+            else:
+                z *= gamma * lam
+            z[c, a] += 1.0
+            status = _chain_step(x, a, next_uniform(streams, 0), params, out)
+            if status == 1:
+                target = 1.0
+            elif status == 2:
+                target = LEFT_CH
+            else:
+                c2 = int(np.floor(out[0]))
+                target = gamma * Q[0, c2].max()
+            Q[0] += alpha * (target - Q[0, c, a]) * z
+            if status != 0:
+                break
+            x = out.copy()
+            c = c2
+    return Q[0], cuts
+
+
+def test_traces_are_watkins_q_lambda_written_out():
+    disc = UniformDiscretizer([0.0], [float(N_CH)], [N_CH])
+    kw = dict(epsilon=0.4, learning_rate=0.3, discount=0.95)
+    res = linear_q_learning(_chain_domain(max_steps=30, start=2.5), CellFeatures(disc), seeds=[7], episodes=40,
+                            eval_every=40, eval_episodes=1, failure_reward=LEFT_CH, trace_decay=0.8,
+                            trace_tol=0.0, **kw)
+    ref, cuts = _watkins_reference(7, 40, kw["epsilon"], kw["learning_rate"], kw["discount"], 0.8, 30)
+    assert cuts > 5  # the cut is exercised
+    np.testing.assert_allclose(res.weights[0, 0], ref, rtol=1e-12, atol=1e-15)
+    # without the cut the reference differs: the test can tell
+    assert np.unique(ref).size > 6
+
+
+# --- budgets in time-steps -------------------------------------------------------------
+
+def test_steps_budget_is_the_episode_learner_stopped_at_the_budget():
+    disc = UniformDiscretizer([0.0], [float(N_CH)], [N_CH])
+    from hirl.linear_q import TileFeatures
+
+    feats = TileFeatures(disc, 4)
+    dom = _chain_domain(start=2.5)
+    kw = dict(epsilon=0.3, learning_rate=0.1, discount=0.9, eval_episodes=5, failure_reward=LEFT_CH)
+    S = 700
+    r = linear_q_learning(dom, feats, seeds=[0, 1, 2], steps=S, eval_every_steps=100, episodes=S, **kw)
+    with pytest.warns(RuntimeWarning, match="ran out of episodes"):
+        linear_q_learning(dom, feats, seeds=[0], steps=S, episodes=20, **kw)
+    tot = r.total_steps()
+    assert np.all(tot >= S) and np.all(tot < S + dom.max_steps)
+    assert r.budget == "steps" and r.curve.shape == (3, 7)
+    np.testing.assert_array_equal(r.check_steps[:, -1], tot)
+    assert np.all(np.diff(r.check_steps, axis=1) > 0) and np.all(r.check_steps[:, :-1] >= np.arange(100, 700, 100))
+    for i, sd in enumerate([0, 1, 2]):
+        used = int(r.check_episodes[i, -1])
+        e = linear_q_learning(dom, feats, seeds=[sd], episodes=used, eval_every=used, **kw)
+        np.testing.assert_array_equal(e.weights[0], r.weights[i])
+        np.testing.assert_array_equal(e.steps[0], r.steps[i, :used])
+        assert np.all(r.outcome[i, used:] == -1)
+    # the curve on a step axis: the last check at or before each grid point
+    g = r.curve_at_steps([50, int(r.check_steps[0, 0]), 10 ** 6])
+    assert np.isnan(g[0, 0]) and g[0, 1] == r.curve[0, 0] and g[0, 2] == r.curve[0, -1]
+
+
+def test_new_options_reject_bad_values():
+    from hirl.linear_q import FourierFeatures
+
+    f = parking_features(DISC)
+    with pytest.raises(ValueError, match="trace_decay"):
+        linear_q_learning(DOM, f, seeds=[0], episodes=5, trace_decay=1.5)
+    with pytest.raises(ValueError, match="give a budget"):
+        linear_q_learning(DOM, f, seeds=[0])
+    with pytest.raises(ValueError, match="steps must be a positive integer"):
+        linear_q_learning(DOM, f, seeds=[0], steps=0)
+    with pytest.raises(ValueError, match="order must be"):
+        FourierFeatures([0], [1], -1)
+    with pytest.raises(ValueError, match="low < high"):
+        FourierFeatures([0, 1], [1, 1], 2)
+    with pytest.raises(ValueError, match="lookup must be"):
+        CellFeatures(DISC, lookup=np.zeros(3, dtype=int))
