@@ -1,20 +1,19 @@
-"""Simulator steps per second: the linear (RBF) learner against the tabular one, same run.
+"""Simulator steps per second: the linear learner on each feature map against the tabular one, same run.
 
     .venv/bin/python benchmarks/bench_linear_q.py [--full]
 
-Both learn the full-observation parking task with the natural reward in the real
-simulator (10 seeds, the authors' epsilon 0.3, rate 0.1, discount 0.9): the tabular
-learner :func:`hirl.simulated_rl.simulated_q_learning` over the book's cells, and
-:func:`hirl.linear_q.linear_q_learning` with the book's RBF map
-(:func:`hirl.linear_q.parking_features`: x, y every 0.2 m, 12 headings, 3 speeds,
-cutoff 3 widths: 588 of 2304 features active per state), and with the one-hot cell
-features (the generic kernel's overhead on the tabular algorithm). Learning is
-timed with evaluation switched off; the greedy-policy evaluators are timed apart
-(RolloutEvaluator on Q tables, LinearRolloutEvaluator on RBF weights, 10 policies
-x 100 episodes). Best of 3 after a compiling warm-up. Success rates are not
-printed: this measures speed only. ``--full`` also times one complete 10-seed,
-2000-episode RBF run with its 40 evaluations (the chapter's budget case), on
-seeds other than the chapter's.
+All learn the full-observation parking task with the natural reward in the real
+simulator (10 seeds, the authors' epsilon 0.3, rate 0.1, discount 0.9). The peer is
+the tabular learner :func:`hirl.simulated_rl.simulated_q_learning` over the book's
+cells, which is :func:`hirl.linear_q.linear_q_learning` on one-hot cell features
+(one learner loop). Against it: tile coding (8 tilings over the same grid, the
+parking chapter's declared learner), the same with Watkins traces (lambda 0.9), the
+book's RBF map (:func:`hirl.linear_q.parking_features`: x, y every 0.2 m, 12
+headings, 3 speeds, cutoff 3 widths) and the Fourier basis of order 3 over
+(x, y, theta, v) (heading periodic). Learning is timed with evaluation switched off;
+the greedy-policy evaluators are timed apart (10 policies x 100 episodes). Best of 3
+after a compiling warm-up. Success rates are not printed: this measures speed only.
+``--full`` also times one complete 10-seed, 1M-step tile run with its evaluations.
 """
 
 from __future__ import annotations
@@ -24,10 +23,11 @@ import time
 
 import numpy as np
 
-from hirl.discretize import RolloutEvaluator
 from hirl.envs.parking import ParkingSimulator
 from hirl.parking import parking_discretizer
-from hirl.linear_q import CellFeatures, LinearRolloutEvaluator, TileFeatures, parking_features, linear_q_learning
+from hirl.envs.parking import MAX_SPEED
+from hirl.linear_q import (FourierFeatures, LinearRolloutEvaluator, TileFeatures, linear_q_learning,
+                           parking_features)
 from hirl.simulated_rl import parking_domain, simulated_q_learning
 
 GRID = dict(x_width=0.2, heading_bins_in_tolerance=1, speed_levels=3, y_top=-0.4)  # book/parking.md
@@ -53,7 +53,9 @@ def main():
     dom = parking_domain(sim)
     disc = parking_discretizer(**GRID)
     rbf = parking_features(disc)
-    cell = CellFeatures(disc)
+    lo, hi = disc.low, disc.high
+    fourier = FourierFeatures([lo[0], lo[1], lo[2], -MAX_SPEED], [hi[0], hi[1], hi[2], MAX_SPEED], 3,
+                              [False, False, True, False])
     tiles = TileFeatures(disc, 8)  # the parking chapter's tile coding
     seeds = np.arange(args.seeds)
     kw = dict(seeds=seeds, episodes=args.episodes, eval_every=args.episodes, q_init=0.0)
@@ -61,38 +63,39 @@ def main():
 
     rates = {}
     r, dt = best(lambda: simulated_q_learning(dom, disc, evaluator=skip, **kw))
-    rates["tabular simulated_q_learning"] = r.steps.sum() / dt
-    r, dt = best(lambda: linear_q_learning(dom, cell, evaluator=skip, **kw))
-    rates["linear_q_learning, one-hot cells"] = r.steps.sum() / dt
-    res_rbf, dt = best(lambda: linear_q_learning(dom, rbf, evaluator=skip, **kw))
-    rates[f"linear_q_learning, RBF ({rbf.max_active} of {rbf.n_features} active)"] = res_rbf.steps.sum() / dt
-    r, dt = best(lambda: linear_q_learning(dom, tiles, evaluator=skip, **kw))
-    rates[f"linear_q_learning, tiles ({tiles.max_active} of {tiles.n_features} active)"] = r.steps.sum() / dt
+    rates["tabular simulated_q_learning (one-hot cells)"] = r.steps.sum() / dt
+    for name, f, lam in ((f"tiles ({tiles.max_active} of {tiles.n_features} active)", tiles, 0.0),
+                         ("tiles, Watkins lambda 0.9", tiles, 0.9),
+                         (f"RBF ({rbf.max_active} of {rbf.n_features} active)", rbf, 0.0),
+                         (f"Fourier order 3 ({fourier.n_features} features)", fourier, 0.0)):
+        r, dt = best(lambda: linear_q_learning(dom, f, evaluator=skip, trace_decay=lam, **kw))
+        rates[f"linear_q_learning, {name}"] = r.steps.sum() / dt
 
-    peer = rates["tabular simulated_q_learning"]
+    peer = rates["tabular simulated_q_learning (one-hot cells)"]
     print(f"parking FO, natural reward, {args.seeds} seeds x {args.episodes} episodes, {disc.n_cells} cells")
-    print(f"{'learner':48s} {'steps/s':>12s} {'x tabular':>10s}")
+    print(f"{'learner':56s} {'steps/s':>12s} {'x tabular':>10s}")
     for k, v in rates.items():
-        print(f"{k:48s} {v:12,.0f} {v / peer:10.2f}")
+        print(f"{k:56s} {v:12,.0f} {v / peer:10.2f}")
 
-    # evaluators: random tables / weights, 10 policies x 100 episodes
+    # the one rollout engine, greedy policies of 10 random weight sets, 100 episodes each
     rng = np.random.default_rng(0)
-    Q = rng.random((10, disc.n_cells, 9))
-    ev_tab = RolloutEvaluator(sim, disc, episodes=100, seed=2016)
-    ev_lin = LinearRolloutEvaluator(dom, rbf, episodes=100, seed=2016)
-    W = rng.random((10, 1, rbf.n_features, 9))
-    a, dt_a = best(lambda: ev_tab.rollout(Q.argmax(axis=2)))
-    b, dt_b = best(lambda: ev_lin.rollout(W))
-    ra, rb = a.steps.sum() / dt_a, b.steps.sum() / dt_b
-    print(f"{'RolloutEvaluator (tabular, numpy batched)':48s} {ra:12,.0f} {1.0:10.2f}")
-    print(f"{'LinearRolloutEvaluator (RBF, numba)':48s} {rb:12,.0f} {rb / ra:10.2f}")
+    ev_rates = {}
+    for name, f in (("one-hot cells", None), ("tiles", tiles), ("RBF", rbf)):
+        from hirl.linear_q import CellFeatures
+        f = CellFeatures(disc) if f is None else f
+        ev = LinearRolloutEvaluator(dom, f, episodes=100, seed=2016)
+        W = rng.random((10, 1, f.n_features, 9))
+        b, dt_b = best(lambda: ev.rollout(W))
+        ev_rates[name] = b.steps.sum() / dt_b
+    for k, v in ev_rates.items():
+        print(f"{'LinearRolloutEvaluator, ' + k:56s} {v:12,.0f} {v / ev_rates['one-hot cells']:10.2f}")
 
     if args.full:
         t = time.perf_counter()
-        res = linear_q_learning(dom, rbf, seeds=np.arange(100, 110), episodes=2000, eval_every=50,
-                             eval_episodes=100, eval_seed=2016)
+        res = linear_q_learning(dom, tiles, seeds=np.arange(100, 110), steps=1_000_000, episodes=40_000,
+                                eval_every_steps=100_000, eval_episodes=100, eval_seed=2016)
         dt = time.perf_counter() - t
-        print(f"\nfull RBF run, 10 seeds x 2000 episodes + {res.checks.size} evaluations: {dt:.1f} s "
+        print(f"\nfull tile run, 10 seeds x 1M steps + {res.curve.shape[1]} evaluations: {dt:.1f} s "
               f"({res.steps.sum():,} learning steps)")
 
 

@@ -61,9 +61,10 @@ from .envs.parking import (
     _step_kernel_streams,
 )
 
-__all__ = ["Demonstration", "demonstrate", "episode_seeds", "demonstrator_actions", "parking_discretizer",
-           "ParkingCondition", "run_parking_condition", "run_parking_sweep", "svm_success", "PARKING_METHODS",
-           "PHASES"]
+__all__ = ["goal_centre", "distance_reward", "distance_problem", "learner_features", "planned_successes",
+           "PARKING_METHODS", "DEFAULT_METHODS", "LEARNERS", "Demonstration", "demonstrate", "episode_seeds",
+           "demonstrator_actions", "parking_discretizer", "ParkingCondition", "run_parking_condition",
+           "run_parking_sweep", "svm_success", "PHASES"]
 
 PHASES = ("pull up", "reverse, right lock", "reverse, left lock", "align and stop")
 
@@ -397,23 +398,69 @@ def parking_discretizer(gap: float = GAP, *, x_width: float = 0.1, y_bins_in_slo
 
 # --- one experimental condition ---------------------------------------------------------
 
-PARKING_METHODS = ("RL", "IRL", "TSC+Endpoints", "HIRL")
+PARKING_METHODS = ("Success", "RL", "IRL", "TSC+Endpoints", "HIRL")
+DEFAULT_METHODS = ("RL", "IRL", "TSC+Endpoints", "HIRL")
 SVM_KERNELS = ("linear", "rbf")
+LEARNERS = ("tiles", "tabular", "rbf")
+
+
+def goal_centre(sim) -> np.ndarray:
+    """(2,) body-centre (x, y) [m] of the middle of the goal region: the middle of the gap
+    between the parked cars, halfway between the kerb and the slot's depth."""
+    s0 = np.asarray(sim.reset_batch(1, np.random.default_rng(0))[0])
+    return np.array([0.5 * (s0[4] + s0[7]), ROOM_YMIN + 0.5 * SLOT_DEPTH])
+
+
+def distance_reward(sim, discretizer, discount: float):
+    """The paper's RL reward for a continuous task: the squared distance to the goal.
+
+    Returns ``(reward (C,), failure_reward)``: every step from cell ``c`` pays
+    ``-||xy(c) - g||^2`` (the cell centre's body-centre position against
+    :func:`goal_centre`, [m^2]); parking ends the episode with nothing more (the
+    penalty stops, as if the car stayed at the goal); a crash pays
+    ``min_c reward / (1 - discount)``, the discounted penalty of staying at the
+    worst cell for ever, so crashing is never better than any way of driving on
+    (without it, ending the episode early would be the optimum of a negative reward).
+    """
+    if not 0 < discount < 1:
+        raise ValueError(f"discount must lie in (0, 1), got {discount!r}")
+    xy = discretizer.centers(np.arange(discretizer.n_cells))[:, :2]
+    r = -((xy - goal_centre(sim)[None, :]) ** 2).sum(axis=1)
+    return r, float(r.min() / (1.0 - discount))
+
+
+def distance_problem(model, reward, failure_reward):
+    """The squared-distance reward as a :class:`hirl.continuous.ContinuousProblem` on the
+    estimated model (for :func:`hirl.continuous.planned_success`): ``R[c, a] = reward[c]
+    + failure_reward P(crash | c, a)``."""
+    from .continuous import ContinuousProblem
+
+    mdp = model.mdp
+    C, W, A = model.discretizer.n_cells, mdp.n_states, mdp.n_actions
+    p_fail = np.asarray(mdp.P[:, C + 1].toarray()).reshape(W, A)
+    R = np.zeros((W, A))
+    R[:C] = np.asarray(reward)[:, None] + failure_reward * p_fail[:C]
+    return ContinuousProblem("RL", mdp, R, np.arange(W))
 
 
 @dataclass(eq=False)
 class ParkingCondition:
     """What :func:`run_parking_condition` returns for one (gap, noise, demonstrations) setting.
 
-    runs : (observation, method) -> :class:`hirl.simulated_rl.SimulatedQResult`,
-        observation "FO" (x, y, theta, v) or "PO" (x, y, theta).
+    runs : (observation, method) -> the learner's result (``LinearQResult`` for the
+        tiles and RBF learners, ``SimulatedQResult`` for the tabular one), observation
+        "FO" (x, y, theta, v) or "PO" (x, y, theta).
     svm : (observation, kernel) -> (n_seeds,) success rates of the direct policy
         learners (one fresh demonstration set per seed).
-    rewards : method -> (reward, success_reward, advance) handed to the learner.
+    rewards : method -> (reward, success_reward, advance, failure_reward) handed to the learner.
+    problems : method -> :class:`hirl.continuous.ContinuousProblem` of the reward on the
+        estimated model (for :func:`hirl.continuous.planned_success`); empty without a model.
+    setup : the :class:`hirl.continuous.ContinuousSetup` (None without a model).
     demos : the demonstrations the rewards were learned from.
     tsc : the fitted :class:`hirl.segmentation.TransitionStateClustering` (None if no
         method needed it). regions : (k, C) bool sub-goal cells, the success set last.
     fit_seconds : method -> wall time of its reward fit.
+    features : observation -> the learner's feature map (None for the tabular learner).
     """
 
     gap: float
@@ -427,6 +474,10 @@ class ParkingCondition:
     regions: np.ndarray | None
     checks: np.ndarray
     fit_seconds: dict
+    problems: dict
+    setup: object
+    features: dict
+    learner: str
 
 
 def _po_map(disc):
@@ -435,32 +486,52 @@ def _po_map(disc):
     return po
 
 
+def learner_features(learner: str, disc, observation: str, n_tilings: int = 8):
+    """The feature map of ``learner`` ("tiles": ``n_tilings`` tilings of ``disc``; "rbf":
+    :func:`hirl.linear_q.parking_features`; "tabular": None) for "FO" or "PO"."""
+    from .linear_q import TileFeatures, parking_features
+
+    dims = None if observation == "FO" else [0, 1, 2]
+    if learner == "tiles":
+        return TileFeatures(disc, n_tilings, dims=dims)
+    if learner == "rbf":
+        return parking_features(disc, dims=dims)
+    return None
+
+
 def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: int = 5, demo_seed: int = 0,
-                          seeds=range(10), episodes: int = 2000, methods=PARKING_METHODS,
+                          seeds=range(10), episodes: int = 2000, methods=DEFAULT_METHODS,
                           observations=("FO", "PO"), svm_kernels=SVM_KERNELS, svm_demos: int | None = None,
                           grid=None, samples_per_cell: int = 8, irl_horizon: int = 80, discount: float = 0.9,
                           epsilon: float = 0.3, learning_rate: float = 0.1, eval_every: int = 50,
                           eval_episodes: int = 100, eval_seed: int = 2016, model=None,
-                          keep_q: bool = True) -> ParkingCondition:
+                          keep_q: bool = True, learner: str = "tabular", n_tilings: int = 8,
+                          steps: int | None = None, eval_every_steps: int | None = None) -> ParkingCondition:
     """Every method of the parking chapter on one task setting, in the real simulator.
 
-    The learned rewards (IRL, TSC+Endpoints, HIRL) come from one demonstration set,
-    ``demonstrate(n_demos, demo_seed, gap=gap, noise=noise)``; the Q-learners
-    (:func:`hirl.simulated_rl.simulated_q_learning`) are independent per seed; the
-    direct policy learners get ``demonstrate(svm_demos or n_demos, 1000 + seed)`` per
-    seed. MaxEnt needs a model of the cells, estimated from this setting's simulator
-    (``samples_per_cell``; pass ``model`` to reuse one) — the learners never act on
-    it. ``grid`` are the keyword arguments of :func:`parking_discretizer`. The
-    sub-goals are found by TSC on the body-centre (x, y, theta) of the
-    demonstrations and hold for every speed, so the PO learner is not handed the
-    speed it must not see (the chapter "Parallel parking" explains each choice).
-    ``keep_q=False`` drops the final Q tables (tens of MB per method) from the result.
+    Methods: "Success" (1 on parking, nothing else: the true reward, the competence
+    check), "RL" (the paper's natural reward for continuous tasks, the squared distance
+    to the goal, :func:`distance_reward`), "IRL", "TSC+Endpoints", "HIRL". The learned
+    rewards come from one demonstration set, ``demonstrate(n_demos, demo_seed, gap=gap,
+    noise=noise)``; the Q-learners are independent per seed: ``learner`` "tabular"
+    (:func:`hirl.simulated_rl.simulated_q_learning`), "tiles" or "rbf"
+    (:func:`hirl.linear_q.linear_q_learning` on :func:`learner_features`). Budget:
+    ``episodes`` per seed, or ``steps`` simulator steps per seed (the linear learners;
+    ``episodes`` is then the cap). The direct policy learners get ``demonstrate(svm_demos
+    or n_demos, 1000 + seed)`` per seed. MaxEnt and the planned-success problems need a
+    model of the cells, estimated from this setting's simulator (``samples_per_cell``;
+    pass ``model`` to reuse one) — the learners never act on it. ``grid`` are the keyword
+    arguments of :func:`parking_discretizer`. The sub-goals are found by TSC on the
+    body-centre (x, y, theta) of the demonstrations and hold for every speed, so the PO
+    learner is not handed the speed it must not see. ``keep_q=False`` drops the final Q
+    tables / weights.
     """
     import time
 
     from . import continuous as HC
     from .discretize import estimate_model
     from .envs.parking import ParkingSimulator
+    from .linear_q import linear_q_learning
     from .simulated_rl import parking_domain, region_advance, simulated_q_learning
 
     methods = tuple(methods)
@@ -473,6 +544,10 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
     bad_k = set(svm_kernels) - set(SVM_KERNELS)
     if bad_k:
         raise ValueError(f"svm_kernels must be among {SVM_KERNELS}, got {sorted(bad_k)}")
+    if learner not in LEARNERS:
+        raise ValueError(f"learner must be one of {LEARNERS}, got {learner!r}")
+    if steps is not None and learner == "tabular":
+        raise ValueError("a steps budget needs a linear learner ('tiles' or 'rbf')")
     seeds = np.atleast_1d(np.asarray(list(seeds) if not isinstance(seeds, np.ndarray) else seeds))
     if seeds.size == 0 or seeds.dtype.kind not in "iu":
         raise ValueError("seeds must be a non-empty sequence of integers")
@@ -480,24 +555,34 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
     disc = parking_discretizer(gap, **(grid or {}))
     po_map = _po_map(disc)
     C = disc.n_cells
-    learned = [m for m in methods if m != "RL"]
+    learned = [m for m in methods if m not in ("Success", "RL")]
     demos, tsc, regions, fit_seconds = [], None, None, {}
-    rewards = {}
+    rewards, problems, setup = {}, {}, None
+    need_model = bool(learned) or model is not None
+    if need_model and model is None:
+        model = estimate_model(sim, disc, samples_per_cell=samples_per_cell, seed=0)
+    if need_model:
+        feat = lambda S: sim.coordinates(np.asarray(S))[:, :3]  # noqa: E731
+        setup = HC.ContinuousSetup("parking", sim, disc, None, feat, irl_horizon=irl_horizon)
+    if "Success" in methods:
+        rewards["Success"] = (None, 1.0, None, 0.0)
+        if need_model:
+            problems["Success"] = HC.rl_problem(model)
     if "RL" in methods:
-        rewards["RL"] = (None, 1.0, None)
+        r_d, f_d = distance_reward(sim, disc, discount)
+        rewards["RL"] = (r_d, 0.0, None, f_d)
+        if need_model:
+            problems["RL"] = distance_problem(model, r_d, f_d)
     if learned:
         demos = demonstrate(n_demos, seed=demo_seed, gap=gap, noise=noise)
-        if model is None:
-            model = estimate_model(sim, disc, samples_per_cell=samples_per_cell, seed=0)
-        feat = lambda S: sim.coordinates(np.asarray(S))[:, :3]
-        setup = HC.ContinuousSetup("parking", sim, disc, None, feat, irl_horizon=irl_horizon)
         st, ac = HC.demo_cells(model, sim, demos)
         W = model.mdp.n_states
         if "IRL" in methods:
             t0 = time.perf_counter()
             irl = HC.irl_problem(model, st, ac, discount, irl_horizon)
             fit_seconds["IRL"] = time.perf_counter() - t0
-            rewards["IRL"] = (irl.reward[:C, 0], 0.0, None)
+            rewards["IRL"] = (irl.reward[:C, 0], 0.0, None, 0.0)
+            problems["IRL"] = irl
         if "TSC+Endpoints" in methods or "HIRL" in methods:
             tsc, R_full, centres = HC.learned_regions(setup, demos, random_state=demo_seed)
             # the same regions for every speed: membership of the (x, y, theta) sub-cell
@@ -507,30 +592,42 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
             regions = R_po[:, po_map]
             adv = region_advance(regions)                 # (k + 1, C)
             P = adv.shape[0]
-            table = lambda r: np.stack([r[j * W: j * W + C, 0] for j in range(P)])
+            table = lambda r: np.stack([r[j * W: j * W + C, 0] for j in range(P)])  # noqa: E731
             if "TSC+Endpoints" in methods:
                 tsce = HC.tsc_endpoints_problem(model, regions, centres, setup.centre_features())
-                rewards["TSC+Endpoints"] = (table(tsce.reward), 0.0, adv)
+                rewards["TSC+Endpoints"] = (table(tsce.reward), 0.0, adv, 0.0)
+                problems["TSC+Endpoints"] = tsce
             if "HIRL" in methods:
                 t0 = time.perf_counter()
                 hirl = HC.hirl_problem(model, st, ac, regions, discount, irl_horizon)
                 fit_seconds["HIRL"] = time.perf_counter() - t0
-                rewards["HIRL"] = (table(hirl.reward), 0.0, adv)
-        rewards = {m: rewards[m] for m in methods}
+                rewards["HIRL"] = (table(hirl.reward), 0.0, adv, 0.0)
+                problems["HIRL"] = hirl
+    rewards = {m: rewards[m] for m in methods}
     dom = parking_domain(sim)
-    runs = {}
+    runs, features = {}, {}
     for o in observations:
         base = np.arange(C) if o == "FO" else po_map
         L0 = int(base.max()) + 1
-        for m, (r, succ, a) in rewards.items():
-            P_m = 1 if a is None else a.shape[0]
-            obs = np.arange(P_m)[:, None] * L0 + base[None, :]
-            runs[o, m] = simulated_q_learning(
-                dom, disc, seeds=seeds, episodes=episodes, reward=r, success_reward=succ, advance=a,
-                observation=obs if a is not None else obs[0], epsilon=epsilon, learning_rate=learning_rate,
-                discount=discount, eval_every=eval_every, eval_episodes=eval_episodes, eval_seed=eval_seed)
-            if not keep_q:
-                runs[o, m].Q = None
+        feats = learner_features(learner, disc, o, n_tilings)
+        features[o] = feats
+        for m, (r, succ, a, fail) in rewards.items():
+            common = dict(seeds=seeds, reward=r, success_reward=succ, failure_reward=fail, advance=a,
+                          epsilon=epsilon, learning_rate=learning_rate, discount=discount,
+                          eval_episodes=eval_episodes, eval_seed=eval_seed)
+            if feats is None:
+                P_m = 1 if a is None else a.shape[0]
+                obs = np.arange(P_m)[:, None] * L0 + base[None, :]
+                runs[o, m] = simulated_q_learning(dom, disc, episodes=episodes, eval_every=eval_every,
+                                                  observation=obs if a is not None else obs[0], **common)
+                if not keep_q:
+                    runs[o, m].Q = None
+            else:
+                runs[o, m] = linear_q_learning(dom, feats, discretizer=disc, episodes=episodes,
+                                               eval_every=eval_every, steps=steps,
+                                               eval_every_steps=eval_every_steps, **common)
+                if not keep_q:
+                    runs[o, m].weights = None
     svm = {}
     n_svm = n_demos if svm_demos is None else int(svm_demos)
     for o in observations:
@@ -538,9 +635,17 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
             svm[o, kern] = np.array([svm_success(kern, o == "FO", n_svm, gap=gap, noise=noise, seed=int(s),
                                                  eval_episodes=eval_episodes, eval_seed=eval_seed)
                                      for s in seeds])
-    checks = np.arange(int(eval_every), int(episodes) + 1, int(eval_every))
+    checks = np.arange(int(eval_every), int(episodes) + 1, int(eval_every)) if steps is None else None
     return ParkingCondition(float(gap), float(noise), int(n_demos), runs, svm, rewards, demos, tsc, regions,
-                            checks, fit_seconds)
+                            checks, fit_seconds, problems, setup, features, learner)
+
+
+def planned_successes(cond: ParkingCondition, discount: float, eval_episodes: int, eval_seed: int) -> dict:
+    """method -> real-simulator success of the optimal policy of its reward on the estimated
+    model (:func:`hirl.continuous.planned_success`), for every method of ``cond`` with a problem."""
+    from .continuous import planned_success
+
+    return {m: planned_success(p, cond.setup, discount, eval_episodes, eval_seed) for m, p in cond.problems.items()}
 
 
 def run_parking_sweep(settings, *, n_jobs: int = 1, **common) -> list[ParkingCondition]:

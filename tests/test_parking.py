@@ -406,16 +406,41 @@ def test_condition_runner_names_bad_arguments():
 
 
 def test_condition_runner_is_the_learner_it_wraps():
-    """RL alone through run_parking_condition equals simulated_q_learning called directly."""
+    """The success reward alone through run_parking_condition equals the learners called directly."""
     from hirl.envs.parking import ParkingSimulator
+    from hirl.linear_q import TileFeatures, linear_q_learning
     from hirl.parking import parking_discretizer, run_parking_condition
     from hirl.simulated_rl import parking_domain, simulated_q_learning
 
     grid = dict(x_width=0.3, heading_bins_in_tolerance=1, speed_levels=2, y_top=-0.4)
-    c = run_parking_condition(methods=("RL",), observations=("FO",), svm_kernels=(), seeds=[3, 4], episodes=20,
+    c = run_parking_condition(methods=("Success",), observations=("FO",), svm_kernels=(), seeds=[3, 4], episodes=20,
                               eval_every=10, eval_episodes=5, grid=grid)
-    d = simulated_q_learning(parking_domain(ParkingSimulator()), parking_discretizer(**grid), seeds=[3, 4],
-                             episodes=20, eval_every=10, eval_episodes=5, eval_seed=2016)
-    r = c.runs["FO", "RL"]
+    dom, disc = parking_domain(ParkingSimulator()), parking_discretizer(**grid)
+    d = simulated_q_learning(dom, disc, seeds=[3, 4], episodes=20, eval_every=10, eval_episodes=5, eval_seed=2016)
+    r = c.runs["FO", "Success"]
     assert np.array_equal(r.Q, d.Q) and np.array_equal(r.curve, d.curve) and np.array_equal(r.steps, d.steps)
     assert list(c.checks) == [10, 20] and c.svm == {}
+    t = run_parking_condition(methods=("Success",), observations=("PO",), svm_kernels=(), seeds=[3], steps=300,
+                              episodes=50, eval_every_steps=100, eval_episodes=5, grid=grid, learner="tiles")
+    e = linear_q_learning(dom, TileFeatures(disc, 8, dims=[0, 1, 2]), seeds=[3], steps=300, episodes=50,
+                          eval_every_steps=100, eval_episodes=5, eval_seed=2016, discretizer=disc)
+    assert np.array_equal(t.runs["PO", "Success"].weights, e.weights)
+    assert np.array_equal(t.runs["PO", "Success"].check_steps, e.check_steps)
+
+
+def test_distance_reward_is_the_squared_distance_to_the_slot_centre():
+    from hirl.envs.parking import ROOM_YMIN, SLOT_DEPTH, SLOT_X, ParkingSimulator
+    from hirl.parking import distance_reward, goal_centre, parking_discretizer
+
+    sim = ParkingSimulator()
+    disc = parking_discretizer(x_width=0.3, heading_bins_in_tolerance=1, speed_levels=2, y_top=-0.4)
+    g = goal_centre(sim)
+    np.testing.assert_allclose(g, [SLOT_X, ROOM_YMIN + SLOT_DEPTH / 2])  # the gap's middle, the slot's middle
+    r, fail = distance_reward(sim, disc, 0.9)
+    cells = np.array([0, 7, disc.n_cells - 1])
+    for c in cells:
+        x, y = disc.centers(np.array([c]))[0, :2]
+        assert r[c] == pytest.approx(-((x - g[0]) ** 2 + (y - g[1]) ** 2))
+    assert fail == pytest.approx(r.min() / 0.1) and fail < r.min() / (1 - 0.9) + 1e-12
+    with pytest.raises(ValueError, match="discount"):
+        distance_reward(sim, disc, 1.0)
