@@ -1,13 +1,15 @@
-"""Linear Q-learning in the real simulator over a feature map (one-hot cells, tile coding, normalized RBFs).
+"""Linear Q-learning in the real simulator over a feature map: the book's one learner.
 
-The tabular learners of :mod:`hirl.simulated_rl` see the parking car through a
-grid of ~13k cells, and with a few thousand episodes most cells are visited too
-rarely to learn in. The authors learned the car with Q-learning on RBF
-features. This module is that representation, built so that it is an
-*ablation* of :func:`hirl.simulated_rl.simulated_q_learning`: the same
-simulator kernel, rewards, progress tracking, exploration, random streams and
-update semantics; only ``Q(s, a)`` changes from a table row to a linear
-function ``w[a] . phi(s)`` of features of the continuous coordinates.
+Every continuous domain learns here: ``Q(s, a) = w[a] . phi(s)`` over features
+of the continuous coordinates, stepping the real simulator (numba, batched over
+seeds, one random stream per seed). The feature maps are instances of one
+interface (:class:`FeatureMap`): one-hot cells (:class:`CellFeatures`, with which
+this *is* the tabular learner :func:`hirl.simulated_rl.simulated_q_learning`,
+bit for bit), tile coding (:class:`TileFeatures`), normalized Gaussian RBFs
+(:class:`RBFFeatures`) and the Fourier basis (:class:`FourierFeatures`). Options:
+optimistic initial values (``q_init``), Watkins's Q(lambda) (``trace_decay``),
+and budgets in simulator steps (``steps``; every result carries each seed's
+cumulative steps at each check, so curves can be drawn against time-steps).
 
 Feature maps
 ------------
@@ -67,13 +69,19 @@ failure, and the episode cap (a time limit) bootstraps. Per step the reward
 ``reward[j, c]`` of (progress, cell of s) plus ``success_reward`` /
 ``failure_reward`` on the step that ends so; the progress is updated on the cell
 of the continuous state after every step. Exploration, start states and
-process noise use the same streams in the same order as
-:func:`hirl.simulated_rl.simulated_q_learning`.
+process noise use one stream per seed (the tabular learner is this learner on
+one-hot cells). With ``trace_decay = lambda > 0``: Watkins's Q(lambda) with
+accumulating traces on (progress block, feature, action), ``z <- gamma lambda z``
+before ``z[j, :, a] += phi(s)`` when the action taken is greedy (ties count as
+greedy), ``z <- 0`` when it is exploratory, and every weight moves by
+``alpha delta z``; entries that decay to ``trace_tol`` or below are dropped, and
+the traces are reset at every episode start.
 
-Evaluation: :class:`LinearRolloutEvaluator` rolls out the greedy linear
-policies (ties to the lowest action) in the real simulator on the same start
-states and common random numbers as :class:`hirl.discretize.RolloutEvaluator`
-with the same ``seed``, so its curves are comparable with the tabular ones.
+Evaluation, the one rollout engine: :class:`LinearRolloutEvaluator` rolls out
+the greedy policy of any feature map's weights (a table is its one-hot case;
+ties to the lowest action) in the real simulator on the same start states and
+common random numbers as :class:`hirl.discretize.RolloutEvaluator` with the same
+``seed``.
 """
 
 from __future__ import annotations
