@@ -198,6 +198,9 @@ def test_bad_inputs():
         simulated_q_learning(dom, disc, seeds=[0], episodes=10, advance=np.full((2, N_CELLS), 5))
     with pytest.raises(ValueError, match="observation must have shape"):
         simulated_q_learning(dom, disc, seeds=[0], episodes=10, observation=np.zeros((3, 2), dtype=int))
+    with pytest.raises(ValueError, match="its own copy of one cell map"):  # rows shared across progress
+        simulated_q_learning(dom, disc, seeds=[0], episodes=10, advance=region_advance(np.eye(1, N_CELLS, 2) > 0),
+                             observation=np.tile(np.arange(N_CELLS), (2, 1)))
     with pytest.raises(TypeError, match="CompiledDomain"):
         simulated_q_learning(object(), disc, seeds=[0], episodes=10)
     with pytest.raises(ValueError, match="dimensions"):
