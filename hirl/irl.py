@@ -47,10 +47,32 @@ Objectives (``objective``, for fitting)
     concave and its gradient is exactly the classical empirical minus expected
     (discounted) feature counts from the demonstrated start states.
 
+Episode ends (``ends``)
+-----------------------
+``"zero"`` -- entering a terminal state ends the episode with soft value 0; the
+    reward of terminal states is never used. Then a constant added to the reward of
+    every other state changes which ending is attractive: mostly negative rewards make
+    an early end (a crash) optimal, mostly positive ones make avoiding it (hovering)
+    optimal, although MaxEnt cannot tell them apart when every demonstration has the
+    same length (REPRODUCTION.md, section 7).
+``"absorbing"`` -- a terminal state is an absorbing outcome that keeps paying its own
+    reward ``r(s)`` (the mean over actions for state-action rewards) at every later step,
+    so entering it is worth ``u(s) = r(s) / (1 - gamma)``; the fit learns ``r(s)`` of
+    the success and failure states like any other state's. Adding a constant ``c`` to
+    every state's reward then adds ``c / (1 - gamma)`` to the value of every
+    trajectory (of an infinite horizon) and leaves every policy, soft or optimal,
+    unchanged. It needs a discount < 1. Every pass uses the *folded* reward
+    ``r(s, a) + gamma sum_{s' terminal} P(s'|s, a) u(s')`` (:func:`fold_absorbing`),
+    which is also what a learner or a planner must be paid (terminal value 0) to treat
+    the ends as the model does. With a finite horizon the states still alive at the
+    horizon stop paying while an absorbing state's value counts an unbounded future, so
+    the shift is an exact symmetry of the infinite-horizon model only.
+
 Conventions
 -----------
 Reward is collected at every decision ``t < T`` from a non-terminal state; entering a
-terminal state ends the episode with soft value 0. Demonstrations are ``states``
+terminal state ends the episode with soft value 0 (plus ``u(s)`` under
+``ends="absorbing"``). Demonstrations are ``states``
 (N, T+1) and ``actions`` (N, T) integer arrays padded with -1 (as returned by
 :func:`hirl.mdp.sample_trajectories`); a demonstration that ends before the horizon in a
 non-terminal state is a *prefix* and is scored as such. Transitions stay sparse
@@ -74,6 +96,9 @@ from .mdp import TabularMDP, as_state_action_reward, check_transitions
 
 __all__ = [
     "VARIANTS",
+    "ENDS",
+    "fold_absorbing",
+    "planned_outcomes",
     "logsumexp_rows",
     "SoftValues",
     "soft_values",
@@ -91,6 +116,7 @@ __all__ = [
 
 VARIANTS = ("causal", "trajectory", "2008")
 OBJECTIVES = ("likelihood", "feature_matching")
+ENDS = ("zero", "absorbing")
 
 
 # --- numerics -------------------------------------------------------------------
@@ -289,10 +315,20 @@ def _forward_kernel(indptr, indices, data, alive, r, g, c, T, mode, V, t_s,
 # --- the MDP, checked once ------------------------------------------------------
 
 
-class _Problem:
-    """The parts of (mdp, variant) that do not change with the reward."""
+def _check_ends(ends, discount: float):
+    if ends not in ENDS:
+        raise ValueError(f"ends must be one of {ENDS}, got {ends!r}")
+    if ends == "absorbing" and not discount < 1.0:
+        raise ValueError(
+            "ends='absorbing' pays an absorbing state's reward at every later step, which "
+            f"needs a discount < 1 (got {discount})"
+        )
 
-    def __init__(self, mdp: TabularMDP, variant: str):
+
+class _Problem:
+    """The parts of (mdp, variant, ends) that do not change with the reward."""
+
+    def __init__(self, mdp: TabularMDP, variant: str, ends: str = "zero"):
         if not isinstance(mdp, TabularMDP):
             raise TypeError(f"mdp must be a hirl.mdp.TabularMDP, got {type(mdp).__name__}")
         if variant not in VARIANTS:
@@ -318,8 +354,9 @@ class _Problem:
                 f"finite horizon and discount 1 (got horizon={T}, discount={g}); "
                 "use variant='causal' for discounted problems"
             )
+        _check_ends(ends, g)
         P.sort_indices()
-        self.mdp, self.variant = mdp, variant
+        self.mdp, self.variant, self.ends = mdp, variant, ends
         self.S, self.A, self.T, self.g = S, A, (None if T is None else int(T)), g
         self.P = P
         self.alive = ~np.asarray(mdp.terminal, dtype=bool)
@@ -330,6 +367,27 @@ class _Problem:
         # what the compiled finite-horizon passes take
         self.mode = {"causal": 0, "trajectory": 1, "2008": 2}[variant]
         self.kernel_args = (P.indptr.astype(np.int64), self.cols, P.data, self.alive)
+
+    def fold(self, r: np.ndarray) -> np.ndarray:
+        """The reward every pass uses: with absorbing ends, the entry value of each
+        terminal state ``u = mean_a r / (1 - gamma)`` is paid, discounted, on the
+        decision that may enter it (module docstring)."""
+        if self.ends == "zero":
+            return r
+        term = ~self.alive
+        u = np.zeros(self.S)
+        u[term] = r[term].mean(axis=1) / (1.0 - self.g)
+        return r + self.g * (self.P @ u).reshape(self.S, self.A)
+
+    def unfold_grad(self, g_eff: np.ndarray) -> np.ndarray:
+        """Gradient w.r.t. r from the gradient w.r.t. the folded reward (chain rule)."""
+        if self.ends == "zero":
+            return g_eff
+        term = ~self.alive
+        g_r = g_eff.copy()
+        entry = np.asarray(self.P.T @ g_eff.ravel()).ravel()  # d/du(s'): sum P(s'|s,a) g_eff
+        g_r[term] += (self.g / ((1.0 - self.g) * self.A)) * entry[term][:, None]
+        return g_r
 
     # one soft Bellman backup: Q from the next step's values
     def q_from(self, r: np.ndarray, V_next: np.ndarray):
@@ -493,15 +551,16 @@ def _forward(sv: SoftValues, sources, discounted: bool = True, per_step: bool = 
 
 
 def soft_values(mdp: TabularMDP, reward, variant: str = "causal", tol: float = 1e-12,
-                max_iter: int = 1000) -> SoftValues:
+                max_iter: int = 1000, ends: str = "zero") -> SoftValues:
     """The soft backward pass for ``reward`` (S,) or (S, A): soft values and policy.
 
     ``tol`` and ``max_iter`` apply to the discounted (infinite-horizon) case, solved by
-    soft policy iteration to a relative change of ``tol``.
+    soft policy iteration to a relative change of ``tol``. ``ends``: "zero" or
+    "absorbing" (module docstring); the result's ``reward`` is the folded one.
     """
-    prob = _Problem(mdp, variant)
+    prob = _Problem(mdp, variant, ends)
     r = as_state_action_reward(mdp, reward)
-    return _backward(prob, r, tol, max_iter)[0]
+    return _backward(prob, prob.fold(r), tol, max_iter)[0]
 
 
 def soft_policy(mdp: TabularMDP, reward, variant: str = "causal", **kw) -> np.ndarray:
@@ -511,7 +570,8 @@ def soft_policy(mdp: TabularMDP, reward, variant: str = "causal", **kw) -> np.nd
 
 def expected_state_visitation(mdp: TabularMDP, reward, *, variant: str = "causal", initial=None,
                               state_action: bool = False, per_step: bool = False,
-                              discounted: bool = True, tol: float = 1e-12) -> np.ndarray:
+                              discounted: bool = True, tol: float = 1e-12,
+                              ends: str = "zero") -> np.ndarray:
     """Expected visitation of the MaxEnt policy of ``reward`` (backward then forward pass).
 
     Parameters
@@ -528,10 +588,11 @@ def expected_state_visitation(mdp: TabularMDP, reward, *, variant: str = "causal
 
     Returns the state visitation ``sum_{t=0}^{T} gamma^t P(s_t = s)`` (S,), where a
     terminal state is counted once, at the step it is entered (the convention of
-    Ziebart et al.'s forward pass and of ``irl-maxent``).
+    Ziebart et al.'s forward pass and of ``irl-maxent``). ``ends``: "zero" or
+    "absorbing" (module docstring).
     """
-    prob = _Problem(mdp, variant)
-    r = as_state_action_reward(mdp, reward)
+    prob = _Problem(mdp, variant, ends)
+    r = prob.fold(as_state_action_reward(mdp, reward))
     p0 = mdp.initial if initial is None else np.asarray(initial, dtype=np.float64)
     if p0.shape != (prob.S,):
         raise ValueError(f"initial has shape {p0.shape}, expected ({prob.S},)")
@@ -544,6 +605,79 @@ def expected_state_visitation(mdp: TabularMDP, reward, *, variant: str = "causal
     if per_step:
         return D_t
     return rho if state_action else D
+
+
+def fold_absorbing(mdp: TabularMDP, reward, discount: float | None = None) -> np.ndarray:
+    """(S, A) reward that pays a learner what ``ends="absorbing"`` pays the model.
+
+    ``r(s, a) + gamma sum_{s' terminal} P(s'|s, a) r(s') / (1 - gamma)`` with ``r(s')``
+    the terminal state's reward (mean over actions): planned or learned on ``mdp`` with
+    terminal value 0, as :func:`hirl.mdp.value_iteration` and :func:`hirl.rl.q_learning`
+    do, it has the optimal policy of the absorbing model. ``discount`` defaults to the
+    MDP's; it must be < 1.
+    """
+    if not isinstance(mdp, TabularMDP):
+        raise TypeError(f"mdp must be a hirl.mdp.TabularMDP, got {type(mdp).__name__}")
+    g = float(mdp.discount if discount is None else discount)
+    if not 0.0 < g < 1.0:
+        raise ValueError(f"fold_absorbing needs a discount in (0, 1), got {g}")
+    r = as_state_action_reward(mdp, reward)
+    term = np.asarray(mdp.terminal, dtype=bool)
+    u = np.zeros(mdp.n_states)
+    u[term] = r[term].mean(axis=1) / (1.0 - g)
+    return r + g * (mdp.P @ u).reshape(mdp.n_states, mdp.n_actions)
+
+
+def planned_outcomes(mdp: TabularMDP, reward, success, *, discount: float, horizon: int,
+                     ends: str = "zero") -> dict:
+    """How the optimal policy of ``reward`` ends its episodes on ``mdp`` itself.
+
+    The policy is that of discounted value iteration (``discount``, no horizon; ties to
+    the lowest action) on ``reward`` (under ``ends="absorbing"`` on
+    :func:`fold_absorbing` of it); it is run from the MDP's initial distribution for
+    ``horizon`` steps. Returns the probabilities ``{"success", "failure", "neither"}``:
+    of entering a terminal state listed in ``success`` (indices or an (S,) mask), of
+    entering another terminal state, and of still running at the horizon.
+    """
+    from .mdp import value_iteration
+
+    if not isinstance(mdp, TabularMDP):
+        raise TypeError(f"mdp must be a hirl.mdp.TabularMDP, got {type(mdp).__name__}")
+    if ends not in ENDS:
+        raise ValueError(f"ends must be one of {ENDS}, got {ends!r}")
+    if isinstance(horizon, bool) or int(horizon) != horizon or horizon < 1:
+        raise ValueError(f"horizon must be a positive integer, got {horizon!r}")
+    g = float(discount)
+    if not 0.0 < g < 1.0:
+        raise ValueError(f"discount must lie in (0, 1), got {discount!r}")
+    S, A = mdp.n_states, mdp.n_actions
+    term = np.asarray(mdp.terminal, dtype=bool)
+    succ = np.zeros(S, dtype=bool)
+    idx = np.asarray(success)
+    if idx.dtype == bool:
+        if idx.shape != (S,):
+            raise ValueError(f"a success mask must have shape ({S},), got {idx.shape}")
+        succ = idx.copy()
+    else:
+        if idx.size and (idx.min() < 0 or idx.max() >= S):
+            raise ValueError(f"success states must lie in [0, {S})")
+        succ[idx.astype(np.int64)] = True
+    if np.any(succ & ~term):
+        raise ValueError("every success state must be terminal")
+    r = as_state_action_reward(mdp, reward)
+    if ends == "absorbing":
+        r = fold_absorbing(mdp, r, g)
+    _, _, pi = value_iteration(mdp.with_horizon(None, g), r)
+    P_pi = sp.csr_array(mdp.P)[np.arange(S) * A + pi]  # (S, S) rows of the chosen actions
+    D = np.asarray(mdp.initial, dtype=np.float64) * ~term
+    p_succ = float(np.sum(mdp.initial[succ]))
+    p_fail = float(np.sum(mdp.initial[term & ~succ]))
+    for _ in range(int(horizon)):
+        nxt = P_pi.T @ D
+        p_succ += float(nxt[succ].sum())
+        p_fail += float(nxt[term & ~succ].sum())
+        D = nxt * ~term
+    return {"success": p_succ, "failure": p_fail, "neither": float(D.sum())}
 
 
 # --- demonstrations -------------------------------------------------------------
@@ -694,6 +828,7 @@ def _objective(prob: _Problem, r: np.ndarray, demos: Demonstrations, objective: 
         raise ValueError("objective 'feature_matching' is the dual of maximum causal entropy: use variant='causal'")
     causal_ll = objective == "likelihood" and prob.variant == "causal"
     demo_at = demos.decisions() if causal_ll else None
+    r = prob.fold(r)
     sv, ll = _backward(prob, r, tol, demo_at=demo_at)
     if src is None:
         src = _sources(prob, demos, objective)
@@ -711,11 +846,11 @@ def _objective(prob: _Problem, r: np.ndarray, demos: Demonstrations, objective: 
             VL = np.where(prob.alive[demos.last_states[inc]], VL, 0.0)
             value += float(np.sum(prob.g ** L * VL)) / demos.n
     rho, _, _ = _forward(sv, src, discounted=True)
-    return value, emp - rho, sv
+    return value, prob.unfold_grad(emp - rho), sv
 
 
 def log_likelihood(mdp: TabularMDP, reward, states, actions, *, variant: str = "causal",
-                   objective: str = "likelihood", return_grad: bool = False):
+                   objective: str = "likelihood", ends: str = "zero", return_grad: bool = False):
     """Mean per-demonstration log-likelihood of demonstrations under the MaxEnt model.
 
     ``objective="likelihood"``: for ``"causal"`` the exact ``mean_i sum_t log
@@ -723,8 +858,9 @@ def log_likelihood(mdp: TabularMDP, reward, states, actions, *, variant: str = "
     minus the dynamics' log-probabilities. ``objective="feature_matching"`` gives the
     causal dual instead (module docstring). With ``return_grad`` also returns the
     gradient with respect to the reward, (S, A): empirical minus expected counts.
+    ``ends``: "zero" or "absorbing" (module docstring).
     """
-    prob = _Problem(mdp, variant)
+    prob = _Problem(mdp, variant, ends)
     r = as_state_action_reward(mdp, reward)
     demos = Demonstrations.from_arrays(mdp, states, actions)
     value, grad, _ = _objective(prob, r, demos, objective)
@@ -842,6 +978,10 @@ class MaxEntIRL:
     tol : L-BFGS-B tolerance on the largest gradient component.
     max_iter : L-BFGS-B iterations.
     theta0 : initial parameters (default zeros).
+    ends : "zero" (default: entering a terminal state is worth 0) or "absorbing" (a
+        terminal state keeps paying its own learned reward; module docstring). Under
+        "absorbing" the features' rows of terminal states matter, and ``reward_`` is the
+        per-step reward, to be paid to a learner through :func:`fold_absorbing`.
 
     Attributes (after :meth:`fit`)
     ------------------------------
@@ -855,8 +995,9 @@ class MaxEntIRL:
     """
 
     def __init__(self, variant: str = "causal", objective: str = "likelihood", l2: float = 0.0,
-                 tol: float = 1e-6, max_iter: int = 500, theta0=None):
+                 tol: float = 1e-6, max_iter: int = 500, theta0=None, ends: str = "zero"):
         self.variant = variant
+        self.ends = ends
         self.objective = objective
         self.l2 = l2
         self.tol = tol
@@ -865,7 +1006,7 @@ class MaxEntIRL:
 
     def fit(self, mdp: TabularMDP, features, states, actions) -> "MaxEntIRL":
         """Fit theta to demonstrations ``states`` (N, T+1), ``actions`` (N, T) (-1 padded)."""
-        prob = _Problem(mdp, self.variant)
+        prob = _Problem(mdp, self.variant, self.ends)
         if self.objective not in OBJECTIVES:
             raise ValueError(f"objective must be one of {OBJECTIVES}, got {self.objective!r}")
         l2 = float(self.l2)
@@ -900,7 +1041,7 @@ class MaxEntIRL:
         value, g_r, _ = _objective(prob, feats.reward(res.x), demos, self.objective)
         emp = demos.counts(prob.S, prob.A, 1.0 if (self.objective == "likelihood" and self.variant == "causal")
                            else prob.g)
-        self.empirical_features_ = feats.pull_back(emp)
+        self.empirical_features_ = feats.pull_back(prob.unfold_grad(emp))
         self.expected_features_ = self.empirical_features_ - feats.pull_back(g_r)
         self.log_likelihood_ = value
         r = feats.reward(res.x)

@@ -9,82 +9,12 @@ from scipy.special import logsumexp
 
 from hirl.augment import augment_mdp, grid_cell_mdp
 from hirl.envs import GridWorldEnv
-from hirl.irl import (MaxEntIRL, expected_state_visitation, local_features, log_likelihood,
-                      logsumexp_rows, one_hot_states, plain_features, progress_features,
-                      soft_policy, soft_values)
+from hirl.irl import (MaxEntIRL, expected_state_visitation, fold_absorbing, local_features,
+                      log_likelihood, logsumexp_rows, one_hot_states, plain_features,
+                      planned_outcomes, progress_features, soft_policy, soft_values)
+from hirl.maxent_checks import (as_arrays, brute_force_maxent, causal_by_hand, cliff_corridor,
+                                deterministic_mdp, enumerate_trajectories, random_mdp)
 from hirl.mdp import TabularMDP, expected_return, sample_trajectories, value_iteration
-
-# --- small MDPs ----------------------------------------------------------------
-
-
-def random_mdp(S=4, A=3, horizon=5, discount=1.0, terminal=(3,), seed=0, sparsity=0.0):
-    rng = np.random.default_rng(seed)
-    P = rng.random((S, A, S)) ** 2 * (rng.random((S, A, S)) >= sparsity)
-    P[:, :, 0] += 1e-2
-    P /= P.sum(axis=2, keepdims=True)
-    term = np.zeros(S, dtype=bool)
-    term[list(terminal)] = True
-    p0 = np.zeros(S)
-    p0[:2] = [0.6, 0.4]
-    return TabularMDP.create(P, p0, horizon=horizon, discount=discount, terminal=term), rng
-
-
-def deterministic_mdp():
-    """4 states, 2 actions, state 3 terminal; several paths of different lengths."""
-    P = np.zeros((4, 2, 4))
-    for s, a, s2 in [(0, 0, 1), (0, 1, 2), (1, 0, 0), (1, 1, 3), (2, 0, 3), (2, 1, 2), (3, 0, 3), (3, 1, 3)]:
-        P[s, a, s2] = 1.0
-    term = np.array([False, False, False, True])
-    return TabularMDP.create(P, [0.7, 0.3, 0, 0], horizon=5, terminal=term)
-
-
-def enumerate_trajectories(mdp):
-    """Every trajectory (states, actions, prob of p0 and the dynamics) of a small MDP."""
-    P = mdp.dense()
-    T = mdp.horizon
-    out = []
-
-    def rec(states, actions, w):
-        s = states[-1]
-        if len(actions) == T or mdp.terminal[s]:
-            out.append((list(states), list(actions), w))
-            return
-        for a in range(mdp.n_actions):
-            for s2 in np.flatnonzero(P[s, a]):
-                rec(states + [s2], actions + [a], w * P[s, a, s2])
-
-    for s0 in np.flatnonzero(mdp.initial):
-        rec([s0], [], mdp.initial[s0])
-    return out
-
-
-def brute_force_maxent(mdp, r):
-    """Per-step state marginals of P(d | s0) ~ prod P exp(R(d)), and each log P(d | s0)
-    (dynamics included)."""
-    trajs = enumerate_trajectories(mdp)
-    R = [sum(r[s, a] for s, a in zip(st, ac)) for st, ac, _ in trajs]
-    Z = {}
-    for (st, ac, w), Rd in zip(trajs, R):
-        Z[st[0]] = Z.get(st[0], 0.0) + w / mdp.initial[st[0]] * np.exp(Rd)
-    D = np.zeros((mdp.horizon + 1, mdp.n_states))
-    logp = []
-    for (st, ac, w), Rd in zip(trajs, R):
-        p = w * np.exp(Rd) / Z[st[0]]
-        for t, s in enumerate(st):
-            D[t, s] += p
-        logp.append(np.log(w / mdp.initial[st[0]]) + Rd - np.log(Z[st[0]]))
-    return D, trajs, np.array(logp)
-
-
-def as_arrays(trajs, T):
-    N = len(trajs)
-    st = np.full((N, T + 1), -1, dtype=np.int64)
-    ac = np.full((N, T), -1, dtype=np.int64)
-    for i, (s, a, _) in enumerate(trajs):
-        st[i, : len(s)] = s
-        ac[i, : len(a)] = a
-    return st, ac
-
 
 # --- the passes against their definitions --------------------------------------
 
@@ -99,18 +29,21 @@ def test_logsumexp_rows_matches_scipy():
 
 
 @pytest.mark.parametrize(
-    "horizon, discount, variant, objective",
+    "horizon, discount, variant, objective, ends",
     [
-        (6, 1.0, "causal", "likelihood"),
-        (6, 1.0, "causal", "feature_matching"),
-        (6, 1.0, "trajectory", "likelihood"),
-        (6, 0.9, "causal", "likelihood"),
-        (6, 0.9, "causal", "feature_matching"),
-        (None, 0.8, "causal", "likelihood"),
-        (None, 0.8, "causal", "feature_matching"),
+        (6, 1.0, "causal", "likelihood", "zero"),
+        (6, 1.0, "causal", "feature_matching", "zero"),
+        (6, 1.0, "trajectory", "likelihood", "zero"),
+        (6, 0.9, "causal", "likelihood", "zero"),
+        (6, 0.9, "causal", "feature_matching", "zero"),
+        (None, 0.8, "causal", "likelihood", "zero"),
+        (None, 0.8, "causal", "feature_matching", "zero"),
+        (6, 0.9, "causal", "likelihood", "absorbing"),
+        (6, 0.9, "causal", "feature_matching", "absorbing"),
+        (None, 0.8, "causal", "likelihood", "absorbing"),
     ],
 )
-def test_gradient_matches_finite_differences(horizon, discount, variant, objective):
+def test_gradient_matches_finite_differences(horizon, discount, variant, objective, ends):
     mdp, rng = random_mdp(S=5, A=3, horizon=horizon, discount=discount, terminal=(4,), seed=1)
     # demonstrations: some end in the terminal state, some at the horizon, some are cut short
     st, ac, _ = sample_trajectories(mdp, soft_policy(mdp, rng.normal(size=(5, 3))), 9, rng=2,
@@ -120,9 +53,9 @@ def test_gradient_matches_finite_differences(horizon, discount, variant, objecti
     theta = rng.normal(size=4)
 
     def f(th):
-        return log_likelihood(mdp, F @ th, st, ac, variant=variant, objective=objective)
+        return log_likelihood(mdp, F @ th, st, ac, variant=variant, objective=objective, ends=ends)
 
-    _, g_r = log_likelihood(mdp, F @ theta, st, ac, variant=variant, objective=objective,
+    _, g_r = log_likelihood(mdp, F @ theta, st, ac, variant=variant, objective=objective, ends=ends,
                             return_grad=True)
     g = np.einsum("sad,sa->d", F, g_r)
     h = 1e-6
@@ -167,25 +100,10 @@ def test_stochastic_dynamics_trajectory_is_exact_and_2008_is_not():
         assert ll + log_dyn == pytest.approx(logp[i], abs=1e-12)
 
 
-def _causal_by_hand(mdp, r):
-    """Q_t = r + E[V_{t+1}], V_t = logsumexp_a Q_t with explicit loops (dense)."""
-    P, T = mdp.dense(), mdp.horizon
-    S, A = r.shape
-    V = np.zeros((T + 1, S))
-    pi = np.zeros((T, S, A))
-    for t in range(T - 1, -1, -1):
-        for s in range(S):
-            q = [r[s, a] + sum(P[s, a, s2] * (0.0 if mdp.terminal[s2] else V[t + 1, s2])
-                               for s2 in range(S)) for a in range(A)]
-            V[t, s] = np.log(np.sum(np.exp(q)))
-            pi[t, s] = np.exp(np.array(q) - V[t, s])
-    return V, pi
-
-
 def test_causal_variant_matches_its_definition_on_stochastic_dynamics():
     mdp, rng = random_mdp(S=4, A=3, horizon=4, terminal=(3,), seed=5)
     r = rng.normal(size=(4, 3))
-    V, pi = _causal_by_hand(mdp, r)
+    V, pi = causal_by_hand(mdp, r)
     sv = soft_values(mdp, r)
     np.testing.assert_allclose(sv.V[:, ~mdp.terminal], V[:, ~mdp.terminal], atol=1e-13)
     np.testing.assert_allclose(sv.policy()[:, ~mdp.terminal], pi[:, ~mdp.terminal], atol=1e-13)
@@ -216,6 +134,90 @@ def test_feature_matching_holds_at_the_optimum():
     p0 = np.bincount(st[:, 0], minlength=5) / len(st)
     D = expected_state_visitation(mdp, est.reward_, initial=p0, state_action=True)
     np.testing.assert_allclose(F.T @ D.sum(1), est.empirical_features_, atol=1e-7)
+
+
+# --- episode ends: absorbing success and failure ------------------------------
+
+
+def _cliff_demos(n=20, eps=0.1, seed=0):
+    mdp, succ, fail = cliff_corridor()
+    expert = np.tile([eps / 3, 1 - 2 * eps / 3, eps / 3], (mdp.n_states, 1))  # mostly "right"
+    st, ac, _ = sample_trajectories(mdp, expert, n, rng=seed)
+    return mdp, succ, fail, st, ac
+
+
+def test_fold_absorbing_equals_an_absorbing_state_that_keeps_paying():
+    """Written out: make the terminal states ordinary self-looping states that keep
+    collecting their reward; the optimal Q of the folded reward with terminal value 0
+    must equal that MDP's Q on every non-terminal state."""
+    mdp, rng = random_mdp(S=6, A=3, horizon=None, discount=0.85, terminal=(4, 5), seed=11)
+    r = rng.normal(size=(6, 3))
+    r[4:] = r[4:].mean(axis=1, keepdims=True)  # an absorbing state has no choice to make
+    P = mdp.dense().copy()
+    P[4:] = 0.0
+    P[4, :, 4] = P[5, :, 5] = 1.0
+    forever = TabularMDP.create(P, mdp.initial, horizon=None, discount=0.85,
+                                terminal=np.zeros(6, dtype=bool))
+    _, Q_forever, _ = value_iteration(forever, r, tol=1e-13)
+    _, Q_fold, _ = value_iteration(mdp, fold_absorbing(mdp, r), tol=1e-13)
+    np.testing.assert_allclose(Q_fold[:4], Q_forever[:4], atol=1e-9)
+
+
+def test_constant_shift_is_a_symmetry_of_the_absorbing_likelihood_only():
+    """Infinite horizon: r + c changes every trajectory's value by c / (1 - gamma) when the
+    ends are absorbing, so the likelihood is unchanged; with ends worth 0 and
+    demonstrations of different lengths it is not."""
+    mdp, succ, fail, st, ac = _cliff_demos()
+    inf = mdp.with_horizon(None, 0.9)
+    r = np.random.default_rng(3).normal(size=mdp.n_states)
+    for c in (-2.0, 1.5):
+        assert log_likelihood(inf, r + c, st, ac, ends="absorbing") == pytest.approx(
+            log_likelihood(inf, r, st, ac, ends="absorbing"), abs=1e-9)
+        assert abs(log_likelihood(inf, r + c, st, ac) - log_likelihood(inf, r, st, ac)) > 0.1
+
+
+def test_shifting_a_learned_reward_changes_the_planned_success_only_with_ends_worth_zero():
+    """REPRODUCTION.md section 7: with absorbing success and failure the offset MaxEnt
+    leaves free no longer decides whether the optimum crashes, hovers or succeeds."""
+    mdp, succ, fail, st, ac = _cliff_demos()
+    shifts = (-2.0, -0.5, 0.0, 0.5, 2.0)
+
+    def planned(ends):
+        est = MaxEntIRL(l2=0.1, ends=ends).fit(mdp, one_hot_states(mdp.n_states), st, ac)
+        return [planned_outcomes(mdp, est.reward_ + c, [succ], discount=0.9, horizon=30, ends=ends)
+                for c in shifts]
+
+    new = planned("absorbing")
+    assert len({round(o["success"], 12) for o in new}) == 1
+    assert new[0]["success"] > 0.5  # and the invariant optimum does the task
+    old = [o["success"] for o in planned("zero")]
+    assert max(old) - min(old) > 0.1
+
+
+def test_planned_outcomes_of_the_true_reward_by_hand():
+    """Paying 1 on success only, the optimum always walks right; from the first cell
+    it reaches success in n steps unless a slip jumps off the cliff on the way: a
+    chain whose outcome probabilities are computed here by their recursion."""
+    n, slip = 4, 0.2
+    mdp, succ, fail = cliff_corridor(n_cells=n, slip=slip)
+    out = planned_outcomes(mdp, fold_absorbing(mdp, np.eye(mdp.n_states)[succ] * 0.1), [succ],
+                           discount=0.9, horizon=200)
+    # walking right: P(right) = 1 - slip + slip/3, P(left) = P(jump) = slip/3
+    pr, pl, pj = 1 - 2 * slip / 3, slip / 3, slip / 3
+    # x_c = P(success | cell c): x_c = pr x_{c+1} + pl x_{max(c-1,0)}, x_n = 1 (jump: 0)
+    M = np.zeros((n, n))
+    b = np.zeros(n)
+    for c in range(n):
+        M[c, c] += 1
+        M[c, max(c - 1, 0)] -= pl
+        if c + 1 < n:
+            M[c, c + 1] -= pr
+        else:
+            b[c] = pr
+    x = np.linalg.solve(M, b)
+    assert out["success"] == pytest.approx(x[0], abs=1e-9)
+    assert out["success"] + out["failure"] + out["neither"] == pytest.approx(1.0, abs=1e-12)
+    assert out["neither"] < 1e-9
 
 
 # --- recovering a known reward --------------------------------------------------
