@@ -20,7 +20,8 @@ from .claims import CLAIMS, NOT_TESTED, VERDICTS
 
 __all__ = ["record_pipeline", "read_pipelines", "PIPELINE_KEYS", "TABLE1", "TABLE2", "PAPER", "TABLE_METHODS", "read_metrics", "build_table",
            "repeated_values", "ledger", "scorecard", "read_seed_curves", "speedup",
-           "reward_convergence", "convergence_verdict", "format_speedup", "BOOTSTRAP_SEED"]
+           "reward_convergence", "convergence_verdict", "format_speedup", "BOOTSTRAP_SEED",
+           "pipeline_rows", "pipeline_links", "first_break", "LINK_THRESHOLD", "SUBGOAL_THRESHOLD"]
 
 #: Table columns -> the prefix of the result file that holds them.
 TABLE1 = {"2D-MP-1": "2dmp1", "2D-MP-2": "2dmp2", "Two-Rooms": "tworooms",
@@ -397,3 +398,60 @@ def read_pipelines(results: Path) -> list[dict]:
             raise ValueError(f"{p} lacks {missing}; rerun the chapter that writes it")
         out.append(d)
     return out
+
+
+#: A link of the pipeline holds when its value reaches this (the same bar as
+#: INFORMATIVE_FRACTION: a success rate of 0.1 is the least that shows anything).
+LINK_THRESHOLD = INFORMATIVE_FRACTION
+#: Sub-goals are found when at least this fraction of seeds finds every known goal in order.
+SUBGOAL_THRESHOLD = 0.5
+
+
+def pipeline_rows(pipelines: list[dict]) -> list[dict]:
+    """Long form of :func:`read_pipelines`: one row per (domain, link, method) with
+    ``mean``, ``ci_low``, ``ci_high`` (None where not given) and, for competence, the
+    learner's description in ``method``."""
+    out = []
+    for p in pipelines:
+        def add(link, method, v):
+            if v is None:
+                return
+            lo, hi = v.get("ci", [None, None])
+            out.append({"domain": p["domain"], "link": link, "method": method, "mean": v["mean"],
+                        "ci_low": lo, "ci_high": hi})
+        add("subgoals", "", p["subgoals"])
+        for m, v in (p["planned_success"] or {}).items():
+            add("planned_success", m, v)
+        comp = p["competence"]
+        add("competence", (comp or {}).get("learner", ""), comp)
+        for m, v in (p["final_success"] or {}).items():
+            add("final_success", m, v)
+    return out
+
+
+def pipeline_links(p: dict, method: str = "HIRL") -> list[tuple[str, bool | None]]:
+    """Each link of one domain's pipeline, in order, with whether it holds (None: not measured).
+
+    The sub-goals are found (at least :data:`SUBGOAL_THRESHOLD` of the seeds, where known);
+    the planned success of ``method``'s reward, the learner's competence on the true
+    reward and ``method``'s final success each reach :data:`LINK_THRESHOLD`.
+    """
+    def at_least(v, bar):
+        return None if v is None else bool(v["mean"] >= bar)
+
+    return [("sub-goals found", at_least(p["subgoals"], SUBGOAL_THRESHOLD)),
+            (f"{method} reward's planned success", at_least((p["planned_success"] or {}).get(method), LINK_THRESHOLD)),
+            ("learner competent on the true reward", at_least(p["competence"], LINK_THRESHOLD)),
+            (f"{method}'s final success", at_least((p["final_success"] or {}).get(method), LINK_THRESHOLD))]
+
+
+def first_break(p: dict, method: str = "HIRL") -> str:
+    """The first link of :func:`pipeline_links` that fails, 'holds' if none, or
+    'not measured' if no link was measured."""
+    links = pipeline_links(p, method)
+    if all(ok is None for _, ok in links):
+        return "not measured"
+    for name, ok in links:
+        if ok is False:
+            return name
+    return "holds"

@@ -237,3 +237,25 @@ def test_pipeline_records_round_trip_and_bad_values_are_named(results):
     (results / "bad_pipeline.json").write_text("{")
     with pytest.raises(ValueError, match="bad_pipeline.json"):
         S.read_pipelines(results)
+
+
+def test_pipeline_breaks_at_the_first_failing_link(results):
+    S.record_pipeline("a", "A", subgoals={"mean": 0.9, "ci": [0.7, 1.0]},
+                      planned_success={"true": 0.8, "HIRL": {"mean": 0.05, "ci": [0.0, 0.1]}},
+                      competence={"learner": "tabular Q", "mean": 0.0},
+                      final_success={"HIRL": 0.0})
+    S.record_pipeline("b", "B", planned_success={"HIRL": 0.5}, competence={"learner": "q", "mean": 0.7},
+                      final_success={"HIRL": 0.4})
+    S.record_pipeline("c", "C")
+    a, b, c = S.read_pipelines(results)
+    # A: sub-goals hold; HIRL's reward plans 0.05 < 0.1, so it breaks there, not at the learner
+    assert [ok for _, ok in S.pipeline_links(a)] == [True, False, False, False]
+    assert S.first_break(a) == "HIRL reward's planned success"
+    assert S.first_break(b) == "holds"  # sub-goals unknown (None) is not a failure
+    assert S.first_break(c) == "not measured"
+    rows = S.pipeline_rows([a])
+    assert {(r["link"], r["method"]) for r in rows} == {
+        ("subgoals", ""), ("planned_success", "true"), ("planned_success", "HIRL"),
+        ("competence", "tabular Q"), ("final_success", "HIRL")}
+    hirl = next(r for r in rows if r["method"] == "HIRL" and r["link"] == "planned_success")
+    assert (hirl["mean"], hirl["ci_low"], hirl["ci_high"]) == (0.05, 0.0, 0.1)
