@@ -62,7 +62,7 @@ import scipy.sparse as sp
 from .augment import augment_mdp
 from .discretize import EstimatedModel, RolloutEvaluator, UniformDiscretizer, estimate_model
 from .experiments import ExperimentResult, QLearningSettings
-from .irl import MaxEntIRL, local_features, one_hot_states, progress_features
+from .irl import MaxEntIRL, fold_absorbing, local_features, one_hot_states, progress_features
 from .mdp import TabularMDP
 from .rl import q_learning
 from .segmentation import TransitionStateClustering
@@ -70,7 +70,7 @@ from .segmentation import TransitionStateClustering
 __all__ = [
     "CONTINUOUS_METHODS", "ContinuousSetup", "ContinuousProblem", "demo_cells",
     "with_demonstrations", "subgoal_regions", "region_advance", "learned_regions",
-    "rl_problem", "irl_problem", "tsc_endpoints_problem", "hirl_problem", "svm_problem",
+    "rl_problem", "irl_problem", "tile_base_features", "tsc_endpoints_problem", "hirl_problem", "svm_problem",
     "cell_clone_policy", "rollout_policy", "run_problem", "planned_success", "run_continuous_experiment", "IRL_L2", "SVM_C_GRID",
 ]
 
@@ -297,13 +297,83 @@ def _irl_mdp(model, states, actions, discount, horizon):
     return with_demonstrations(model, states, actions).with_horizon(int(horizon), float(discount))
 
 
-def irl_problem(model: EstimatedModel, states, actions, discount: float, horizon: int) -> ContinuousProblem:
-    """MaxEnt IRL over the model's states (one indicator each); the episode ends at success."""
+ENDS = ("absorbing", "zero")
+
+
+def _check_base(model: EstimatedModel, base_features):
+    """(W, d) base features of the model's states, the two outcomes' indicators last."""
+    W = model.mdp.n_states
+    if base_features is None:
+        return one_hot_states(W)
+    F = sp.csr_array(base_features, dtype=np.float64) if sp.issparse(base_features) else sp.csr_array(
+        np.asarray(base_features, dtype=np.float64))
+    if F.shape[0] != W or F.shape[1] < 3:
+        raise ValueError(f"base_features must have shape ({W}, d) with d >= 3 (the cells' features, "
+                         f"then the success and failure indicators: hirl.irl.cell_features), got {F.shape}")
+    return F
+
+
+def tile_base_features(discretizer: UniformDiscretizer, *, n_tilings: int = 8, coarsen: int = 2):
+    """Base features that generalise across cells: tile coding of the cells' centres.
+
+    ``n_tilings`` offset copies (:class:`hirl.rbf_q.TileFeatures`) of a grid ``coarsen``
+    times coarser than ``discretizer`` in every dimension (at least one bin each), so a
+    tile spans about ``coarsen`` cells per dimension and the reward of a cell the
+    demonstrations never visit comes from its neighbours'. Returns the sparse
+    ``(C + 2, d + 2)`` matrix of :func:`hirl.irl.cell_features` (the success and failure
+    indicators last), for ``base_features`` of :func:`irl_problem` and :func:`hirl_problem`.
+    """
+    from .irl import cell_features
+    from .rbf_q import TileFeatures
+
+    if not isinstance(discretizer, UniformDiscretizer):
+        raise TypeError(f"discretizer must be a UniformDiscretizer, got {type(discretizer).__name__}")
+    if isinstance(coarsen, bool) or int(coarsen) != coarsen or coarsen < 1:
+        raise ValueError(f"coarsen must be a positive integer, got {coarsen!r}")
+    bins = np.maximum(1, np.asarray(discretizer.bins) // int(coarsen))
+    coarse = UniformDiscretizer(discretizer.low, discretizer.high, bins, periodic=discretizer.periodic)
+    return cell_features(discretizer.centers(), TileFeatures(coarse, n_tilings))
+
+
+def _payoffs(info: dict, r_state: np.ndarray, discount: float, success_states, failure_states):
+    """What a learner that pays outcomes on the step that ends the episode must be paid
+    to treat them as the model does: ``gamma u`` with ``u = r / (1 - gamma)``."""
+    g = float(discount)
+    u = r_state / (1.0 - g)
+    info["success_reward"] = float(g * u[success_states].mean())
+    info["failure_reward"] = float(g * u[failure_states].mean())
+    info["ends"] = "absorbing"
+
+
+def _learner_reward(mdp: TabularMDP, r_state: np.ndarray, discount: float, ends: str) -> np.ndarray:
+    r = np.repeat(np.asarray(r_state, dtype=np.float64)[:, None], mdp.n_actions, axis=1)
+    return fold_absorbing(mdp, r, float(discount)) if ends == "absorbing" else r
+
+
+def irl_problem(model: EstimatedModel, states, actions, discount: float, horizon: int, *,
+                ends: str = "absorbing", base_features=None) -> ContinuousProblem:
+    """Causal MaxEnt IRL over the model's states.
+
+    ``base_features`` (W, d): None is one indicator per state (the default); any other
+    matrix ends with the success and failure indicators (:func:`hirl.irl.cell_features`).
+    ``ends="absorbing"`` (default): success and failure are absorbing outcomes whose
+    rewards the fit learns, and the learner's reward is :func:`hirl.irl.fold_absorbing`
+    of it (``info`` holds the per-step ``step_reward`` (W,) and the ``success_reward`` and
+    ``failure_reward`` a simulator learner pays on the step that ends the episode);
+    ``ends="zero"``: both are worth 0 (the first version, an ablation).
+    """
+    if ends not in ENDS:
+        raise ValueError(f"ends must be one of {ENDS}, got {ends!r}")
+    F = _check_base(model, base_features)
     mdp = _irl_mdp(model, states, actions, discount, horizon)
-    est = MaxEntIRL(variant="causal", l2=IRL_L2).fit(mdp, one_hot_states(mdp.n_states), states, actions)
-    r = np.repeat(est.reward_[:, None], mdp.n_actions, axis=1)
-    return ContinuousProblem("IRL", model.mdp, r, np.arange(mdp.n_states),
-                             info={"n_iter": est.n_iter_, "log_likelihood": est.log_likelihood_})
+    est = MaxEntIRL(variant="causal", l2=IRL_L2, ends=ends).fit(mdp, F, states, actions)
+    r_state = np.asarray(est.reward_, dtype=np.float64)
+    info = {"n_iter": est.n_iter_, "log_likelihood": est.log_likelihood_, "ends": ends,
+            "step_reward": r_state, "success_reward": 0.0, "failure_reward": 0.0}
+    if ends == "absorbing":
+        _payoffs(info, r_state, discount, [model.success_state], [model.failure_state])
+    r = _learner_reward(model.mdp, r_state, discount, ends)
+    return ContinuousProblem("IRL", model.mdp, r, np.arange(mdp.n_states), info=info)
 
 
 def _augmented_world(model: EstimatedModel, regions):
@@ -316,28 +386,57 @@ def _augmented_world(model: EstimatedModel, regions):
 
 
 def hirl_problem(model: EstimatedModel, states, actions, cell_regions, discount: float, horizon: int,
-                 features: str = "local", name: str | None = None) -> ContinuousProblem:
+                 features: str = "local", name: str | None = None, *, ends: str = "absorbing",
+                 base_features=None) -> ContinuousProblem:
     """MaxEnt IRL over (model state, progress) with the regions ``cell_regions`` (k, C)
-    followed by the success state."""
+    followed by the success state.
+
+    ``features``: "local" (one copy of the cells' features per progress value) or
+    "progress" (the paper's ``[f; v]``), built from ``base_features`` (as
+    :func:`irl_problem`). The outcomes' features are shared by every progress value
+    and carry no progress bit: a crash is a crash, and parking is parking, whatever the
+    progress (the simulator's learner pays one success and one failure reward).
+    ``ends`` as :func:`irl_problem`.
+    """
     if features not in ("local", "progress"):
         raise ValueError(f"features must be 'local' or 'progress', got {features!r}")
+    if ends not in ENDS:
+        raise ValueError(f"ends must be one of {ENDS}, got {ends!r}")
     regions = _with_success(model, cell_regions)
+    Fb = _check_base(model, base_features)
     base = _irl_mdp(model, states, actions, discount, horizon)
     caug = augment_mdp(base, regions, terminal_on_completion=True)
     aug_states = caug.lift_trajectories(states)
     build = local_features if features == "local" else progress_features
-    est = MaxEntIRL(variant="causal", l2=IRL_L2).fit(
-        caug.mdp, build(caug, one_hot_states(base.n_states)), aug_states, actions)
+    is_cell = (caug.base_state < model.n_cells).astype(np.float64)
+    F_cells = sp.diags_array(is_cell) @ sp.csr_array(build(caug, Fb[:, :-2]))
+    F = sp.hstack([F_cells, Fb[:, -2:][caug.base_state]], format="csr")
+    est = MaxEntIRL(variant="causal", l2=IRL_L2, ends=ends).fit(caug.mdp, F, aug_states, actions)
     world, eval_obs, adv = _augmented_world(model, regions)
-    r = np.repeat(est.reward_[:, None], model.mdp.n_actions, axis=1)  # same layout j * W + s
+    r_state = np.asarray(est.reward_, dtype=np.float64)   # same layout j * W + s
+    info = {"k": int(regions.shape[0]), "n_iter": est.n_iter_, "region_sizes": regions.sum(axis=1).tolist(),
+            "ends": ends, "step_reward": r_state, "success_reward": 0.0, "failure_reward": 0.0}
+    if ends == "absorbing":
+        s = caug.base_state
+        _payoffs(info, r_state, discount, np.flatnonzero(s == model.success_state),
+                 np.flatnonzero(s == model.failure_state))
+    r = _learner_reward(world.mdp, r_state, discount, ends)
     name = name or ("HIRL" if features == "local" else "HIRL [f; v]")
-    return ContinuousProblem(name, world.mdp, r, np.arange(world.mdp.n_states), eval_obs, adv,
-                             info={"k": int(regions.shape[0]), "n_iter": est.n_iter_,
-                                   "region_sizes": regions.sum(axis=1).tolist()})
+    return ContinuousProblem(name, world.mdp, r, np.arange(world.mdp.n_states), eval_obs, adv, info=info)
 
 
-def tsc_endpoints_problem(model: EstimatedModel, cell_regions, centres, centre_features) -> ContinuousProblem:
-    """Reward ``-||f(centre) - mu_j||^2`` to the next sub-goal on (cell, progress)."""
+def tsc_endpoints_problem(model: EstimatedModel, cell_regions, centres, centre_features, *,
+                          ends: str = "absorbing", discount: float = 0.9) -> ContinuousProblem:
+    """Reward ``-||f(centre) - mu_j||^2`` to the next sub-goal on (cell, progress).
+
+    ``ends="absorbing"`` (default): success is an absorbing outcome at its end point
+    (distance 0, paid forever) and failure one that pays the worst distance of any cell
+    forever, folded into the learner's reward with ``discount``
+    (:func:`hirl.irl.fold_absorbing`); ``ends="zero"``: both are worth 0, which makes
+    crashing at once optimal for a reward that is negative everywhere.
+    """
+    if ends not in ENDS:
+        raise ValueError(f"ends must be one of {ENDS}, got {ends!r}")
     regions = _with_success(model, cell_regions)
     k = regions.shape[0]
     mu = np.asarray(centres, dtype=np.float64)
@@ -350,9 +449,15 @@ def tsc_endpoints_problem(model: EstimatedModel, cell_regions, centres, centre_f
     r = np.zeros(world.mdp.n_states)
     cell = (s < C) & (j < k)
     r[cell] = -np.sum((F[s[cell]] - mu[j[cell]]) ** 2, axis=1)
-    r = np.repeat(r[:, None], model.mdp.n_actions, axis=1)
+    info = {"k": int(k), "ends": ends, "success_reward": 0.0, "failure_reward": 0.0}
+    if ends == "absorbing":
+        r[s == model.failure_state] = r[cell].min()
+        _payoffs(info, r, discount, np.flatnonzero(s == model.success_state),
+                 np.flatnonzero(s == model.failure_state))
+    info["step_reward"] = r.copy()
+    r = _learner_reward(world.mdp, r, discount, ends)
     return ContinuousProblem("TSC+Endpoints", world.mdp, r, np.arange(world.mdp.n_states), eval_obs, adv,
-                             info={"k": int(k)})
+                             info=info)
 
 
 # The linear grid stops at 100: libsvm's linear kernel at C = 1000 takes minutes on
@@ -540,7 +645,7 @@ def _continuous_seed(setup: ContinuousSetup, methods, seed: int, n_demos: int, s
         elif m == "IRL":
             prob = irl_problem(model, states, actions, g, H)
         elif m == "TSC+Endpoints":
-            prob = tsc_endpoints_problem(model, regions, centres, setup.centre_features())
+            prob = tsc_endpoints_problem(model, regions, centres, setup.centre_features(), discount=g)
         elif m == "HIRL":
             prob = hirl_problem(model, states, actions, regions, g, H)
         elif m == "HIRL [f; v]":

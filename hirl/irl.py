@@ -109,6 +109,7 @@ __all__ = [
     "MaxEntIRL",
     "maxent_irl",
     "one_hot_states",
+    "cell_features",
     "plain_features",
     "progress_features",
     "local_features",
@@ -919,6 +920,53 @@ class _Features:
 def one_hot_states(n_states: int) -> sp.csr_array:
     """One indicator feature per state: a sparse identity (S, S)."""
     return sp.identity(n_states, format="csr", dtype=np.float64)
+
+
+def cell_features(centres, feature_map=None, *, n_outcomes: int = 2) -> sp.csr_array:
+    """Features of a discretized model's states: its cells, then its absorbing outcomes.
+
+    Rows ``0 .. C-1`` are the cells, with the features ``feature_map`` gives their
+    centres ``centres`` (C, D); rows ``C .. C + n_outcomes - 1`` are the outcome states
+    (for :class:`hirl.discretize.EstimatedModel`: success, then failure), each with an
+    indicator column of its own, the last ``n_outcomes`` columns, and no cell feature.
+    ``feature_map`` is None (one indicator per cell: the identity, the tabular ablation),
+    a callable ``(n, D) -> (n, d)`` array or sparse matrix, or a feature map of
+    :mod:`hirl.rbf_q` (anything with ``active(x)`` and ``n_features``, e.g. tile coding,
+    whose active features give a sparse row per cell). Returns a sparse
+    ``(C + n_outcomes, d + n_outcomes)`` matrix.
+    """
+    X = np.asarray(centres, dtype=np.float64)
+    if X.ndim != 2 or X.shape[0] == 0:
+        raise ValueError(f"centres must be a non-empty (C, D) array, got shape {X.shape}")
+    if isinstance(n_outcomes, bool) or int(n_outcomes) != n_outcomes or n_outcomes < 0:
+        raise ValueError(f"n_outcomes must be a non-negative integer, got {n_outcomes!r}")
+    C = X.shape[0]
+    if feature_map is None:
+        Fc = sp.identity(C, format="csr", dtype=np.float64)
+    elif hasattr(feature_map, "active") and hasattr(feature_map, "n_features"):
+        rows, cols, vals = [], [], []
+        for i in range(C):
+            idx, val = feature_map.active(X[i])
+            rows.append(np.full(idx.size, i))
+            cols.append(idx)
+            vals.append(val)
+        Fc = sp.csr_array((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                          shape=(C, int(feature_map.n_features)))
+    elif callable(feature_map):
+        out = feature_map(X)
+        Fc = sp.csr_array(out, dtype=np.float64) if sp.issparse(out) else sp.csr_array(
+            np.asarray(out, dtype=np.float64))
+        if Fc.ndim != 2 or Fc.shape[0] != C:
+            raise ValueError(f"feature_map returned shape {Fc.shape}, expected ({C}, d)")
+    else:
+        raise TypeError("feature_map must be None, a callable or a feature map with active() and n_features")
+    Fc.sum_duplicates()
+    if not np.all(np.isfinite(Fc.data)):
+        raise ValueError("feature_map returned NaN or infinite values")
+    k = int(n_outcomes)
+    top = sp.hstack([Fc, sp.csr_array((C, k))], format="csr")
+    bottom = sp.hstack([sp.csr_array((k, Fc.shape[1])), sp.identity(k, format="csr")], format="csr")
+    return sp.csr_array(sp.vstack([top, bottom], format="csr"))
 
 
 def _base(aug, base_features):

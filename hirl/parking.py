@@ -409,7 +409,8 @@ class ParkingCondition:
         observation "FO" (x, y, theta, v) or "PO" (x, y, theta).
     svm : (observation, kernel) -> (n_seeds,) success rates of the direct policy
         learners (one fresh demonstration set per seed).
-    rewards : method -> (reward, success_reward, advance) handed to the learner.
+    rewards : method -> (reward, success_reward, advance, failure_reward) handed to the
+        learner (a learned reward's outcomes are paid as its MaxEnt model values them).
     demos : the demonstrations the rewards were learned from.
     tsc : the fitted :class:`hirl.segmentation.TransitionStateClustering` (None if no
         method needed it). regions : (k, C) bool sub-goal cells, the success set last.
@@ -484,7 +485,7 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
     demos, tsc, regions, fit_seconds = [], None, None, {}
     rewards = {}
     if "RL" in methods:
-        rewards["RL"] = (None, 1.0, None)
+        rewards["RL"] = (None, 1.0, None, 0.0)
     if learned:
         demos = demonstrate(n_demos, seed=demo_seed, gap=gap, noise=noise)
         if model is None:
@@ -497,7 +498,8 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
             t0 = time.perf_counter()
             irl = HC.irl_problem(model, st, ac, discount, irl_horizon)
             fit_seconds["IRL"] = time.perf_counter() - t0
-            rewards["IRL"] = (irl.reward[:C, 0], 0.0, None)
+            rewards["IRL"] = (irl.info["step_reward"][:C], irl.info["success_reward"], None,
+                              irl.info["failure_reward"])
         if "TSC+Endpoints" in methods or "HIRL" in methods:
             tsc, R_full, centres = HC.learned_regions(setup, demos, random_state=demo_seed)
             # the same regions for every speed: membership of the (x, y, theta) sub-cell
@@ -507,26 +509,30 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
             regions = R_po[:, po_map]
             adv = region_advance(regions)                 # (k + 1, C)
             P = adv.shape[0]
-            table = lambda r: np.stack([r[j * W: j * W + C, 0] for j in range(P)])
+            table = lambda r: np.stack([r[j * W: j * W + C] for j in range(P)])
+            paid = lambda p: (table(p.info["step_reward"]), p.info["success_reward"], adv,
+                              p.info["failure_reward"])
             if "TSC+Endpoints" in methods:
-                tsce = HC.tsc_endpoints_problem(model, regions, centres, setup.centre_features())
-                rewards["TSC+Endpoints"] = (table(tsce.reward), 0.0, adv)
+                tsce = HC.tsc_endpoints_problem(model, regions, centres, setup.centre_features(),
+                                                discount=discount)
+                rewards["TSC+Endpoints"] = paid(tsce)
             if "HIRL" in methods:
                 t0 = time.perf_counter()
                 hirl = HC.hirl_problem(model, st, ac, regions, discount, irl_horizon)
                 fit_seconds["HIRL"] = time.perf_counter() - t0
-                rewards["HIRL"] = (table(hirl.reward), 0.0, adv)
+                rewards["HIRL"] = paid(hirl)
         rewards = {m: rewards[m] for m in methods}
     dom = parking_domain(sim)
     runs = {}
     for o in observations:
         base = np.arange(C) if o == "FO" else po_map
         L0 = int(base.max()) + 1
-        for m, (r, succ, a) in rewards.items():
+        for m, (r, succ, a, fail) in rewards.items():
             P_m = 1 if a is None else a.shape[0]
             obs = np.arange(P_m)[:, None] * L0 + base[None, :]
             runs[o, m] = simulated_q_learning(
-                dom, disc, seeds=seeds, episodes=episodes, reward=r, success_reward=succ, advance=a,
+                dom, disc, seeds=seeds, episodes=episodes, reward=r, success_reward=succ,
+                failure_reward=fail, advance=a,
                 observation=obs if a is not None else obs[0], epsilon=epsilon, learning_rate=learning_rate,
                 discount=discount, eval_every=eval_every, eval_episodes=eval_episodes, eval_seed=eval_seed)
             if not keep_q:

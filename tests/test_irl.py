@@ -9,7 +9,7 @@ from scipy.special import logsumexp
 
 from hirl.augment import augment_mdp, grid_cell_mdp
 from hirl.envs import GridWorldEnv
-from hirl.irl import (MaxEntIRL, expected_state_visitation, fold_absorbing, local_features,
+from hirl.irl import (MaxEntIRL, cell_features, expected_state_visitation, fold_absorbing, local_features,
                       log_likelihood, logsumexp_rows, one_hot_states, plain_features,
                       planned_outcomes, progress_features, soft_policy, soft_values)
 from hirl.maxent_checks import (as_arrays, brute_force_maxent, causal_by_hand, cliff_corridor,
@@ -467,3 +467,36 @@ def test_long_horizon_passes_equal_a_plain_recursion(variant):
             D[t + 1] = np.einsum("sa,sax->x", rho, P)
     np.testing.assert_allclose(expected_state_visitation(mdp, r, variant=variant, per_step=True), D,
                                atol=1e-12)
+
+
+def test_cell_features_put_the_cells_first_and_one_indicator_per_outcome_last():
+    centres = np.array([[0.0, 0.0], [0.5, 0.0], [1.0, 1.0]])
+    np.testing.assert_array_equal(cell_features(centres).toarray(), np.eye(5))  # the tabular ablation
+    F = cell_features(centres, lambda X: np.c_[X, X.sum(axis=1)]).toarray()
+    expected = np.zeros((5, 5))
+    expected[:3, :3] = np.c_[centres, centres.sum(axis=1)]
+    expected[3, 3] = expected[4, 4] = 1.0
+    np.testing.assert_array_equal(F, expected)
+
+    class TwoBins:  # a feature map with active(): which half of [0, 1] x falls in
+        n_features = 2
+
+        def active(self, x):
+            return np.array([int(x[0] >= 0.5)]), np.array([1.0])
+
+    F = cell_features(centres, TwoBins(), n_outcomes=1).toarray()
+    np.testing.assert_array_equal(F, [[1, 0, 0], [0, 1, 0], [0, 1, 0], [0, 0, 1]])
+    with pytest.raises(ValueError, match="feature_map returned shape"):
+        cell_features(centres, lambda X: np.ones((2, 2)))
+    with pytest.raises(TypeError, match="feature_map"):
+        cell_features(centres, "tiles")
+
+
+def test_bad_ends_are_named():
+    mdp, succ, fail, st, ac = _cliff_demos(n=3)
+    with pytest.raises(ValueError, match="ends must be one of"):
+        MaxEntIRL(ends="forever").fit(mdp, one_hot_states(mdp.n_states), st, ac)
+    with pytest.raises(ValueError, match="needs a discount < 1"):
+        log_likelihood(mdp.with_horizon(30, 1.0), np.zeros(mdp.n_states), st, ac, ends="absorbing")
+    with pytest.raises(ValueError, match="every success state must be terminal"):
+        planned_outcomes(mdp, np.zeros(mdp.n_states), [0], discount=0.9, horizon=5)
