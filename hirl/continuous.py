@@ -609,12 +609,14 @@ def _sub_seed(seed: int, stream: int) -> int:
 
 
 def planned_success(problem: ContinuousProblem, setup: ContinuousSetup, discount: float, eval_episodes: int,
-                    eval_seed: int) -> float:
+                    eval_seed: int, *, outcomes: bool = False):
     """Real-simulator success of the optimal policy of the problem's reward on its model.
 
     Value iteration with the learner's discount on the learner's world: what Q-learning
     would find if it converged, so a failure here is the reward's (or the model's), not
-    the learner's (REPRODUCTION.md, section 7).
+    the learner's (REPRODUCTION.md, section 7). With ``outcomes`` returns
+    ``{"success", "failure", "timeout", "mean_steps"}`` (rates over the episodes, and the
+    mean episode length) instead: whether a policy that does not succeed crashes or hovers.
     """
     from .mdp import value_iteration
 
@@ -624,7 +626,12 @@ def planned_success(problem: ContinuousProblem, setup: ContinuousSetup, discount
         raise ValueError("planning needs a fully observed problem (identity observation)")
     ev = RolloutEvaluator(setup.domain, setup.discretizer, episodes=eval_episodes, seed=eval_seed,
                           observation=problem.eval_observation, advance=problem.advance)
-    return float(ev(Q[None])[0])
+    if not outcomes:
+        return float(ev(Q[None])[0])
+    res = ev.rollout(Q.argmax(axis=1)[None])
+    succ, fail = np.asarray(res.success[0], dtype=bool), np.asarray(res.failure[0], dtype=bool)
+    return {"success": float(succ.mean()), "failure": float(fail.mean()),
+            "timeout": float(np.mean(~succ & ~fail)), "mean_steps": float(np.mean(res.steps[0]))}
 
 
 def _continuous_seed(setup: ContinuousSetup, methods, seed: int, n_demos: int, settings: QLearningSettings,

@@ -231,6 +231,8 @@ def test_planned_success_of_the_true_reward_matches_value_iteration_policy(setup
     _, Q, _ = value_iteration(model.mdp.with_horizon(None, 0.99), model.reward)
     ev = RolloutEvaluator(setup.domain, setup.discretizer, episodes=20, seed=3)
     assert v == float(ev(Q[None])[0])
+    out = C.planned_success(prob, setup, 0.99, 20, 3, outcomes=True)
+    assert out["success"] == v and out["success"] + out["failure"] + out["timeout"] == pytest.approx(1.0)
     # the runner records it per method when asked
     res = C.run_continuous_experiment(setup, ["RL", "SVM (linear)"], n_seeds=1, n_demos=2,
                                       settings=QLearningSettings(episodes=20, eval_every=20, discount=0.99),
