@@ -351,16 +351,20 @@ def _learner_reward(mdp: TabularMDP, r_state: np.ndarray, discount: float, ends:
 
 
 def irl_problem(model: EstimatedModel, states, actions, discount: float, horizon: int, *,
-                ends: str = "absorbing", base_features=None) -> ContinuousProblem:
+                ends: str = "zero", base_features=None) -> ContinuousProblem:
     """Causal MaxEnt IRL over the model's states.
 
     ``base_features`` (W, d): None is one indicator per state (the default); any other
     matrix ends with the success and failure indicators (:func:`hirl.irl.cell_features`).
-    ``ends="absorbing"`` (default): success and failure are absorbing outcomes whose
-    rewards the fit learns, and the learner's reward is :func:`hirl.irl.fold_absorbing`
-    of it (``info`` holds the per-step ``step_reward`` (W,) and the ``success_reward`` and
+    ``ends="absorbing"``: success and failure are absorbing outcomes whose rewards the
+    fit learns, and the learner's reward is :func:`hirl.irl.fold_absorbing` of it
+    (``info`` holds the per-step ``step_reward`` (W,) and the ``success_reward`` and
     ``failure_reward`` a simulator learner pays on the step that ends the episode);
-    ``ends="zero"``: both are worth 0 (the first version, an ablation).
+    ``ends="zero"`` (default): both are worth 0. The default stays "zero" because on
+    parking (demonstration seed 0, a development seed) "absorbing" planned no better:
+    the failure's learned reward came out positive (demonstrated actions that the
+    estimated model says may crash make crashing look chosen), and every learned
+    reward's optimum crashed.
     """
     if ends not in ENDS:
         raise ValueError(f"ends must be one of {ENDS}, got {ends!r}")
@@ -386,7 +390,7 @@ def _augmented_world(model: EstimatedModel, regions):
 
 
 def hirl_problem(model: EstimatedModel, states, actions, cell_regions, discount: float, horizon: int,
-                 features: str = "local", name: str | None = None, *, ends: str = "absorbing",
+                 features: str = "local", name: str | None = None, *, ends: str = "zero",
                  base_features=None) -> ContinuousProblem:
     """MaxEnt IRL over (model state, progress) with the regions ``cell_regions`` (k, C)
     followed by the success state.
@@ -426,14 +430,14 @@ def hirl_problem(model: EstimatedModel, states, actions, cell_regions, discount:
 
 
 def tsc_endpoints_problem(model: EstimatedModel, cell_regions, centres, centre_features, *,
-                          ends: str = "absorbing", discount: float = 0.9) -> ContinuousProblem:
+                          ends: str = "zero", discount: float = 0.9) -> ContinuousProblem:
     """Reward ``-||f(centre) - mu_j||^2`` to the next sub-goal on (cell, progress).
 
-    ``ends="absorbing"`` (default): success is an absorbing outcome at its end point
+    ``ends="absorbing"``: success is an absorbing outcome at its end point
     (distance 0, paid forever) and failure one that pays the worst distance of any cell
     forever, folded into the learner's reward with ``discount``
-    (:func:`hirl.irl.fold_absorbing`); ``ends="zero"``: both are worth 0, which makes
-    crashing at once optimal for a reward that is negative everywhere.
+    (:func:`hirl.irl.fold_absorbing`); ``ends="zero"`` (default): both are worth 0, which
+    makes crashing at once optimal for a reward that is negative everywhere.
     """
     if ends not in ENDS:
         raise ValueError(f"ends must be one of {ENDS}, got {ends!r}")
