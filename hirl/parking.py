@@ -456,7 +456,8 @@ class ParkingCondition:
         "FO" (x, y, theta, v) or "PO" (x, y, theta).
     svm : (observation, kernel) -> (n_seeds,) success rates of the direct policy
         learners (one fresh demonstration set per seed).
-    rewards : method -> (reward, success_reward, advance, failure_reward) handed to the learner.
+    rewards : method -> (reward, success_reward, advance, failure_reward) handed to the
+        learner (a learned reward's outcomes are paid as its MaxEnt model values them).
     problems : method -> :class:`hirl.continuous.ContinuousProblem` of the reward on the
         estimated model (for :func:`hirl.continuous.planned_success`); empty without a model.
     setup : the :class:`hirl.continuous.ContinuousSetup` (None without a model).
@@ -597,7 +598,8 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
             t0 = time.perf_counter()
             irl = HC.irl_problem(model, st, ac, discount, irl_horizon)
             fit_seconds["IRL"] = time.perf_counter() - t0
-            rewards["IRL"] = (irl.reward[:C, 0], 0.0, None, 0.0)
+            rewards["IRL"] = (irl.info["step_reward"][:C], irl.info["success_reward"], None,
+                              irl.info["failure_reward"])
             problems["IRL"] = irl
         if "TSC+Endpoints" in methods or "HIRL" in methods:
             tsc, R_full, centres = HC.learned_regions(setup, demos, random_state=demo_seed)
@@ -608,16 +610,19 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
             regions = R_po[:, po_map]
             adv = region_advance(regions)                 # (k + 1, C)
             P = adv.shape[0]
-            table = lambda r: np.stack([r[j * W: j * W + C, 0] for j in range(P)])  # noqa: E731
+            table = lambda r: np.stack([r[j * W: j * W + C] for j in range(P)])  # noqa: E731
+            paid = lambda p: (table(p.info["step_reward"]), p.info["success_reward"], adv,  # noqa: E731
+                              p.info["failure_reward"])
             if "TSC+Endpoints" in methods:
-                tsce = HC.tsc_endpoints_problem(model, regions, centres, setup.centre_features())
-                rewards["TSC+Endpoints"] = (table(tsce.reward), 0.0, adv, 0.0)
+                tsce = HC.tsc_endpoints_problem(model, regions, centres, setup.centre_features(),
+                                                discount=discount)
+                rewards["TSC+Endpoints"] = paid(tsce)
                 problems["TSC+Endpoints"] = tsce
             if "HIRL" in methods:
                 t0 = time.perf_counter()
                 hirl = HC.hirl_problem(model, st, ac, regions, discount, irl_horizon)
                 fit_seconds["HIRL"] = time.perf_counter() - t0
-                rewards["HIRL"] = (table(hirl.reward), 0.0, adv, 0.0)
+                rewards["HIRL"] = paid(hirl)
                 problems["HIRL"] = hirl
     rewards = {m: rewards[m] for m in methods}
     dom = parking_domain(sim)
