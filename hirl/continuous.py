@@ -72,6 +72,7 @@ __all__ = [
     "with_demonstrations", "subgoal_regions", "region_advance", "learned_regions",
     "rl_problem", "irl_problem", "tsc_endpoints_problem", "hirl_problem", "svm_problem",
     "cell_clone_policy", "rollout_policy", "run_problem", "planned_success", "run_continuous_experiment", "IRL_L2", "SVM_C_GRID",
+    "acrobot_domain",
 ]
 
 CONTINUOUS_METHODS = ["RL", "IRL", "TSC+Endpoints", "HIRL", "HIRL [f; v]", "Oracle",
@@ -606,3 +607,21 @@ def run_continuous_experiment(setup: ContinuousSetup, methods=None, n_seeds: int
     curves = {m: np.vstack([r[0][m] for r in results]) for m in methods}
     info = {m: [r[2][m] for r in results] for m in methods}
     return ExperimentResult(setup.name, curves, checks, seeds, 1.0, info, [r[3] for r in results])
+
+
+# --- compiled domains for the in-simulator learners -----------------------------------
+
+def acrobot_domain(simulator) -> "CompiledDomain":
+    """:class:`hirl.simulated_rl.CompiledDomain` of a :class:`hirl.envs.acrobot.AcrobotSimulator`.
+
+    Its step is :func:`hirl.envs.acrobot.domain_step`, the kernel the simulator itself
+    steps through, so the learners, the rollout evaluators and the model estimate share
+    the dynamics bit for bit; the coordinates are the raw state.
+    """
+    from .envs.acrobot import AcrobotSimulator, domain_coordinates, domain_step
+    from .simulated_rl import CompiledDomain
+
+    if not isinstance(simulator, AcrobotSimulator):
+        raise TypeError(f"acrobot_domain needs an AcrobotSimulator, got {type(simulator).__name__}")
+    return CompiledDomain(domain_step, domain_coordinates, simulator.params, simulator.n_actions,
+                          simulator.max_steps, 4, simulator.reset_batch, simulator)

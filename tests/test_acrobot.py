@@ -310,3 +310,104 @@ def test_features_and_known_regions():
     assert R.shape == (3, 3)
     # tip heights 2, -2, 0 against 0.7, 0.75, 0.8
     assert R[:, 0].all() and not R[:, 1].any() and not R[:, 2].any()
+
+
+# --- the compiled domain of the in-simulator learners ---------------------------------
+
+from hirl.continuous import acrobot_domain  # noqa: E402
+from hirl.envs.acrobot import domain_coordinates, domain_params, domain_step, noise_streams  # noqa: E402
+from hirl.streams import next_uniform  # noqa: E402
+
+
+def _kernel_trajectory(s0, actions, draws, noise):
+    """States and statuses of domain_step along ``actions`` with noise draws ``draws`` in [0, 1)."""
+    p = domain_params(noise)
+    s, out = np.array(s0, dtype=np.float64), np.empty(4)
+    S, status = [s.copy()], []
+    for a, u in zip(actions, draws):
+        st = domain_step(s, int(a), float(u), p, out)
+        s = out.copy()
+        S.append(s)
+        status.append(st)
+        if st:
+            break
+    return np.array(S), status
+
+
+@pytest.mark.parametrize("noise", [0.0, 0.2, 1.0])
+def test_compiled_step_is_the_batched_env_bit_for_bit(noise):
+    """Same seeds and actions: domain_step fed the env generator's doubles is BatchedAcrobot exactly."""
+    for seed in (0, 3, 8):
+        batch = BatchedAcrobot(1, noise=noise, max_steps=600)
+        S0 = batch.reset(seed=[seed])
+        twin = seeding.np_random(seed)[0]  # the generator of AcrobotEnv.reset(seed=seed)
+        start = twin.uniform(-0.1, 0.1, size=4).astype(np.float32).astype(np.float64)
+        np.testing.assert_array_equal(S0[0], start)
+        acts = np.random.default_rng(seed + 100).integers(0, 3, 600)
+        # noise draws: one double per step (uniform(-noise, noise) scales exactly this double)
+        draws = twin.random(600) if noise > 0 else np.zeros(600)
+        traj, status = _kernel_trajectory(start, acts, draws, noise)
+        ref = [S0[0].copy()]
+        for a in acts[: len(traj) - 1]:
+            S, r, te, _ = batch.step(np.array([a]))
+            ref.append(S[0].copy())
+            assert bool(te[0]) == bool(status[len(ref) - 2] == 1)
+        np.testing.assert_array_equal(traj, np.array(ref))
+
+
+@pytest.mark.parametrize("noise", [0.0, 0.2])
+def test_compiled_step_follows_the_gymnasium_env(noise):
+    """Against AcrobotEnv itself (numpy's RK4): the same trajectory to rounding (1e-9 over 600 steps)."""
+    env = AcrobotEnv(noise=noise)
+    _, info = env.reset(seed=4)
+    twin = seeding.np_random(4)[0]
+    twin.uniform(-0.1, 0.1, size=4)
+    acts = np.random.default_rng(9).integers(0, 3, 600)
+    draws = twin.random(600) if noise > 0 else np.zeros(600)
+    traj, status = _kernel_trajectory(info["state"], acts, draws, noise)
+    for t, a in enumerate(acts[: len(traj) - 1]):
+        _, r, te, _, info = env.step(int(a))
+        np.testing.assert_allclose(traj[t + 1], info["state"], rtol=0, atol=1e-9)
+        assert te == (status[t] == 1) and r == float(status[t] == 1)
+
+
+def test_simulator_steps_through_the_kernel_with_generators_and_streams():
+    sim = AcrobotSimulator(noise=0.5)
+    S = np.random.default_rng(0).uniform(-3, 3, size=(50, 4))
+    A = np.random.default_rng(1).integers(0, 3, 50)
+    # generator path = the old arithmetic TORQUES[a] + rng.uniform(-noise, noise), bit for bit
+    nxt, ok, bad = sim.step_batch(S, A, np.random.default_rng(7))
+    torque = TORQUES[A] + np.random.default_rng(7).uniform(-0.5, 0.5, size=50)
+    np.testing.assert_array_equal(nxt, step_batch(S, torque))
+    np.testing.assert_array_equal(ok, tip_height(nxt) > 1.0)
+    assert not bad.any()
+    # stream path: one splitmix64 double per pendulum and step, advanced in place
+    streams = noise_streams(np.arange(50))
+    copy = streams.copy()
+    nxt2, _, _ = sim.step_batch(S, A, streams)
+    u = np.array([next_uniform(copy, i) for i in range(50)])
+    np.testing.assert_array_equal(streams, copy)
+    np.testing.assert_array_equal(nxt2, step_batch(S, TORQUES[A] + (-0.5 + 1.0 * u)))
+    with pytest.raises(ValueError, match="uint64 array of 50 noise streams"):
+        sim.step_batch(S, A, streams[:3])
+    with pytest.raises(ValueError, match="noise stream seeds must be integers"):
+        noise_streams([0.5])
+
+
+def test_compiled_domain_protocol():
+    sim = AcrobotSimulator(noise=0.3, max_steps=700)
+    dom = acrobot_domain(sim)
+    assert (dom.n_actions, dom.max_steps, dom.coord_dim) == (3, 700, 4)
+    np.testing.assert_array_equal(dom.params, [0.3, 1.0])
+    x = np.empty(4)
+    s = np.array([0.1, -0.2, 0.3, -0.4])
+    domain_coordinates(s, dom.params, x)
+    np.testing.assert_array_equal(x, sim.coordinates(s[None])[0])
+    # the bar test: straight up succeeds, hanging down does not (no failure outcome)
+    out = np.empty(4)
+    assert domain_step(np.array([np.pi, 0, 0, 0.0]), 1, 0.5, dom.params, out) == 1
+    assert domain_step(np.zeros(4), 1, 0.5, dom.params, out) == 0
+    with pytest.raises(TypeError, match="needs an AcrobotSimulator"):
+        acrobot_domain(object())
+    with pytest.raises(ValueError, match="noise must lie in"):
+        domain_params(2.0)

@@ -9,8 +9,12 @@ Three things live here:
   step for step);
 - :func:`swing_up_action` and :func:`demonstrations`, an energy-pumping
   demonstrator;
-- :class:`AcrobotSimulator` (the batch-domain protocol of :mod:`hirl.discretize`)
-  and :func:`acrobot_setup`, the tabular representation the chapter learns on.
+- :func:`domain_step` and :func:`domain_coordinates`, the kernels of the compiled
+  domain the in-simulator learners step (one env step of one pendulum from a noise
+  draw ``u`` in [0, 1), the protocol of :class:`hirl.simulated_rl.CompiledDomain`);
+- :class:`AcrobotSimulator` (the batch-domain protocol of :mod:`hirl.discretize`,
+  stepping through :func:`domain_step`) and :func:`acrobot_setup`, the tabular
+  representation the chapter's models and rewards are built on.
 """
 
 from __future__ import annotations
@@ -23,12 +27,18 @@ import numpy as np
 from gymnasium.envs.classic_control.acrobot import AcrobotEnv as _GymAcrobotEnv
 from gymnasium.utils import seeding
 
+from ..streams import next_uniform, seed_streams
+
 __all__ = [
     "AcrobotEnv",
     "AcrobotSimulator",
     "BatchedAcrobot",
     "Demonstration",
     "step_batch",
+    "domain_step",
+    "domain_coordinates",
+    "domain_params",
+    "noise_streams",
     "tip_height",
     "observation",
     "swing_up_action",
@@ -170,6 +180,74 @@ def step_batch(states, torques, dt: float = DT) -> np.ndarray:
         raise ValueError(f"states must have shape (B, 4), got {np.shape(states)}")
     u = np.ascontiguousarray(np.broadcast_to(np.asarray(torques, dtype=np.float64), (s.shape[0],)))
     return _step_batch(s, u, float(dt), np.empty_like(s))
+
+
+# --- the compiled domain: one pendulum, one noise draw per step -------------------
+# The learners' inner loops (hirl.simulated_rl, hirl.rbf_q) step a domain through
+# ``step(s, a, u, params, out) -> status`` with ``u`` uniform in [0, 1); the
+# simulator below steps through the same kernel, so learner, evaluator and model
+# see the same dynamics bit for bit.
+
+#: Layout of the parameter vector of :func:`domain_step`.
+_P_NOISE, _P_TARGET = 0, 1
+_TORQUES_C = np.array(_G.AVAIL_TORQUE, dtype=np.float64)  # a constant inside the kernels
+
+
+def domain_params(noise: float = NOISE) -> np.ndarray:
+    """The parameter vector of :func:`domain_step`: (noise half-width [N m], bar height [m])."""
+    return np.array([_check_noise(noise), TARGET_HEIGHT], dtype=np.float64)
+
+
+@nb.njit(cache=True)
+def domain_step(s, a, u, p, out):
+    """One env step of one pendulum: ``out`` = next state; returns 1 on success, else 0.
+
+    The torque noise is ``U(-noise, noise)`` computed from ``u`` as numpy's
+    ``Generator.uniform`` computes it from its double (``low + (high - low) u``),
+    so ``u = rng.random()`` reproduces ``rng.uniform(-noise, noise)`` exactly.
+    There is no failure outcome (status 2): an episode fails only by its cap.
+    """
+    noise = p[_P_NOISE]
+    torque = _TORQUES_C[a]
+    if noise > 0.0:
+        torque = torque + (-noise + (noise - -noise) * u)
+    n0, n1, n2, n3 = _step_one(s[0], s[1], s[2], s[3], torque, DT)
+    out[0] = n0
+    out[1] = n1
+    out[2] = n2
+    out[3] = n3
+    if -math.cos(n0) - math.cos(n1 + n0) > p[_P_TARGET]:  # gymnasium's _terminal, same order
+        return 1
+    return 0
+
+
+@nb.njit(cache=True)
+def domain_coordinates(s, p, out):
+    """What the learners' features and cells read: the raw state (theta1, theta2, dtheta1, dtheta2)."""
+    out[0] = s[0]
+    out[1] = s[1]
+    out[2] = s[2]
+    out[3] = s[3]
+
+
+@nb.njit(cache=True)
+def _domain_step_draws(S, A, U, p, out, status):
+    for i in range(S.shape[0]):
+        status[i] = domain_step(S[i], A[i], U[i], p, out[i])
+
+
+@nb.njit(cache=True)
+def _domain_step_streams(S, A, streams, p, out, status):
+    for i in range(S.shape[0]):
+        status[i] = domain_step(S[i], A[i], next_uniform(streams, i), p, out[i])
+
+
+def noise_streams(seeds) -> np.ndarray:
+    """Per-pendulum noise streams (uint64 splitmix64 states of :mod:`hirl.streams`) from integer seeds."""
+    seeds = np.atleast_1d(np.asarray(seeds))
+    if seeds.dtype.kind not in "iu":
+        raise ValueError("noise stream seeds must be integers")
+    return seed_streams(seeds)
 
 
 def tip_height(states) -> np.ndarray:
@@ -521,7 +599,8 @@ class AcrobotSimulator:
     - :meth:`reset_batch` draws gymnasium's start (each variable uniform in
       [-0.1, 0.1], stored in float32 as gymnasium does);
     - :meth:`step_batch` adds ``U(-noise, noise)`` N m to each torque, one draw per
-      pendulum from the given generator, and integrates with :func:`step_batch`;
+      pendulum from the given generator or noise stream, and integrates with
+      :func:`domain_step` (the kernel the compiled learners step);
       success = tip height above :data:`TARGET_HEIGHT`; there is no failure state
       (an episode only fails by running out of its ``max_steps``).
 
@@ -545,6 +624,7 @@ class AcrobotSimulator:
     def __init__(self, noise: float = NOISE, max_steps: int = MAX_STEPS):
         self.noise = _check_noise(noise)
         self.max_steps = _check_max_steps(max_steps)
+        self.params = domain_params(self.noise)
 
     def __repr__(self):
         return f"AcrobotSimulator(noise={self.noise}, max_steps={self.max_steps})"
@@ -557,8 +637,15 @@ class AcrobotSimulator:
         return rng.uniform(-0.1, 0.1, size=(int(n), 4)).astype(np.float32).astype(np.float64)
 
     def step_batch(self, states, actions, rng):
-        """One step of every pendulum: ``(next_states (n, 4), success (n,), failure (n,))``."""
-        s = np.asarray(states, dtype=np.float64)
+        """One step of every pendulum: ``(next_states (n, 4), success (n,), failure (n,))``.
+
+        ``rng`` is a ``numpy.random.Generator`` (one ``uniform(-noise, noise)`` per
+        pendulum and step, none without noise: the env's draws) or a uint64 array
+        (n,) of per-pendulum streams from :meth:`noise_streams`, advanced in place
+        (one uniform per step, as the compiled learners draw). Both go through
+        :func:`domain_step`.
+        """
+        s = np.ascontiguousarray(states, dtype=np.float64)
         if s.ndim != 2 or s.shape[1] != 4:
             raise ValueError(f"states must have shape (n, 4), got {s.shape}")
         a = np.asarray(actions)
@@ -566,12 +653,25 @@ class AcrobotSimulator:
             raise ValueError(f"actions must be an integer array of shape ({s.shape[0]},)")
         if a.size and (a.min() < 0 or a.max() > 2):
             raise ValueError("actions must lie in {0, 1, 2}")
-        torque = TORQUES[a]
-        if self.noise > 0:
-            torque = torque + rng.uniform(-self.noise, self.noise, size=s.shape[0])
-        nxt = step_batch(s, torque)
-        success = tip_height(nxt) > TARGET_HEIGHT
-        return nxt, success, np.zeros(s.shape[0], dtype=bool)
+        a = np.ascontiguousarray(a, dtype=np.int64)
+        n = s.shape[0]
+        out = np.empty_like(s)
+        status = np.empty(n, dtype=np.int8)
+        if isinstance(rng, np.random.Generator):
+            # rng.random(n) is the double rng.uniform(-noise, noise, n) scales (tested)
+            u = rng.random(n) if self.noise > 0 else np.zeros(n)
+            _domain_step_draws(s, a, u, self.params, out, status)
+        else:
+            if not (isinstance(rng, np.ndarray) and rng.dtype == np.uint64 and rng.shape == (n,)):
+                raise ValueError(f"rng must be a numpy Generator or a uint64 array of {n} noise streams "
+                                 "(noise_streams)")
+            _domain_step_streams(s, a, rng, self.params, out, status)
+        return out, status == 1, np.zeros(n, dtype=bool)
+
+    @staticmethod
+    def noise_streams(seeds) -> np.ndarray:
+        """Per-pendulum noise streams for :meth:`step_batch` (see :func:`noise_streams`)."""
+        return noise_streams(seeds)
 
     @staticmethod
     def coordinates(states) -> np.ndarray:
