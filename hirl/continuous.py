@@ -362,7 +362,8 @@ def tsc_endpoints_problem(model: EstimatedModel, cell_regions, centres, centre_f
 SVM_C_GRID = {"linear": (0.01, 0.1, 1.0, 10.0, 100.0), "rbf": (0.01, 0.1, 1.0, 10.0, 100.0, 1000.0)}
 
 
-def svm_problem(demos, featurize, kernel: str = "linear", C="cv", random_state=None) -> ContinuousProblem:
+def svm_problem(demos, featurize, kernel: str = "linear", C="cv", random_state=None, c_grid=None,
+                n_folds: int = 5) -> ContinuousProblem:
     """Direct policy learning: ``SVC`` on standardized features of the demonstrated states.
 
     ``C`` is the SVM's regularization, a positive number or ``"cv"`` (default): chosen
@@ -371,7 +372,8 @@ def svm_problem(demos, featurize, kernel: str = "linear", C="cv", random_state=N
     smaller C. A fixed ``C = 1`` underfits a closed-loop controller: on 5 noiseless
     parking demonstrations it copies 86% of the actions and never parks, where
     ``C = 100`` copies 99% and always parks, so the baseline would be a straw man.
-    The chosen value is in ``info["C"]``.
+    The chosen value is in ``info["C"]``. ``c_grid`` replaces the kernel's grid and
+    ``n_folds`` the number of folds (the cost of the search is their product).
     """
     from sklearn.model_selection import GridSearchCV, GroupKFold
     from sklearn.pipeline import make_pipeline
@@ -388,6 +390,11 @@ def svm_problem(demos, featurize, kernel: str = "linear", C="cv", random_state=N
             raise ValueError("C='cv' holds out whole demonstrations and needs at least 2; pass a number")
     elif isinstance(C, bool) or not np.isfinite(C) or C <= 0:
         raise ValueError(f"C must be a positive number or 'cv', got {C!r}")
+    grid = SVM_C_GRID[kernel] if c_grid is None else tuple(float(c) for c in c_grid)
+    if not grid or any(not np.isfinite(c) or c <= 0 for c in grid):
+        raise ValueError(f"c_grid must be a non-empty sequence of positive numbers, got {c_grid!r}")
+    if isinstance(n_folds, bool) or not isinstance(n_folds, (int, np.integer)) or n_folds < 2:
+        raise ValueError(f"n_folds must be an integer >= 2, got {n_folds!r}")
     parts = [np.asarray(featurize(np.asarray(d.states)[:-1]), dtype=np.float64) for d in demos]
     X = np.vstack(parts)
     y = np.concatenate([np.asarray(d.actions, dtype=np.int64) for d in demos])
@@ -398,8 +405,8 @@ def svm_problem(demos, featurize, kernel: str = "linear", C="cv", random_state=N
         return ContinuousProblem(name, None, None, None, policy=_ConstantPolicy(a0))
     pipe = make_pipeline(StandardScaler(), SVC(kernel=kernel, random_state=random_state))
     if C == "cv":
-        search = GridSearchCV(pipe, {"svc__C": list(SVM_C_GRID[kernel])},
-                              cv=GroupKFold(n_splits=min(5, len(parts))),
+        search = GridSearchCV(pipe, {"svc__C": list(grid)},
+                              cv=GroupKFold(n_splits=min(int(n_folds), len(parts))),
                               scoring="accuracy", error_score=0.0)
         clf = search.fit(X, y, groups=groups).best_estimator_
     else:
@@ -625,3 +632,267 @@ def acrobot_domain(simulator) -> "CompiledDomain":
         raise TypeError(f"acrobot_domain needs an AcrobotSimulator, got {type(simulator).__name__}")
     return CompiledDomain(domain_step, domain_coordinates, simulator.params, simulator.n_actions,
                           simulator.max_steps, 4, simulator.reset_batch, simulator)
+
+
+# --- the methods with an in-simulator learner ---------------------------------------
+# The rewards are built as above (on the estimated model: MaxEnt needs a finite MDP),
+# but the policy is learned by linear Q-learning stepping the real simulator; the
+# model only serves the fits and the planned-success check of every reward.
+
+SIMULATED_METHODS = ["RL", "RL (success)", "IRL", "TSC+Endpoints", "HIRL", "Oracle",
+                     "SVM (linear)", "SVM (RBF)"]
+
+
+@dataclass(frozen=True, eq=False)
+class SimulatedLearner:
+    """Epsilon-greedy linear Q-learning in the simulator (:func:`hirl.rbf_q.rbf_q_learning`).
+
+    features : the feature map over the compiled domain's coordinates.
+    episodes, eval_every, eval_episodes : learning episodes per replication, the
+        greedy policy scored every this many episodes on this many simulator episodes.
+    epsilon, learning_rate, discount : the usual.
+    name : how the chapter names it.
+    """
+
+    features: Any
+    episodes: int
+    eval_every: int
+    eval_episodes: int
+    epsilon: float = 0.2
+    learning_rate: float = 0.1
+    discount: float = 0.99
+    name: str = "linear Q-learning"
+
+    def __post_init__(self):
+        for k in ("episodes", "eval_every", "eval_episodes"):
+            v = getattr(self, k)
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
+                raise ValueError(f"{k} must be a positive integer, got {v!r}")
+
+    def run(self, domain, seeds, *, eval_seed: int, reward=None, success_reward: float = 1.0,
+            failure_reward: float = 0.0, discretizer=None, advance=None, q_init: float = 0.0):
+        """Learn with one independent learner per seed; returns the learner's result."""
+        from .rbf_q import rbf_q_learning
+
+        return rbf_q_learning(domain, self.features, seeds=seeds, episodes=int(self.episodes), reward=reward,
+                              success_reward=success_reward, failure_reward=failure_reward,
+                              discretizer=discretizer, advance=advance, epsilon=self.epsilon,
+                              learning_rate=self.learning_rate, discount=self.discount,
+                              eval_every=int(self.eval_every), eval_episodes=int(self.eval_episodes),
+                              eval_seed=int(eval_seed), q_init=float(q_init))
+
+
+def checked_steps(result) -> np.ndarray:
+    """(n_seeds, n_checks) simulator steps each learner had taken at each of its checks."""
+    cum = np.cumsum(np.asarray(result.steps), axis=1)
+    return cum[:, np.asarray(result.eval_episodes) - 1]
+
+
+def on_step_grid(curves, steps, grid) -> np.ndarray:
+    """Curves read at step budgets: (n, len(grid)), the last check taken within each budget.
+
+    ``curves`` and ``steps`` (n, n_checks) are the scores and the cumulative steps at the
+    checks; a budget before a run's first check is NaN (nothing was measured yet).
+    """
+    Y, S = np.asarray(curves, dtype=np.float64), np.asarray(steps)
+    g = np.asarray(grid)
+    if Y.shape != S.shape or Y.ndim != 2:
+        raise ValueError(f"curves and steps must both be (n, n_checks), got {Y.shape} and {S.shape}")
+    if g.ndim != 1 or np.any(np.diff(g) <= 0):
+        raise ValueError("grid must be an increasing 1-d sequence of step budgets")
+    if np.any(np.diff(S, axis=1) < 0):
+        raise ValueError("steps must be cumulative (non-decreasing along the checks)")
+    out = np.full((Y.shape[0], g.size), np.nan)
+    for i in range(Y.shape[0]):
+        k = np.searchsorted(S[i], g, side="right") - 1
+        ok = k >= 0
+        out[i, ok] = Y[i, k[ok]]
+    return out
+
+
+def tip_distance_problem(model: EstimatedModel, setup: ContinuousSetup, height) -> ContinuousProblem:
+    """The paper's RL reward for a continuous task: minus the squared distance to the goal.
+
+    ``height`` maps states (n, D) to the quantity the goal bounds (for the acrobot the
+    tip height, goal line 1 m); a step from cell ``c`` pays ``-(1 - h(centre_c))^2``
+    (clipped at 0 above the line). Success is terminal, so ending the episode stops the
+    cost; the planner and the learner see the same reward on the model's cells.
+    """
+    h = np.asarray(height(setup.centre_states()), dtype=np.float64)
+    W, C = model.mdp.n_states, model.n_cells
+    r = np.zeros(W)
+    r[:C] = -np.clip(1.0 - h, 0.0, None) ** 2
+    return ContinuousProblem("RL", model.mdp, np.repeat(r[:, None], model.mdp.n_actions, axis=1), np.arange(W))
+
+
+def learner_tables(problem: ContinuousProblem, model: EstimatedModel, discount: float):
+    """What the in-simulator learner needs from a state-reward problem on the model.
+
+    Returns ``(reward (P, C), success_reward, failure_reward, q_init, V)``: the reward of
+    a step from (progress, cell); at the end of an episode the learner's target is that
+    reward plus ``discount * V*(outcome state)``, where ``V*`` is the optimal value on the
+    model (0 for a terminal outcome), so learner and planner value the outcomes alike;
+    ``q_init`` is the optimistic initial value, the largest optimal value on the model
+    (at least 0).
+    """
+    from .mdp import value_iteration
+
+    R = np.asarray(problem.reward, dtype=np.float64)
+    if R.ndim != 2 or not np.array_equal(R, np.repeat(R[:, :1], R.shape[1], axis=1)):
+        raise ValueError("the in-simulator learner takes state rewards: every action of a state must pay the same")
+    W, C = model.mdp.n_states, model.n_cells
+    if R.shape[0] % W:
+        raise ValueError(f"the reward has {R.shape[0]} states, not a multiple of the model's {W}")
+    P = R.shape[0] // W
+    V, _, _ = value_iteration(problem.mdp.with_horizon(None, float(discount)), R)
+    Vp = V.reshape(P, W)
+    ends = []
+    for s in (model.success_state, model.failure_state):
+        v = float(discount) * Vp[:, s]
+        if not np.allclose(v, v[0]):
+            raise ValueError("the outcome's value differs between progress values; the learner pays one")
+        ends.append(float(v[0]))
+    return (np.ascontiguousarray(R[:, 0].reshape(P, W)[:, :C]), ends[0], ends[1],
+            max(0.0, float(V.max())), V)
+
+
+def _simulated_seed(setup: ContinuousSetup, domain, learner: SimulatedLearner, methods, seed: int, n_demos: int,
+                    height, svm_kwargs):
+    demos = setup.demonstrate(n_demos, _sub_seed(seed, 1))
+    model = estimate_model(setup.domain, setup.discretizer, samples_per_cell=setup.samples_per_cell,
+                           seed=_sub_seed(seed, 0))
+    states, actions = demo_cells(model, setup.domain, demos)
+    g, H = learner.discount, max(setup.irl_horizon, max(len(d.actions) for d in demos))
+    ev_seed = _sub_seed(seed, 2)
+    learn_seed = [_sub_seed(seed, 3) % (2**62)]
+    out = {}
+    demo_info = {"lengths": [len(d.actions) for d in demos], "success": [bool(d.success) for d in demos]}
+    if {"TSC+Endpoints", "HIRL"} & set(methods):
+        tsc, regions, centres = learned_regions(setup, demos, random_state=seed)
+        demo_info["n_subgoals"] = len(tsc.subgoals_)
+    for m in methods:
+        info = {}
+        if m.startswith("SVM"):
+            kernel = "linear" if m == "SVM (linear)" else "rbf"
+            prob = svm_problem(demos, setup.featurize, kernel, random_state=seed,
+                               **dict((svm_kwargs or {}).get(kernel, {})))
+            v = float(rollout_policy(setup.domain, prob.policy, episodes=learner.eval_episodes, seed=ev_seed).mean())
+            out[m] = {"curve": None, "steps": None, "final": v, "info": dict(prob.info)}
+            continue
+        if m == "RL (success)":
+            prob = rl_problem(model)
+            prob.method = m
+        elif m == "RL":
+            prob = tip_distance_problem(model, setup, height)
+        elif m == "IRL":
+            prob = irl_problem(model, states, actions, g, H)
+        elif m == "TSC+Endpoints":
+            prob = tsc_endpoints_problem(model, regions, centres, setup.centre_features())
+        elif m == "HIRL":
+            prob = hirl_problem(model, states, actions, regions, g, H)
+        elif m == "Oracle":
+            if setup.known_regions is None:
+                raise ValueError(f"{setup.name} has no known segmentation for the Oracle")
+            prob = hirl_problem(model, states, actions, setup.known_regions(setup.centre_states()), g, H,
+                                name="Oracle")
+        info.update(prob.info)
+        info["planned"] = planned_success(prob, setup, g, learner.eval_episodes, ev_seed)
+        if m == "RL (success)":
+            from .mdp import value_iteration
+
+            V = value_iteration(model.mdp.with_horizon(None, g), model.reward)[0]
+            res = learner.run(domain, learn_seed, eval_seed=ev_seed, q_init=max(0.0, float(V.max())))
+        else:
+            R, r_s, r_f, q0, _ = learner_tables(prob, model, g)
+            info["q_init"] = q0
+            res = learner.run(domain, learn_seed, eval_seed=ev_seed, reward=R, success_reward=r_s,
+                              failure_reward=r_f, discretizer=setup.discretizer, advance=prob.advance, q_init=q0)
+        out[m] = {"curve": res.curve[0], "steps": checked_steps(res)[0], "final": float(res.curve[0, -1]),
+                  "info": info}
+    return out, demo_info
+
+
+@dataclass
+class SimulatedExperiment:
+    """What :func:`run_simulated_experiment` returns.
+
+    curves[m], steps[m] : (n_seeds, n_checks) success and cumulative learner steps at
+    every check (None for the SVMs, which do not learn by RL); final[m] : (n_seeds,)
+    the last check's success (an SVM's only score); planned[m] : (n_seeds,) planned
+    success of the method's reward; info[m] : per-seed dicts; demos : per-seed dicts.
+    """
+
+    name: str
+    methods: list
+    seeds: np.ndarray
+    checks: np.ndarray
+    curves: dict
+    steps: dict
+    final: dict
+    planned: dict
+    info: dict
+    demos: list
+
+    def on_steps(self, method: str, grid) -> np.ndarray:
+        """(n_seeds, len(grid)) the method's success within each step budget (:func:`on_step_grid`)."""
+        if self.curves.get(method) is None:
+            raise ValueError(f"{method} has no learning curve")
+        return on_step_grid(self.curves[method], self.steps[method], grid)
+
+
+def run_simulated_experiment(setup: ContinuousSetup, learner: SimulatedLearner, methods, *, height,
+                             n_seeds: int = 10, n_demos: int = 5, first_seed: int = 0, n_jobs: int = 2,
+                             svm_kwargs=None, progress: bool = True) -> SimulatedExperiment:
+    """Every method on ``setup`` with ``learner`` stepping the simulator, ``n_seeds`` replications.
+
+    A replication (seed ``s``) draws its own demonstrations, model, segmentation and
+    rewards (as :func:`run_continuous_experiment`), plans each reward on its model
+    (:func:`planned_success`), then learns each reward with its own learner in the
+    simulator (the compiled domain of ``setup.domain``). Every policy of a
+    replication, planned, learned or cloned, is scored on the same simulator episodes.
+    ``height`` is the goal quantity of the ``RL`` baseline (:func:`tip_distance_problem`);
+    ``svm_kwargs`` maps a kernel ("linear", "rbf") to keyword arguments of :func:`svm_problem`.
+    """
+    from joblib import Parallel, delayed
+    from tqdm.auto import tqdm
+
+    methods = list(methods)
+    unknown = [m for m in methods if m not in SIMULATED_METHODS]
+    if unknown or not methods:
+        raise ValueError(f"methods must be a non-empty list from {SIMULATED_METHODS}; unknown: {unknown}")
+    if not isinstance(learner, SimulatedLearner):
+        raise TypeError(f"learner must be a SimulatedLearner, got {type(learner).__name__}")
+    for name, v in (("n_seeds", n_seeds), ("n_demos", n_demos)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
+            raise ValueError(f"{name} must be a positive integer, got {v!r}")
+    domain = compiled_domain(setup.domain)
+    seeds = np.arange(first_seed, first_seed + n_seeds)
+    jobs = (delayed(_simulated_seed)(setup, domain, learner, methods, int(s), int(n_demos), height, svm_kwargs)
+            for s in seeds)
+    out = Parallel(n_jobs=n_jobs, return_as="generator")(jobs)
+    if progress:
+        out = tqdm(out, total=int(n_seeds), desc=f"{setup.name}: seeds", leave=False)
+    results = list(out)
+    learned = [m for m in methods if not m.startswith("SVM")]
+    curves = {m: (np.vstack([r[0][m]["curve"] for r in results]) if m in learned else None) for m in methods}
+    steps = {m: (np.vstack([r[0][m]["steps"] for r in results]) if m in learned else None) for m in methods}
+    final = {m: np.array([r[0][m]["final"] for r in results]) for m in methods}
+    planned = {m: np.array([r[0][m]["info"]["planned"] for r in results]) for m in learned}
+    info = {m: [r[0][m]["info"] for r in results] for m in methods}
+    checks = np.arange(learner.eval_every, learner.episodes + 1, learner.eval_every)
+    return SimulatedExperiment(setup.name, methods, seeds, checks, curves, steps, final, planned, info,
+                               [r[1] for r in results])
+
+
+def compiled_domain(simulator):
+    """The :class:`hirl.simulated_rl.CompiledDomain` of a batch simulator that has one."""
+    from .envs.acrobot import AcrobotSimulator
+
+    if isinstance(simulator, AcrobotSimulator):
+        return acrobot_domain(simulator)
+    from .envs.parking import ParkingSimulator
+    from .simulated_rl import parking_domain
+
+    if isinstance(simulator, ParkingSimulator):
+        return parking_domain(simulator)
+    raise TypeError(f"no compiled domain for {type(simulator).__name__}")
