@@ -645,7 +645,7 @@ SIMULATED_METHODS = ["RL", "RL (success)", "IRL", "TSC+Endpoints", "HIRL", "Orac
 
 @dataclass(frozen=True, eq=False)
 class SimulatedLearner:
-    """Epsilon-greedy linear Q-learning in the simulator (:func:`hirl.rbf_q.rbf_q_learning`).
+    """Epsilon-greedy linear Q-learning in the simulator (:func:`hirl.linear_q.linear_q_learning`).
 
     features : the feature map over the compiled domain's coordinates.
     episodes, eval_every, eval_episodes : learning episodes per replication, the
@@ -672,9 +672,9 @@ class SimulatedLearner:
     def run(self, domain, seeds, *, eval_seed: int, reward=None, success_reward: float = 1.0,
             failure_reward: float = 0.0, discretizer=None, advance=None, q_init: float = 0.0):
         """Learn with one independent learner per seed; returns the learner's result."""
-        from .rbf_q import rbf_q_learning
+        from .linear_q import linear_q_learning
 
-        return rbf_q_learning(domain, self.features, seeds=seeds, episodes=int(self.episodes), reward=reward,
+        return linear_q_learning(domain, self.features, seeds=seeds, episodes=int(self.episodes), reward=reward,
                               success_reward=success_reward, failure_reward=failure_reward,
                               discretizer=discretizer, advance=advance, epsilon=self.epsilon,
                               learning_rate=self.learning_rate, discount=self.discount,
@@ -797,11 +797,9 @@ def _simulated_seed(setup: ContinuousSetup, domain, learner: SimulatedLearner, m
                                 name="Oracle")
         info.update(prob.info)
         info["planned"] = planned_success(prob, setup, g, learner.eval_episodes, ev_seed)
-        if m == "RL (success)":
-            from .mdp import value_iteration
-
-            V = value_iteration(model.mdp.with_horizon(None, g), model.reward)[0]
-            res = learner.run(domain, learn_seed, eval_seed=ev_seed, q_init=max(0.0, float(V.max())))
+        if m == "RL (success)":  # the success reward pays 1 once: the largest return is 1
+            info["q_init"] = 1.0
+            res = learner.run(domain, learn_seed, eval_seed=ev_seed, q_init=1.0)
         else:
             R, r_s, r_f, q0, _ = learner_tables(prob, model, g)
             info["q_init"] = q0

@@ -411,3 +411,84 @@ def test_compiled_domain_protocol():
         acrobot_domain(object())
     with pytest.raises(ValueError, match="noise must lie in"):
         domain_params(2.0)
+
+
+# --- the in-simulator methods (hirl.continuous) --------------------------------------
+
+from hirl import continuous as HC  # noqa: E402
+
+
+def test_on_step_grid_is_the_last_check_within_each_budget():
+    rng = np.random.default_rng(0)
+    curves = rng.random((3, 6))
+    steps = np.cumsum(rng.integers(1, 50, size=(3, 6)), axis=1)
+    grid = np.arange(5, 250, 7)
+    out = HC.on_step_grid(curves, steps, grid)
+    for i in range(3):
+        for k, b in enumerate(grid):
+            within = [j for j in range(6) if steps[i, j] <= b]  # brute force
+            if within:
+                assert out[i, k] == curves[i, max(within)]
+            else:
+                assert np.isnan(out[i, k])
+    with pytest.raises(ValueError, match="increasing"):
+        HC.on_step_grid(curves, steps, [5, 5])
+    with pytest.raises(ValueError, match="cumulative"):
+        HC.on_step_grid(curves, steps[:, ::-1], grid)
+
+
+def _small_model(bins=(4, 4, 2, 2)):
+    from hirl.discretize import estimate_model
+    from hirl.envs.acrobot import acrobot_setup
+
+    setup = acrobot_setup(bins=bins, samples_per_cell=4)
+    return setup, estimate_model(setup.domain, setup.discretizer, samples_per_cell=4, seed=0)
+
+
+def test_tip_distance_reward_is_its_definition():
+    setup, model = _small_model()
+    prob = HC.tip_distance_problem(model, setup, tip_height)
+    C = model.n_cells
+    h = -np.cos(setup.centre_states()[:, 0]) - np.cos(setup.centre_states()[:, 0] + setup.centre_states()[:, 1])
+    expect = -np.maximum(1.0 - h, 0.0) ** 2
+    for a in range(3):
+        np.testing.assert_allclose(prob.reward[:C, a], expect, rtol=0, atol=1e-12)
+    assert np.all(prob.reward[C:] == 0)  # the outcomes end the episode and pay nothing
+    assert prob.reward.max() <= 0 and prob.reward.min() >= -9.0  # the tip is within 2 m of the pivot
+
+
+def test_learner_tables_value_the_outcomes_as_the_planner():
+    from hirl.mdp import value_iteration
+
+    setup, model = _small_model()
+    prob = HC.tip_distance_problem(model, setup, tip_height)
+    R, r_s, r_f, q0, V = HC.learner_tables(prob, model, 0.95)
+    np.testing.assert_array_equal(R, prob.reward[: model.n_cells, 0][None, :])
+    assert r_s == 0.0 and r_f == 0.0  # terminal outcomes have value 0
+    assert q0 == 0.0  # a reward <= 0 has the largest return 0
+    V2 = value_iteration(prob.mdp.with_horizon(None, 0.95), prob.reward)[0]
+    np.testing.assert_array_equal(V, V2)
+    # a shifted reward moves the optimistic start to the largest optimal value
+    shifted = HC.ContinuousProblem("x", prob.mdp, prob.reward + 10.0, prob.observation)
+    shifted.reward[model.n_cells:] = 0.0
+    _, _, _, q1, V1 = HC.learner_tables(shifted, model, 0.95)
+    assert q1 == pytest.approx(V1.max()) and q1 > 0
+    # state rewards only
+    bad = HC.ContinuousProblem("x", prob.mdp, np.arange(prob.reward.size, dtype=float).reshape(prob.reward.shape),
+                               prob.observation)
+    with pytest.raises(ValueError, match="state rewards"):
+        HC.learner_tables(bad, model, 0.95)
+
+
+def test_simulated_learner_settings_are_checked():
+    from hirl.linear_q import TileFeatures
+    from hirl.envs.acrobot import acrobot_discretizer
+
+    f = TileFeatures(acrobot_discretizer((4, 4, 2, 2)), 2)
+    with pytest.raises(ValueError, match="episodes must be a positive integer"):
+        HC.SimulatedLearner(f, episodes=0, eval_every=1, eval_episodes=1)
+    setup, _ = _small_model()
+    with pytest.raises(ValueError, match="unknown"):
+        HC.run_simulated_experiment(setup, HC.SimulatedLearner(f, 2, 1, 1), ["PPO"], height=tip_height)
+    with pytest.raises(TypeError, match="SimulatedLearner"):
+        HC.run_simulated_experiment(setup, object(), ["RL"], height=tip_height)

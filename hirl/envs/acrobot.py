@@ -183,7 +183,7 @@ def step_batch(states, torques, dt: float = DT) -> np.ndarray:
 
 
 # --- the compiled domain: one pendulum, one noise draw per step -------------------
-# The learners' inner loops (hirl.simulated_rl, hirl.rbf_q) step a domain through
+# The learners' inner loops (hirl.simulated_rl, hirl.linear_q) step a domain through
 # ``step(s, a, u, params, out) -> status`` with ``u`` uniform in [0, 1); the
 # simulator below steps through the same kernel, so learner, evaluator and model
 # see the same dynamics bit for bit.
