@@ -70,12 +70,13 @@ from .segmentation import TransitionStateClustering
 __all__ = [
     "CONTINUOUS_METHODS", "ContinuousSetup", "ContinuousProblem", "demo_cells",
     "with_demonstrations", "subgoal_regions", "region_advance", "learned_regions",
-    "rl_problem", "irl_problem", "tsc_endpoints_problem", "hirl_problem", "svm_problem",
+    "rl_problem", "distance_problem", "irl_problem", "tsc_endpoints_problem", "hirl_problem", "svm_problem",
     "cell_clone_policy", "rollout_policy", "run_problem", "planned_success", "run_continuous_experiment", "IRL_L2", "SVM_C_GRID",
-    "acrobot_domain",
+    "acrobot_domain", "SIMULATED_METHODS", "SimulatedLearner", "SimulatedExperiment", "run_simulated_experiment",
+    "learner_tables", "on_step_grid", "checked_steps", "compiled_domain",
 ]
 
-CONTINUOUS_METHODS = ["RL", "IRL", "TSC+Endpoints", "HIRL", "HIRL [f; v]", "Oracle",
+CONTINUOUS_METHODS = ["RL", "RL (success)", "IRL", "TSC+Endpoints", "HIRL", "HIRL [f; v]", "Oracle",
                       "SVM (linear)", "SVM (RBF)"]
 IRL_L2 = 0.1
 
@@ -531,7 +532,7 @@ def planned_success(problem: ContinuousProblem, setup: ContinuousSetup, discount
 
 
 def _continuous_seed(setup: ContinuousSetup, methods, seed: int, n_demos: int, settings: QLearningSettings,
-                     eval_episodes: int, plan: bool = False):
+                     eval_episodes: int, plan: bool = False, distance=None):
     demos = setup.demonstrate(n_demos, _sub_seed(seed, 1))
     model = estimate_model(setup.domain, setup.discretizer, samples_per_cell=setup.samples_per_cell,
                            seed=_sub_seed(seed, 0))
@@ -543,8 +544,11 @@ def _continuous_seed(setup: ContinuousSetup, methods, seed: int, n_demos: int, s
         tsc, regions, centres = learned_regions(setup, demos, random_state=seed)
     curves, info, steps = {}, {}, {}
     for m in methods:
-        if m == "RL":
+        if m == "RL" and distance is not None:
+            prob = distance_problem(model, setup, distance)
+        elif m in ("RL", "RL (success)"):
             prob = rl_problem(model)
+            prob.method = m
         elif m == "IRL":
             prob = irl_problem(model, states, actions, g, H)
         elif m == "TSC+Endpoints":
@@ -578,7 +582,7 @@ def _continuous_seed(setup: ContinuousSetup, methods, seed: int, n_demos: int, s
 def run_continuous_experiment(setup: ContinuousSetup, methods=None, n_seeds: int = 10, n_demos: int = 5,
                               settings: QLearningSettings | None = None, first_seed: int = 0,
                               eval_episodes: int = 50, n_jobs: int = 2, progress: bool = True,
-                              plan: bool = False) -> ExperimentResult:
+                              plan: bool = False, distance=None) -> ExperimentResult:
     """Run ``methods`` on ``setup`` over ``n_seeds`` independent replications.
 
     A replication (seed ``s``) draws its own demonstrations, estimates its own model,
@@ -587,7 +591,9 @@ def run_continuous_experiment(setup: ContinuousSetup, methods=None, n_seeds: int
     ``eval_episodes`` episodes in the real simulator (the same start states and
     noise generator for every method of the replication). ``optimum`` is 1, the
     largest success rate. With ``plan`` every learned method's ``info`` also holds
-    ``"planned"``, the :func:`planned_success` of its reward.
+    ``"planned"``, the :func:`planned_success` of its reward. With ``distance``
+    (states -> distance to the goal) ``RL`` is the paper's squared-distance reward
+    (:func:`distance_problem`); ``RL (success)`` is always the success reward.
     """
     from joblib import Parallel, delayed
     from tqdm.auto import tqdm
@@ -604,7 +610,7 @@ def run_continuous_experiment(setup: ContinuousSetup, methods=None, n_seeds: int
     settings = QLearningSettings(discount=0.99) if settings is None else settings
     seeds = np.arange(first_seed, first_seed + n_seeds)
     jobs = (delayed(_continuous_seed)(setup, methods, int(s), int(n_demos), settings, int(eval_episodes),
-                                      bool(plan))
+                                      bool(plan), distance)
             for s in seeds)
     out = Parallel(n_jobs=n_jobs, return_as="generator")(jobs)
     if progress:
@@ -710,18 +716,21 @@ def on_step_grid(curves, steps, grid) -> np.ndarray:
     return out
 
 
-def tip_distance_problem(model: EstimatedModel, setup: ContinuousSetup, height) -> ContinuousProblem:
+def distance_problem(model: EstimatedModel, setup: ContinuousSetup, distance) -> ContinuousProblem:
     """The paper's RL reward for a continuous task: minus the squared distance to the goal.
 
-    ``height`` maps states (n, D) to the quantity the goal bounds (for the acrobot the
-    tip height, goal line 1 m); a step from cell ``c`` pays ``-(1 - h(centre_c))^2``
-    (clipped at 0 above the line). Success is terminal, so ending the episode stops the
-    cost; the planner and the learner see the same reward on the model's cells.
+    ``distance`` maps states (n, D) to their distance to the goal (>= 0; for the acrobot
+    the height the tip lacks to the goal line, for pinball the ball's distance to the
+    target's centre). A step from cell ``c`` pays ``-distance(centre_c)^2``; success
+    and failure are terminal and pay nothing, so ending the episode stops the cost.
+    The planner and the learners see this same reward on the model's cells.
     """
-    h = np.asarray(height(setup.centre_states()), dtype=np.float64)
+    d = np.asarray(distance(setup.centre_states()), dtype=np.float64)
     W, C = model.mdp.n_states, model.n_cells
+    if d.shape != (C,) or not np.all(np.isfinite(d)) or np.any(d < 0):
+        raise ValueError(f"distance must map the {C} cell centres to finite distances >= 0")
     r = np.zeros(W)
-    r[:C] = -np.clip(1.0 - h, 0.0, None) ** 2
+    r[:C] = -d ** 2
     return ContinuousProblem("RL", model.mdp, np.repeat(r[:, None], model.mdp.n_actions, axis=1), np.arange(W))
 
 
@@ -757,7 +766,7 @@ def learner_tables(problem: ContinuousProblem, model: EstimatedModel, discount: 
 
 
 def _simulated_seed(setup: ContinuousSetup, domain, learner: SimulatedLearner, methods, seed: int, n_demos: int,
-                    height, svm_kwargs):
+                    distance, svm_kwargs):
     demos = setup.demonstrate(n_demos, _sub_seed(seed, 1))
     model = estimate_model(setup.domain, setup.discretizer, samples_per_cell=setup.samples_per_cell,
                            seed=_sub_seed(seed, 0))
@@ -783,7 +792,7 @@ def _simulated_seed(setup: ContinuousSetup, domain, learner: SimulatedLearner, m
             prob = rl_problem(model)
             prob.method = m
         elif m == "RL":
-            prob = tip_distance_problem(model, setup, height)
+            prob = distance_problem(model, setup, distance)
         elif m == "IRL":
             prob = irl_problem(model, states, actions, g, H)
         elif m == "TSC+Endpoints":
@@ -838,7 +847,7 @@ class SimulatedExperiment:
         return on_step_grid(self.curves[method], self.steps[method], grid)
 
 
-def run_simulated_experiment(setup: ContinuousSetup, learner: SimulatedLearner, methods, *, height,
+def run_simulated_experiment(setup: ContinuousSetup, learner: SimulatedLearner, methods, *, distance,
                              n_seeds: int = 10, n_demos: int = 5, first_seed: int = 0, n_jobs: int = 2,
                              svm_kwargs=None, progress: bool = True) -> SimulatedExperiment:
     """Every method on ``setup`` with ``learner`` stepping the simulator, ``n_seeds`` replications.
@@ -848,7 +857,7 @@ def run_simulated_experiment(setup: ContinuousSetup, learner: SimulatedLearner, 
     (:func:`planned_success`), then learns each reward with its own learner in the
     simulator (the compiled domain of ``setup.domain``). Every policy of a
     replication, planned, learned or cloned, is scored on the same simulator episodes.
-    ``height`` is the goal quantity of the ``RL`` baseline (:func:`tip_distance_problem`);
+    ``distance`` (states -> distance to the goal) defines the ``RL`` baseline (:func:`distance_problem`);
     ``svm_kwargs`` maps a kernel ("linear", "rbf") to keyword arguments of :func:`svm_problem`.
     """
     from joblib import Parallel, delayed
@@ -865,7 +874,7 @@ def run_simulated_experiment(setup: ContinuousSetup, learner: SimulatedLearner, 
             raise ValueError(f"{name} must be a positive integer, got {v!r}")
     domain = compiled_domain(setup.domain)
     seeds = np.arange(first_seed, first_seed + n_seeds)
-    jobs = (delayed(_simulated_seed)(setup, domain, learner, methods, int(s), int(n_demos), height, svm_kwargs)
+    jobs = (delayed(_simulated_seed)(setup, domain, learner, methods, int(s), int(n_demos), distance, svm_kwargs)
             for s in seeds)
     out = Parallel(n_jobs=n_jobs, return_as="generator")(jobs)
     if progress:

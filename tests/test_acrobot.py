@@ -447,7 +447,9 @@ def _small_model(bins=(4, 4, 2, 2)):
 
 def test_tip_distance_reward_is_its_definition():
     setup, model = _small_model()
-    prob = HC.tip_distance_problem(model, setup, tip_height)
+    from hirl.envs.acrobot import goal_distance
+
+    prob = HC.distance_problem(model, setup, goal_distance)
     C = model.n_cells
     h = -np.cos(setup.centre_states()[:, 0]) - np.cos(setup.centre_states()[:, 0] + setup.centre_states()[:, 1])
     expect = -np.maximum(1.0 - h, 0.0) ** 2
@@ -461,7 +463,9 @@ def test_learner_tables_value_the_outcomes_as_the_planner():
     from hirl.mdp import value_iteration
 
     setup, model = _small_model()
-    prob = HC.tip_distance_problem(model, setup, tip_height)
+    from hirl.envs.acrobot import goal_distance
+
+    prob = HC.distance_problem(model, setup, goal_distance)
     R, r_s, r_f, q0, V = HC.learner_tables(prob, model, 0.95)
     np.testing.assert_array_equal(R, prob.reward[: model.n_cells, 0][None, :])
     assert r_s == 0.0 and r_f == 0.0  # terminal outcomes have value 0
@@ -489,6 +493,6 @@ def test_simulated_learner_settings_are_checked():
         HC.SimulatedLearner(f, episodes=0, eval_every=1, eval_episodes=1)
     setup, _ = _small_model()
     with pytest.raises(ValueError, match="unknown"):
-        HC.run_simulated_experiment(setup, HC.SimulatedLearner(f, 2, 1, 1), ["PPO"], height=tip_height)
+        HC.run_simulated_experiment(setup, HC.SimulatedLearner(f, 2, 1, 1), ["PPO"], distance=tip_height)
     with pytest.raises(TypeError, match="SimulatedLearner"):
-        HC.run_simulated_experiment(setup, object(), ["RL"], height=tip_height)
+        HC.run_simulated_experiment(setup, object(), ["RL"], distance=tip_height)

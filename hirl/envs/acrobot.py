@@ -40,6 +40,7 @@ __all__ = [
     "domain_params",
     "noise_streams",
     "tip_height",
+    "goal_distance",
     "observation",
     "swing_up_action",
     "demonstrations",
@@ -254,6 +255,12 @@ def tip_height(states) -> np.ndarray:
     """Height of the tip above the pivot [m], ``-cos t1 - cos(t1 + t2)``; shape of ``states[..., 0]``."""
     s = np.asarray(states, dtype=np.float64)
     return -np.cos(s[..., 0]) - np.cos(s[..., 1] + s[..., 0])
+
+
+def goal_distance(states) -> np.ndarray:
+    """Distance of the tip below the goal line y = 1 m, ``max(0, 1 - tip height)`` [m] (the
+    paper's RL baseline pays minus its square)."""
+    return np.maximum(TARGET_HEIGHT - tip_height(states), 0.0)
 
 
 def observation(states) -> np.ndarray:

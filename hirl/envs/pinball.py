@@ -900,6 +900,12 @@ class PinballSimulator:
         X[:, 2:] = np.clip(X[:, 2:], -MAX_VELOCITY, MAX_VELOCITY)
         return X
 
+    def goal_distance(self, states) -> np.ndarray:
+        """(n,) distance of the ball's centre to the target's centre [table units] (the
+        paper's RL baseline pays minus its square)."""
+        s = self._check_states(states)
+        return np.hypot(s[:, 0] - self.config.target[0], s[:, 1] - self.config.target[1])
+
     def valid(self, states) -> np.ndarray:
         """(n,) bool: the ball (its disc) overlaps no polygon."""
         s = self._check_states(states)
