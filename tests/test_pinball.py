@@ -461,3 +461,14 @@ def test_simulator_pickles_for_joblib():
     assert sim.noise == 0.2 and sim.max_steps == 50
     nxt, _, _ = sim.step_batch(sim.reset_batch(1), np.array([0]), np.random.default_rng(0))
     assert nxt.shape == (1, 4)
+
+
+def test_goal_distance_is_the_distance_to_the_target_centre():
+    from hirl.envs.pinball import PinballSimulator
+
+    sim = PinballSimulator()
+    tx, ty = sim.config.target
+    S = np.array([[tx, ty, 0.0, 0.0], [tx + 0.3, ty - 0.4, 1.0, -1.0], [0.0, 0.0, 0.0, 0.0]])
+    np.testing.assert_allclose(sim.goal_distance(S), [0.0, 0.5, np.hypot(tx, ty)], rtol=0, atol=1e-12)
+    with pytest.raises(ValueError, match="shape"):
+        sim.goal_distance(np.zeros((2, 3)))
