@@ -657,6 +657,7 @@ class SimulatedLearner:
     episodes, eval_every, eval_episodes : learning episodes per replication, the
         greedy policy scored every this many episodes on this many simulator episodes.
     epsilon, learning_rate, discount : the usual.
+    trace_decay : lambda of Watkins's Q(lambda) (0: one-step Q-learning).
     name : how the chapter names it.
     """
 
@@ -667,6 +668,7 @@ class SimulatedLearner:
     epsilon: float = 0.2
     learning_rate: float = 0.1
     discount: float = 0.99
+    trace_decay: float = 0.0
     name: str = "linear Q-learning"
 
     def __post_init__(self):
@@ -680,12 +682,13 @@ class SimulatedLearner:
         """Learn with one independent learner per seed; returns the learner's result."""
         from .linear_q import linear_q_learning
 
+        traces = {"trace_decay": float(self.trace_decay)} if self.trace_decay else {}
         return linear_q_learning(domain, self.features, seeds=seeds, episodes=int(self.episodes), reward=reward,
-                              success_reward=success_reward, failure_reward=failure_reward,
-                              discretizer=discretizer, advance=advance, epsilon=self.epsilon,
-                              learning_rate=self.learning_rate, discount=self.discount,
-                              eval_every=int(self.eval_every), eval_episodes=int(self.eval_episodes),
-                              eval_seed=int(eval_seed), q_init=float(q_init))
+                                 success_reward=success_reward, failure_reward=failure_reward,
+                                 discretizer=discretizer, advance=advance, epsilon=self.epsilon,
+                                 learning_rate=self.learning_rate, discount=self.discount,
+                                 eval_every=int(self.eval_every), eval_episodes=int(self.eval_episodes),
+                                 eval_seed=int(eval_seed), q_init=float(q_init), **traces)
 
 
 def checked_steps(result) -> np.ndarray:
