@@ -71,6 +71,7 @@ from scipy.optimize import minimize
 from threadpoolctl import threadpool_limits
 
 from .mdp import TabularMDP, as_state_action_reward, check_transitions
+from .validation import check_array, check_int, check_real
 
 __all__ = [
     "VARIANTS",
@@ -568,6 +569,8 @@ class Demonstrations:
     @classmethod
     def from_arrays(cls, mdp: TabularMDP, states, actions) -> "Demonstrations":
         S, A = mdp.n_states, mdp.n_actions
+        check_array("states", states, finite=False)  # ragged or non-numeric: say so
+        check_array("actions", actions, finite=False)
         st = np.asarray(states)
         ac = np.asarray(actions)
         if st.ndim == 1:
@@ -782,6 +785,7 @@ class _Features:
 
 def one_hot_states(n_states: int) -> sp.csr_array:
     """One indicator feature per state: a sparse identity (S, S)."""
+    n_states = check_int("n_states", n_states, low=1)
     return sp.identity(n_states, format="csr", dtype=np.float64)
 
 
@@ -876,6 +880,9 @@ class MaxEntIRL:
         theta0 = np.zeros(feats.d) if self.theta0 is None else np.asarray(self.theta0, dtype=np.float64)
         if theta0.shape != (feats.d,):
             raise ValueError(f"theta0 has shape {theta0.shape}, expected ({feats.d},)")
+        check_array("theta0", theta0)  # finite: a NaN start returned a NaN theta, silently
+        check_real("tol", self.tol, low=0.0, low_open=True)
+        check_int("max_iter", self.max_iter, low=1)
         n_evals = 0
         if self.variant == "2008":
             _objective(prob, feats.reward(theta0), demos, self.objective)  # raises, naming why

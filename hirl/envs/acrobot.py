@@ -357,7 +357,9 @@ class AcrobotEnv(_GymAcrobotEnv):
         self._t = 0
 
     def reset(self, *, seed=None, options=None):
-        options = dict(options or {})
+        from ..validation import check_reset_options  # local: keeps this module's imports as they were
+
+        options = check_reset_options(type(self).__name__, options, allowed=("state", "low", "high"))
         state = options.pop("state", None)
         super().reset(seed=seed, options=options or None)
         if state is not None:
@@ -371,6 +373,9 @@ class AcrobotEnv(_GymAcrobotEnv):
     def step(self, a):
         if not self.action_space.contains(a):
             raise ValueError(f"invalid action {a!r}; use 0, 1 or 2")
+        if self.state is None:
+            from gymnasium.error import ResetNeeded
+            raise ResetNeeded("call AcrobotEnv.reset() before step()")
         obs, _, terminated, _, _ = super().step(int(a))  # gymnasium's dynamics and noise
         self._t += 1
         truncated = (not terminated) and self._t >= self.max_steps
@@ -539,6 +544,9 @@ def episode_seeds(n: int, seed: int) -> list[int]:
     """``n`` independent per-episode seeds; the first ``m`` do not depend on ``n``."""
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
         raise ValueError(f"the number of episodes must be a positive integer, got {n!r}")
+    from ..validation import check_seed
+
+    seed = check_seed("seed", seed)
     return [int(c.generate_state(1)[0]) for c in np.random.SeedSequence(seed).spawn(int(n))]
 
 
@@ -587,6 +595,10 @@ def evaluate(policy, n_episodes: int, seed: int = 0, noise: float = NOISE,
 
     Returns ``(success, steps)``: (n_episodes,) bool and int64 steps to the end.
     """
+    if seed is not None:
+        from ..validation import check_seed
+
+        check_seed("seed", seed)
     env = BatchedAcrobot(n_episodes, noise=noise, max_steps=max_steps)
     env.reset(seed=seed)
     while not env.done.all():
