@@ -9,7 +9,7 @@ A page fails, by name, on:
   ``\\begin{``): math that MathJax did not typeset;
 - an image that does not load;
 - text in an output (cell outputs and glued values) such as ``np.float64(``,
-  ``nan`` or ``Traceback``;
+  ``nan``, ``PosixPath(`` or ``Traceback``;
 - a broken internal link (a missing file, or a ``#fragment`` that names no
   element of its page);
 - a request to any host outside the build. The book must render offline, so
@@ -50,7 +50,7 @@ FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-
          "--host-resolver-rules=MAP * ~NOTFOUND", "--remote-debugging-pipe"]
 WIDTH, HEIGHT = 1280, 900
 #: What must not appear in an output: a numpy repr, a missing value, an error.
-BAD_OUTPUT = r"np\.(?:float|int|uint|bool|complex|str)\w*\(|np\.(?:True|False)_|\bnan\b|Traceback|<Figure size"
+BAD_OUTPUT = r"np\.(?:float|int|uint|bool|complex|str)\w*\(|np\.(?:True|False)_|\bnan\b|Traceback|<Figure size|PosixPath\("
 #: Raw TeX: delimiters or environments that MathJax would have replaced.
 RAW_TEX = r"\\\(|\\\)|\\\[|\\\]|\$\$|\\begin\{|(?:^|[^\\\w$])\$[^$\s](?:[^$\n]{0,200}?[^$\s\\])?\$(?!\w)"
 
