@@ -560,6 +560,8 @@ def soft_values(mdp: TabularMDP, reward, variant: str = "causal", tol: float = 1
     soft policy iteration to a relative change of ``tol``. ``ends``: "zero" or
     "absorbing" (module docstring); the result's ``reward`` is the folded one.
     """
+    check_real("tol", tol, low=0.0, low_open=True)
+    check_int("max_iter", max_iter, low=1)
     prob = _Problem(mdp, variant, ends)
     r = as_state_action_reward(mdp, reward)
     return _backward(prob, prob.fold(r), tol, max_iter)[0]

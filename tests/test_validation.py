@@ -105,6 +105,17 @@ def test_maxent_irl_bad_settings(kwargs, match):
         MaxEntIRL(**kwargs).fit(mdp, np.eye(2), states, actions)
 
 
+@pytest.mark.parametrize("kwargs, match", [
+    ({"tol": -1.0}, "tol must be > 0"),
+    ({"tol": np.nan}, "tol must be a number, got NaN"),
+    ({"max_iter": 0}, "max_iter must be a positive integer, got 0"),
+])
+def test_soft_values_bad_settings(kwargs, match):
+    from hirl.irl import soft_values
+    with pytest.raises(ValueError, match=match):
+        soft_values(chain(), np.zeros(2), **kwargs)
+
+
 @pytest.mark.parametrize("kw", ["goal_reward", "step_reward", "noise"])
 def test_gridworld_refuses_nan_rewards_and_noise(kw):
     with pytest.raises(ValueError, match=f"{kw} must be a number, got NaN"):
