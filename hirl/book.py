@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["results_dir", "write_json", "write_csv", "read_json", "atomic_write_text", "ChapterTimer",
+__all__ = ["results_dir", "json_text", "write_json", "write_csv", "read_json", "atomic_write_text", "ChapterTimer",
            "machine_description", "glue", "begin_run", "finish_run", "run_stamp", "check_current",
            "check_claims_current", "load_manifest", "save_manifest", "MixedRunsError", "MANIFEST"]
 
@@ -61,6 +61,13 @@ def _plain(x):
         # 17 significant digits round-trip a double exactly: equal runs give equal files.
         return float(repr(x)) if np.isfinite(x) else None
     return x
+
+
+def json_text(data) -> str:
+    """``data`` as the text of a results file: plain JSON types (numpy arrays and scalars
+    converted, floats exact, NaN and infinities as null), sorted keys, one trailing newline.
+    Equal data give equal text, so two builds' files diff cleanly."""
+    return json.dumps(_plain(data), indent=1, sort_keys=True) + "\n"
 
 
 def atomic_write_text(path, text: str) -> Path:
@@ -99,7 +106,7 @@ def read_json(path, what: str | None = None):
 
 def write_json(name: str, data) -> Path:
     """Write ``data`` to ``results_dir()/name`` (sorted keys, so builds diff cleanly)."""
-    path = atomic_write_text(results_dir() / name, json.dumps(_plain(data), indent=1, sort_keys=True) + "\n")
+    path = atomic_write_text(results_dir() / name, json_text(data))
     _record_file(path)
     return path
 

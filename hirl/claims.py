@@ -17,11 +17,9 @@ so chapters can be rerun in any order.
 
 from __future__ import annotations
 
-import json
-
 import numpy as np
 
-from .book import _plain, atomic_write_text, read_json, results_dir, run_stamp
+from .book import atomic_write_text, json_text, read_json, results_dir, run_stamp
 
 __all__ = ["verdict", "record_claim", "load_claims", "mark_untested", "fewer_demonstrations", "VERDICTS",
            "NOT_TESTED", "INCONCLUSIVE"]
@@ -96,7 +94,7 @@ def record_claim(claim_id: str, scope: str, paper: str, measured: str, parts: di
                and not (e["id"] == claim_id and e["verdict"] == NOT_TESTED)]
     entries.append(entry)
     entries.sort(key=lambda e: (int(e["id"][1:]), e.get("scope") or ""))
-    atomic_write_text(path, json.dumps(_plain(entries), indent=1, sort_keys=True) + "\n")
+    atomic_write_text(path, json_text(entries))
     return entry
 
 
@@ -115,7 +113,7 @@ def mark_untested() -> list[str]:
         entries.append({"id": c, "scope": None, "claim": CLAIMS[c], "paper": None, "measured": None,
                         "parts": {}, "verdict": NOT_TESTED, "chapter": None, "figure": None})
     entries.sort(key=lambda e: (int(e["id"][1:]), e.get("scope") or ""))
-    atomic_write_text(path, json.dumps(_plain(entries), indent=1, sort_keys=True) + "\n")
+    atomic_write_text(path, json_text(entries))
     return missing
 
 

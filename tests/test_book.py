@@ -45,3 +45,17 @@ def test_non_notebook_pages_have_no_code_cells():
         p = source_of(e)
         if not is_notebook(p):
             assert "{code-cell}" not in p.read_text(), f"{p} has code cells but no kernelspec"
+
+
+def test_json_text_is_plain_exact_and_sorted():
+    import numpy as np
+
+    from hirl.book import json_text
+
+    x = 0.1 + 0.2  # not 0.3: the text must carry every bit
+    data = {"b": np.array([1.5, np.nan]), "a": (np.int64(3), np.float64(x), float("inf")), 2: np.bool_(True)}
+    text = json_text(data)
+    assert text == ('{\n "2": true,\n "a": [\n  3,\n  0.30000000000000004,\n  null\n ],\n'
+                    ' "b": [\n  1.5,\n  null\n ]\n}\n')
+    assert json.loads(text)["a"][1] == x
+    assert json_text(dict(reversed(list(data.items())))) == text  # key order does not matter
