@@ -90,6 +90,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.optimize import minimize
+from sklearn.base import BaseEstimator
 from threadpoolctl import threadpool_limits
 
 from .mdp import TabularMDP, as_state_action_reward, check_transitions
@@ -1020,8 +1021,13 @@ def local_features(aug, base_features):
 # --- the estimator --------------------------------------------------------------
 
 
-class MaxEntIRL:
+class MaxEntIRL(BaseEstimator):
     """Maximum-Entropy IRL with a linear reward ``r = features @ theta``, fitted by L-BFGS.
+
+    A scikit-learn estimator: the constructor only stores its parameters (so
+    ``sklearn.base.clone``, ``get_params`` and ``set_params`` work), :meth:`fit` checks
+    them and the data before any work, and what it learns ends in ``_``. A fit is
+    deterministic: the same parameters and data give bit-identical attributes.
 
     Parameters
     ----------
@@ -1051,29 +1057,36 @@ class MaxEntIRL:
     def __init__(self, variant: str = "causal", objective: str = "likelihood", l2: float = 0.0,
                  tol: float = 1e-6, max_iter: int = 500, theta0=None, ends: str = "zero"):
         self.variant = variant
-        self.ends = ends
         self.objective = objective
         self.l2 = l2
         self.tol = tol
         self.max_iter = max_iter
         self.theta0 = theta0
+        self.ends = ends
+
+    def _check_params(self) -> float:
+        """The parameters that need no data, checked before any work; returns l2 as a float."""
+        if self.variant not in VARIANTS:
+            raise ValueError(f"variant must be one of {VARIANTS}, got {self.variant!r}")
+        if self.objective not in OBJECTIVES:
+            raise ValueError(f"objective must be one of {OBJECTIVES}, got {self.objective!r}")
+        if self.ends not in ENDS:
+            raise ValueError(f"ends must be one of {ENDS}, got {self.ends!r}")
+        l2 = check_real("l2", self.l2, low=0.0)
+        check_real("tol", self.tol, low=0.0, low_open=True)
+        check_int("max_iter", self.max_iter, low=1)
+        return l2
 
     def fit(self, mdp: TabularMDP, features, states, actions) -> "MaxEntIRL":
         """Fit theta to demonstrations ``states`` (N, T+1), ``actions`` (N, T) (-1 padded)."""
+        l2 = self._check_params()
         prob = _Problem(mdp, self.variant, self.ends)
-        if self.objective not in OBJECTIVES:
-            raise ValueError(f"objective must be one of {OBJECTIVES}, got {self.objective!r}")
-        l2 = float(self.l2)
-        if not np.isfinite(l2) or l2 < 0:
-            raise ValueError(f"l2 must be a non-negative number, got {self.l2!r}")
         feats = _Features(features, prob.S, prob.A)
         demos = Demonstrations.from_arrays(mdp, states, actions)
         theta0 = np.zeros(feats.d) if self.theta0 is None else np.asarray(self.theta0, dtype=np.float64)
         if theta0.shape != (feats.d,):
             raise ValueError(f"theta0 has shape {theta0.shape}, expected ({feats.d},)")
         check_array("theta0", theta0)  # finite: a NaN start returned a NaN theta, silently
-        check_real("tol", self.tol, low=0.0, low_open=True)
-        check_int("max_iter", self.max_iter, low=1)
         n_evals = 0
         if self.variant == "2008":
             _objective(prob, feats.reward(theta0), demos, self.objective)  # raises, naming why
