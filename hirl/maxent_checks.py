@@ -11,6 +11,13 @@ Only for MDPs small enough to list every trajectory.
 - :func:`cliff_corridor`: a corridor with an absorbing success at its end and an
   absorbing failure (a cliff) beside every cell, for the offset question of
   REPRODUCTION.md section 7.
+- :func:`gradient_check`: the likelihood's analytic gradient against central finite
+  differences.
+- :func:`room_problem`: a room with a known reward (radial features, a step cost) to
+  recover from demonstrations.
+- :func:`icy_world`, :func:`peer_visitation`: the stochastic grid world of the
+  independent implementation ``irl-maxent`` and its expected visitation, in our
+  conventions.
 """
 
 from __future__ import annotations
@@ -20,7 +27,8 @@ import numpy as np
 from .mdp import TabularMDP
 
 __all__ = ["random_mdp", "deterministic_mdp", "enumerate_trajectories", "brute_force_maxent",
-           "as_arrays", "causal_by_hand", "cliff_corridor"]
+           "as_arrays", "causal_by_hand", "cliff_corridor", "gradient_check", "ROOM", "room_problem",
+           "icy_world", "peer_visitation", "PEER_TERMINAL_REWARD"]
 
 
 def random_mdp(S=4, A=3, horizon=5, discount=1.0, terminal=(3,), seed=0, sparsity=0.0):
@@ -146,3 +154,111 @@ def cliff_corridor(n_cells: int = 6, slip: float = 0.1, horizon: int | None = 30
     p0 = np.zeros(S)
     p0[0] = 1.0
     return TabularMDP.create(P, p0, horizon=horizon, discount=discount, terminal=term), success, failure
+
+
+def gradient_check(mdp, features, states, actions, theta, *, h: float = 1e-6, **kwargs):
+    """(central finite differences, analytic gradient) of the mean log-likelihood in ``theta``.
+
+    ``features`` are state-action features (S, A, d), the reward ``features @ theta``;
+    ``kwargs`` go to :func:`hirl.irl.log_likelihood` (variant, objective, ends).
+    """
+    from .irl import log_likelihood
+
+    F = np.asarray(features, dtype=np.float64)
+
+    def f(th):
+        return log_likelihood(mdp, F @ th, states, actions, **kwargs)
+
+    _, g_r = log_likelihood(mdp, F @ theta, states, actions, return_grad=True, **kwargs)
+    analytic = np.einsum("sad,sa->d", F, g_r)
+    fd = np.array([(f(theta + h * e) - f(theta - h * e)) / (2 * h) for e in np.eye(len(theta))])
+    return fd, analytic
+
+
+#: The room of :func:`room_problem` (S start, 0 the goal, # walls).
+ROOM = """
+#######
+#S....#
+#.....#
+#..#..#
+#.....#
+#....0#
+#######
+"""
+
+
+def room_problem(noise: float, horizon: int = 15):
+    """``(mdp, features, theta)``: :data:`ROOM` with action noise ``noise``, the goal its only
+    terminal state, five radial features and a constant, and a reward ``features @ theta``
+    negative everywhere (a step cost)."""
+    from .augment import grid_cell_mdp
+    from .envs import GridWorldEnv
+    from .mdp import TabularMDP
+
+    env = GridWorldEnv(ROOM, noise=noise)
+    model = env.tabular_model()
+    base = grid_cell_mdp(model, horizon=horizon)
+    term = np.zeros(base.n_states, dtype=bool)
+    term[model.cell_index(env.goals[0])] = True
+    mdp = TabularMDP.create(base.P, base.initial, horizon=horizon, terminal=term, n_actions=4)
+    centers = np.array([[1, 1], [1, 5], [5, 1], [5, 5], [3, 3]], dtype=float)
+    d2 = ((model.cells[:, None].astype(float) - centers[None]) ** 2).sum(-1)
+    F = np.hstack([np.exp(-d2 / 4.0), np.ones((model.n_cells, 1))])
+    theta = np.array([-0.5, 0.3, 0.2, 0.3, -0.4, -1.0])
+    return mdp, F, theta
+
+
+#: irl-maxent's causal pass lets the agent continue from a terminal state; this reward there
+#: makes continuing impossible, our convention that entering it ends the episode.
+PEER_TERMINAL_REWARD = -1000.0
+
+
+def icy_world(size: int = 5, slip: float = 0.2, seed: int = 0):
+    """irl-maxent's ``IcyGridWorld`` in our terms: ``(world, P (S, A, S), terminal, p0, r)``,
+    the last state terminal, the start the first, a reward uniform in [-3, -2] (``seed``)."""
+    import irl_maxent.gridworld as G
+
+    world = G.IcyGridWorld(size, p_slip=slip)
+    P = np.transpose(world.p_transition, (0, 2, 1)).copy()  # peer: [from, to, action]
+    S = world.n_states
+    term = np.zeros(S, dtype=bool)
+    term[S - 1] = True
+    p0 = np.zeros(S)
+    p0[0] = 1.0
+    r = np.random.default_rng(seed).uniform(-3.0, -2.0, size=S)
+    return world, P, term, p0, r
+
+
+def peer_visitation(world, p0, r, variant: str, discount: float = 0.9):
+    """Expected state visitation computed by ``irl-maxent`` under our conventions.
+
+    ``variant="2008"``: its Algorithm 1 runs 2S backward steps from Z = 1 at the terminal
+    state and keeps collecting the terminal's reward; a terminal reward of 0 and
+    transitions of total weight 1 (1/A per action) there make Z stay 1, so entering the
+    terminal state ends the episode. ``variant="causal"``: its discounted causal pass, with
+    :data:`PEER_TERMINAL_REWARD` at the terminal state. Both forward passes are stationary
+    and count visits undiscounted until absorption (compare with ``discounted=False`` and,
+    for 2008, a horizon long enough that no mass is left).
+    """
+    import irl_maxent.maxent as M
+
+    S, A = world.n_states, world.n_actions
+    term = S - 1
+    if variant == "2008":
+        P = world.p_transition.copy()
+        P[term] = 0.0
+        P[term, term, :] = 1.0 / A
+        r_peer = np.where(np.arange(S) == term, 0.0, r)
+        return M.compute_expected_svf(P, p0, [term], r_peer, eps=1e-14)
+    if variant == "causal":
+        r_peer = np.where(np.arange(S) == term, PEER_TERMINAL_REWARD, r)
+        # irl-maxent 0.1.0 still uses np.float, which NumPy 2 removed: the alias, for this call only
+        had = hasattr(np, "float")
+        np.float = float
+        try:
+            return M.compute_expected_causal_svf(world.p_transition, p0, [term], r_peer, discount,
+                                                 eps_lap=1e-14, eps_svf=1e-14)
+        finally:
+            if not had:
+                del np.float
+    raise ValueError(f"variant must be '2008' or 'causal', got {variant!r}")

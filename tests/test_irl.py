@@ -1,19 +1,17 @@
 """hirl.irl: MaxEnt IRL against its definitions, brute force, and the peer irl-maxent."""
 
-import itertools
-
 import numpy as np
 import pytest
 import scipy.sparse as sp
 from scipy.special import logsumexp
 
-from hirl.augment import augment_mdp, grid_cell_mdp
-from hirl.envs import GridWorldEnv
+from hirl.augment import augment_mdp
 from hirl.irl import (MaxEntIRL, cell_features, expected_state_visitation, fold_absorbing, local_features,
                       log_likelihood, logsumexp_rows, one_hot_states, plain_features,
                       planned_outcomes, progress_features, soft_policy, soft_values)
 from hirl.maxent_checks import (as_arrays, brute_force_maxent, causal_by_hand, cliff_corridor,
-                                deterministic_mdp, enumerate_trajectories, random_mdp)
+                                deterministic_mdp, enumerate_trajectories, gradient_check, icy_world,
+                                peer_visitation, random_mdp, room_problem)
 from hirl.mdp import TabularMDP, expected_return, sample_trajectories, value_iteration
 
 # --- the passes against their definitions --------------------------------------
@@ -51,15 +49,7 @@ def test_gradient_matches_finite_differences(horizon, discount, variant, objecti
     st[0, 3:], ac[0, 2:] = -1, -1
     F = rng.normal(size=(5, 3, 4))  # state-action features
     theta = rng.normal(size=4)
-
-    def f(th):
-        return log_likelihood(mdp, F @ th, st, ac, variant=variant, objective=objective, ends=ends)
-
-    _, g_r = log_likelihood(mdp, F @ theta, st, ac, variant=variant, objective=objective, ends=ends,
-                            return_grad=True)
-    g = np.einsum("sad,sa->d", F, g_r)
-    h = 1e-6
-    fd = np.array([(f(theta + h * e) - f(theta - h * e)) / (2 * h) for e in np.eye(4)])
+    fd, g = gradient_check(mdp, F, st, ac, theta, variant=variant, objective=objective, ends=ends)
     np.testing.assert_allclose(g, fd, rtol=1e-6, atol=1e-7)
 
 
@@ -222,31 +212,6 @@ def test_planned_outcomes_of_the_true_reward_by_hand():
 
 # --- recovering a known reward --------------------------------------------------
 
-ROOM = """
-#######
-#S....#
-#.....#
-#..#..#
-#.....#
-#....0#
-#######
-"""
-
-
-def room_problem(noise):
-    env = GridWorldEnv(ROOM, noise=noise)
-    model = env.tabular_model()
-    base = grid_cell_mdp(model, horizon=15)
-    term = np.zeros(base.n_states, dtype=bool)
-    term[model.cell_index(env.goals[0])] = True
-    mdp = TabularMDP.create(base.P, base.initial, horizon=15, terminal=term, n_actions=4)
-    centers = np.array([[1, 1], [1, 5], [5, 1], [5, 5], [3, 3]], dtype=float)
-    d2 = ((model.cells[:, None].astype(float) - centers[None]) ** 2).sum(-1)
-    F = np.hstack([np.exp(-d2 / 4.0), np.ones((model.n_cells, 1))])
-    theta = np.array([-0.5, 0.3, 0.2, 0.3, -0.4, -1.0])  # negative everywhere: a step cost
-    return mdp, F, theta
-
-
 @pytest.mark.parametrize("noise, variant", [(0.1, "causal"), (0.0, "trajectory")])
 def test_fit_recovers_a_reward_with_the_same_optimal_policy(noise, variant):
     mdp, F, theta = room_problem(noise)
@@ -278,63 +243,48 @@ def test_causal_and_trajectory_fits_agree_under_deterministic_dynamics():
 
 @pytest.fixture
 def peer_world():
-    G = pytest.importorskip("irl_maxent.gridworld")
-    world = G.IcyGridWorld(5, p_slip=0.2)
-    P = np.transpose(world.p_transition, (0, 2, 1)).copy()  # peer: [from, to, action]
-    S = world.n_states
-    term = np.zeros(S, dtype=bool)
-    term[S - 1] = True
-    p0 = np.zeros(S)
-    p0[0] = 1.0
-    r = np.random.default_rng(8).uniform(-3.0, -2.0, size=S)
-    return world, P, term, p0, r
+    pytest.importorskip("irl_maxent")
+    return icy_world(5, slip=0.2, seed=8)
 
 
 def test_same_visitation_as_irl_maxent_2008(peer_world):
-    """Ziebart 2008's Algorithm 1 as irl-maxent implements it, on its own stochastic grid.
-
-    irl-maxent's backward pass runs 2S steps from Z = 1 at the terminal state and keeps
-    collecting the terminal's reward afterwards; giving the terminal reward 0 and
-    transitions of total weight 1 (1/A per action) makes Z stay 1 there, which is our
-    convention that entering a terminal state ends the episode. Its forward pass is
-    stationary and infinite; ours has a horizon long enough (200) that no mass is left.
-    """
-    M = pytest.importorskip("irl_maxent.maxent")
+    """Ziebart 2008's Algorithm 1 as irl-maxent implements it, on its own stochastic grid
+    (the conventions are reconciled in :func:`hirl.maxent_checks.peer_visitation`); our
+    horizon is long enough (200) that no mass is left."""
     world, P, term, p0, r = peer_world
-    S, A = world.n_states, world.n_actions
-    Pp = world.p_transition.copy()
-    Pp[S - 1] = 0.0
-    Pp[S - 1, S - 1, :] = 1.0 / A
-    r_peer = r.copy()
-    r_peer[S - 1] = 0.0
-    d_peer = M.compute_expected_svf(Pp, p0, [S - 1], r_peer, eps=1e-14)
+    d_peer = peer_visitation(world, p0, r, "2008")
     mdp = TabularMDP.create(P, p0, horizon=200, terminal=term)
     d = expected_state_visitation(mdp, r, variant="2008", discounted=False)
     np.testing.assert_allclose(d, d_peer, atol=1e-6)
     assert np.max(np.abs(d - d_peer)) < 1e-10
 
 
-def test_same_visitation_as_irl_maxent_causal(peer_world, monkeypatch):
-    """Maximum causal entropy, discounted, as irl-maxent implements it (Ziebart 2010).
-
-    irl-maxent 0.1.0 uses ``np.float``, removed in numpy 2; the alias is restored for
-    this test only. Its terminal state may continue (V = log(1 + sum_a exp Q)); a
-    terminal reward of -1000 makes continuing impossible, our convention. Its forward
-    pass counts visits undiscounted, hence ``discounted=False``.
-    """
-    M = pytest.importorskip("irl_maxent.maxent")
-    monkeypatch.setattr(np, "float", float, raising=False)
+def test_same_visitation_as_irl_maxent_causal(peer_world):
+    """Maximum causal entropy, discounted, as irl-maxent implements it (Ziebart 2010)."""
     world, P, term, p0, r = peer_world
-    S = world.n_states
-    r_peer = r.copy()
-    r_peer[S - 1] = -1000.0
     g = 0.9
-    d_peer = M.compute_expected_causal_svf(world.p_transition, p0, [S - 1], r_peer, g,
-                                           eps_lap=1e-14, eps_svf=1e-14)
+    d_peer = peer_visitation(world, p0, r, "causal", discount=g)
+    assert not hasattr(np, "float")  # the alias irl-maxent needs is gone again
     mdp = TabularMDP.create(P, p0, horizon=None, discount=g, terminal=term)
     d = expected_state_visitation(mdp, r, discounted=False)
     np.testing.assert_allclose(d, d_peer, atol=1e-6)
     assert np.max(np.abs(d - d_peer)) < 1e-9
+
+
+def test_gradient_check_catches_a_wrong_gradient(monkeypatch):
+    """The oracle can fail: a gradient scaled by 1.01 is told apart from the true one."""
+    import hirl.irl as irl
+
+    mdp, rng = random_mdp(S=4, A=2, horizon=4, terminal=(3,), seed=2)
+    st, ac, _ = sample_trajectories(mdp, np.full((4, 2), 0.5), 6, rng=0)
+    F, theta = rng.normal(size=(4, 2, 3)), rng.normal(size=3)
+    fd, g = gradient_check(mdp, F, st, ac, theta)
+    np.testing.assert_allclose(g, fd, rtol=1e-6, atol=1e-7)
+    true = irl.log_likelihood
+    monkeypatch.setattr(irl, "log_likelihood", lambda *a, return_grad=False, **k: (
+        (lambda v: (v[0], 1.01 * v[1]))(true(*a, return_grad=True, **k)) if return_grad else true(*a, **k)))
+    fd, g = gradient_check(mdp, F, st, ac, theta)
+    assert np.max(np.abs(g - fd)) > 1e-4
 
 
 # --- segment features over the augmented MDP ------------------------------------
