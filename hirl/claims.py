@@ -21,7 +21,8 @@ import numpy as np
 
 from .book import atomic_write_text, json_text, read_json, results_dir, run_stamp
 
-__all__ = ["verdict", "record_claim", "load_claims", "mark_untested", "fewer_demonstrations", "VERDICTS",
+__all__ = ["verdict", "record_claim", "load_claims", "mark_untested", "fewer_demonstrations",
+           "faster_reward_convergence", "VERDICTS",
            "NOT_TESTED", "INCONCLUSIVE"]
 
 VERDICTS = ("reproduced", "partly", "not reproduced", "inconclusive")
@@ -67,10 +68,14 @@ def verdict(parts, preconditions=None) -> str:
     return "partly"
 
 
-def record_claim(claim_id: str, scope: str, paper: str, measured: str, parts: dict,
-                 chapter: str, figure: str | None = None, preconditions: dict | None = None) -> dict:
+def record_claim(claim_id: str, scope: str, paper: str | None = None, measured: str | None = None,
+                 parts: dict | None = None, chapter: str | None = None, figure: str | None = None,
+                 preconditions: dict | None = None) -> dict:
     """Add or replace the entry (claim_id, scope) in ``claims.json``; returns it.
 
+    ``paper`` is what the paper says, for this scope; None (the default) takes the
+    claim's text from :data:`CLAIMS`, so that a chapter need not type it again.
+    ``measured`` (the numbers, as text) and ``chapter`` are required.
     ``parts`` maps a description of each checked part to whether it held.
     ``preconditions`` (optional) maps a description of each link the claim needs
     (e.g. "HIRL's best success >= 0.1") to whether it held; if any failed, the
@@ -78,6 +83,11 @@ def record_claim(claim_id: str, scope: str, paper: str, measured: str, parts: di
     """
     if claim_id not in CLAIMS:
         raise ValueError(f"unknown claim {claim_id!r}; ids are C1..C16")
+    for name, v in (("measured", measured), ("chapter", chapter)) + ((("paper", paper),) if paper is not None else ()):
+        if not isinstance(v, str) or not v:
+            raise TypeError(f"{name} must be a non-empty string, got {v!r}")
+    if paper is None:
+        paper = CLAIMS[claim_id]
     if not isinstance(parts, dict) or not parts:
         raise ValueError(f"a verdict needs at least one checked part: parts must be a non-empty dict of description -> bool, got {parts!r}")
     if preconditions is not None and not isinstance(preconditions, dict):
@@ -152,3 +162,41 @@ def fewer_demonstrations(hirl: dict, policy: dict, n_ref: int = 5, level: float 
     parts = {f"with {n_ref} demonstrations HIRL beats policy learning (p < 0.05)": ok_a,
              f"HIRL reaches {level:g} success with fewer demonstrations than policy learning": ok_b}
     return parts, measured
+
+
+def faster_reward_convergence(rows: list[dict]) -> dict:
+    """The rule of C9 ("HIRL rewards converge up to 6x faster than IRL rewards") on
+    :func:`hirl.summary.reward_convergence` rows: its parts, a measured text and counts.
+
+    (a) the bootstrap interval of the speedup is above 1 in a majority of the
+    informative domains; (b) the largest point speedup among them is at least 3
+    (half the paper's 6). With no informative domain both parts are False, and the
+    precondition (some domain is informative) fails: the verdict is inconclusive.
+    """
+    from .summary import format_speedup
+
+    inf_rows = [r for r in rows if r["informative"]]
+    faster = [r for r in inf_rows if r["ci_low"] is not None and r["ci_low"] > 1]
+    finite_s = [r for r in inf_rows if not np.isnan(r["speedup"])]
+    best = max(finite_s, key=lambda r: r["speedup"]) if finite_s else None
+    part_a = bool(inf_rows) and len(faster) > len(inf_rows) / 2
+    part_b = best is not None and best["speedup"] >= 3
+    others = [f"{r['domain']} ({r['note']})" for r in rows if not r["informative"]]
+    if inf_rows:
+        measured = ("speedup (median episodes IRL / HIRL to 90% of the lower best mean) "
+                    + "; ".join(f"{r['domain']} {format_speedup(r['speedup'])} "
+                                f"[{format_speedup(r['ci_low'])}, {format_speedup(r['ci_high'])}]"
+                                for r in inf_rows)
+                    + f". Interval above 1 in {len(faster)} of {len(inf_rows)} informative domains")
+        if best is not None:
+            measured += f"; largest {format_speedup(best['speedup'])} ({best['domain']})"
+    else:
+        measured = "no domain is informative (IRL or HIRL never learns in every domain with curves)"
+    if others:
+        measured += ". Not counted: " + "; ".join(others)
+    parts = {"HIRL's rewards converge faster than IRL's (bootstrap interval above 1) in a majority "
+             "of the informative domains": part_a,
+             "the largest speedup among informative domains is at least 3x (half the paper's 6x)": part_b}
+    pre = {"IRL and HIRL both learn the task in at least one domain (the domain is informative)": bool(inf_rows)}
+    return {"parts": parts, "preconditions": pre, "measured": measured, "n_informative": len(inf_rows),
+            "n_faster": len(faster), "best": best}

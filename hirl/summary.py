@@ -21,7 +21,7 @@ from .book import check_claims_current, check_current, read_json
 
 __all__ = ["record_pipeline", "read_pipelines", "PIPELINE_KEYS", "TABLE1", "TABLE2", "PAPER", "TABLE_METHODS", "read_metrics", "build_table",
            "repeated_values", "ledger", "scorecard", "read_seed_curves", "speedup",
-           "reward_convergence", "convergence_verdict", "format_speedup", "BOOTSTRAP_SEED",
+           "reward_convergence", "format_speedup", "BOOTSTRAP_SEED",
            "pipeline_rows", "pipeline_links", "first_break", "LINK_THRESHOLD", "SUBGOAL_THRESHOLD"]
 
 #: Table columns -> the prefix of the result file that holds them.
@@ -300,39 +300,6 @@ def format_speedup(v, digits: int = 2) -> str:
     if v is None or np.isnan(v):
         return "undefined"
     return "inf" if np.isinf(v) else f"{v:.{digits}f}"
-
-
-def convergence_verdict(rows: list[dict]) -> dict:
-    """The two parts of C9 from :func:`reward_convergence` rows, and a measured text.
-
-    (a) the bootstrap interval of the speedup is above 1 in a majority of the
-    informative domains; (b) the largest point speedup among them is at least 3
-    (half the paper's 6). With no informative domain both parts are False.
-    """
-    inf_rows = [r for r in rows if r["informative"]]
-    faster = [r for r in inf_rows if r["ci_low"] is not None and r["ci_low"] > 1]
-    finite_s = [r for r in inf_rows if not np.isnan(r["speedup"])]
-    best = max(finite_s, key=lambda r: r["speedup"]) if finite_s else None
-    part_a = bool(inf_rows) and len(faster) > len(inf_rows) / 2
-    part_b = best is not None and best["speedup"] >= 3
-    others = [f"{r['domain']} ({r['note']})" for r in rows if not r["informative"]]
-    if inf_rows:
-        measured = ("speedup (median episodes IRL / HIRL to 90% of the lower best mean) "
-                    + "; ".join(f"{r['domain']} {format_speedup(r['speedup'])} "
-                                f"[{format_speedup(r['ci_low'])}, {format_speedup(r['ci_high'])}]"
-                                for r in inf_rows)
-                    + f". Interval above 1 in {len(faster)} of {len(inf_rows)} informative domains")
-        if best is not None:
-            measured += f"; largest {format_speedup(best['speedup'])} ({best['domain']})"
-    else:
-        measured = "no domain is informative (IRL or HIRL never learns in every domain with curves)"
-    if others:
-        measured += ". Not counted: " + "; ".join(others)
-    parts = {"HIRL's rewards converge faster than IRL's (bootstrap interval above 1) in a majority "
-             "of the informative domains": part_a,
-             "the largest speedup among informative domains is at least 3x (half the paper's 6x)": part_b}
-    return {"parts": parts, "measured": measured, "n_informative": len(inf_rows),
-            "n_faster": len(faster), "best": best}
 
 
 # --- Where the pipeline holds (one record per experiment domain) ------------------

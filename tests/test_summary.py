@@ -7,7 +7,7 @@ import pytest
 
 from hirl import summary as S
 from hirl.book import write_csv
-from hirl.claims import mark_untested, record_claim
+from hirl.claims import faster_reward_convergence, mark_untested, record_claim
 from hirl.experiments import ExperimentResult
 
 
@@ -66,6 +66,21 @@ def test_bad_claims_raise(results):
         record_claim("C99", "x", "p", "m", {"a": True}, "ch")
     with pytest.raises(ValueError, match="at least one checked part"):
         record_claim("C1", "x", "p", "m", {}, "ch")
+    with pytest.raises(TypeError, match="measured must be a non-empty string, got None"):
+        record_claim("C1", "x", parts={"a": True}, chapter="ch")
+    with pytest.raises(TypeError, match="chapter must be a non-empty string"):
+        record_claim("C1", "x", measured="m", parts={"a": True})
+    with pytest.raises(TypeError, match="paper must be a non-empty string"):
+        record_claim("C1", "x", paper="", measured="m", parts={"a": True}, chapter="ch")
+
+
+def test_the_paper_text_comes_from_claims_unless_given(results):
+    from hirl.claims import CLAIMS
+
+    e = record_claim("C9", "all", measured="m", parts={"a": True}, chapter="ch")
+    assert e["paper"] == e["claim"] == CLAIMS["C9"]
+    e = record_claim("C9", "one", paper="the abstract's words", measured="m", parts={"a": True}, chapter="ch")
+    assert (e["paper"], e["claim"]) == ("the abstract's words", CLAIMS["C9"])
 
 
 # --- reward convergence (C9) ------------------------------------------------------
@@ -112,7 +127,7 @@ def test_speedup_six_with_a_degenerate_interval(results):
     assert row["informative"] and row["level"] == pytest.approx(0.9)
     assert (row["irl_median"], row["hirl_median"]) == (60.0, 10.0)
     assert row["speedup"] == 6.0 and (row["ci_low"], row["ci_high"]) == (6.0, 6.0)
-    v = S.convergence_verdict([row])
+    v = faster_reward_convergence([row])
     assert list(v["parts"].values()) == [True, True] and v["best"]["domain"] == "A"
 
 
@@ -141,12 +156,16 @@ def test_a_domain_where_irl_never_learns_is_not_informative_and_does_not_count(r
     assert not n["informative"] and n["threshold"] == pytest.approx(0.1)   # success rate
     assert n["note"] == "IRL never learns: best mean check 0.05 < 0.1"
     assert not m["informative"] and "no per-seed curves" in m["note"]
-    v = S.convergence_verdict(rows)
-    assert v["n_informative"] == 1 and all(v["parts"].values())
+    v = faster_reward_convergence(rows)
+    assert v["n_informative"] == 1 and all(v["parts"].values()) and all(v["preconditions"].values())
     assert "Not counted: N (IRL never learns" in v["measured"]
-    # no informative domain at all: both parts fail, and the text says why
-    v = S.convergence_verdict(rows[1:])
+    # no informative domain at all: both parts fail, the text says why, and the claim is inconclusive
+    v = faster_reward_convergence(rows[1:])
     assert list(v["parts"].values()) == [False, False] and "no domain is informative" in v["measured"]
+    assert list(v["preconditions"].values()) == [False]
+    e = record_claim("C9", "all domains", measured=v["measured"], parts=v["parts"], chapter="summary",
+                     preconditions=v["preconditions"])
+    assert e["verdict"] == "inconclusive"
 
 
 def test_infinite_medians(results):
@@ -159,7 +178,7 @@ def test_infinite_medians(results):
     (row,) = S.reward_convergence(results, {"I": "i"})
     assert row["level"] == pytest.approx(0.9 * 0.94)
     assert (row["irl_median"], row["hirl_median"], row["speedup"]) == (10.0, 20.0, 0.5)
-    assert row["ci_low"] == 0.5 and list(S.convergence_verdict([row])["parts"].values()) == [False, False]
+    assert row["ci_low"] == 0.5 and list(faster_reward_convergence([row])["parts"].values()) == [False, False]
     # HIRL never reaches the level in most seeds: speedup nan, interval not above 1
     hirl = _step_curves([20] * 3 + [np.inf] * 7, CHECKS)
     hirl[3:] = 0.5
@@ -167,7 +186,7 @@ def test_infinite_medians(results):
     (row,) = S.reward_convergence(results, {"H": "h"})
     assert row["informative"] and row["hirl_median"] == np.inf and np.isnan(row["speedup"])
     assert np.isnan(row["ci_low"])
-    v = S.convergence_verdict([row])
+    v = faster_reward_convergence([row])
     assert list(v["parts"].values()) == [False, False]
     assert S.speedup(np.inf, 10.0) == np.inf and np.isnan(S.speedup(10.0, np.inf))
     assert np.isnan(S.speedup(np.inf, np.inf)) and S.speedup(30.0, 20.0) == 1.5
@@ -183,7 +202,7 @@ def test_only_irl_median_infinite_gives_an_infinite_speedup(results):
     assert row["irl_median"] == np.inf and row["hirl_median"] == 10.0 and row["speedup"] == np.inf
     # IRL's resampled median is finite only when 5 of 10 draws hit its 3 learners
     assert row["ci_high"] == np.inf and 1 < row["ci_low"] <= 20.0
-    assert all(S.convergence_verdict([row])["parts"].values())
+    assert all(faster_reward_convergence([row])["parts"].values())
 
 
 def test_bootstrap_interval_is_deterministic_and_brackets_the_estimate(results):
