@@ -122,7 +122,7 @@ def _check_workers(client) -> None:
 def _bar(progress, total):
     if not progress:
         return None
-    from tqdm.auto import tqdm  # text bars in papermill's log and in a terminal
+    from tqdm import tqdm  # text bars: readable in papermill's log and in a terminal
 
     return tqdm(total=total, desc=progress if isinstance(progress, str) else "tasks", leave=False)
 

@@ -145,3 +145,10 @@ def test_bad_tasks_raise(monkeypatch):
     with pytest.raises(TypeError, match="fn must be callable"):
         map_tasks("fit_task", TASKS)
     assert map_tasks(fit_task, []) == []
+
+
+def test_a_progress_bar_names_the_sweep_and_changes_nothing(serial, capsys, monkeypatch):
+    monkeypatch.delenv(SCHEDULER_ENV, raising=False)
+    out = map_tasks(fit_task, TASKS[:2], common={"n_demos": 6}, n_jobs=1, progress="grid: seeds")
+    assert "grid: seeds" in capsys.readouterr().err
+    assert [r["theta"].tobytes() for r in out] == [r["theta"].tobytes() for r in serial[:2]]
