@@ -14,12 +14,16 @@ and returns the results in the order of the tasks either way. Every task runs wi
 BLAS thread wherever it runs, so a result does not depend on the machine's thread
 settings, and a cluster whose workers carry other versions of the numerical packages
 than the client is refused before any task starts: under those two conditions the
-results are bit-identical on joblib and on a cluster (tests/test_runner.py).
+results are bit-identical on joblib and on a cluster (tests/test_runner.py). One
+caveat the check cannot see: numpy chooses its SIMD kernels by the CPU's features, and
+some (exp, log) can differ in the last bit between them, so workers on another CPU family
+than the client's may differ there.
 """
 
 from __future__ import annotations
 
 import os
+import platform
 import re
 from collections.abc import Callable, Iterable, Mapping
 
@@ -102,6 +106,8 @@ def _versions() -> dict:
     for path in sorted(root.rglob("*.py")):
         digest.update(path.relative_to(root).as_posix().encode() + b"\0" + path.read_bytes())
     out["hirl source"] = digest.hexdigest()[:16]
+    out["python"] = platform.python_version()
+    out["machine"] = platform.machine()
     return out
 
 
