@@ -115,6 +115,7 @@ __all__ = [
     "plain_features",
     "progress_features",
     "local_features",
+    "per_progress",
 ]
 
 VARIANTS = ("causal", "trajectory", "2008")
@@ -1016,6 +1017,20 @@ def local_features(aug, base_features):
     if sp.issparse(F):
         return sp.csr_array(sp.block_diag(blocks, format="csr"))
     return np.kron(np.eye(aug.k + 1), F)
+
+
+def per_progress(aug, values) -> np.ndarray:
+    """Values of the augmented states, ``(S(k+1),)``, as one row per progress value: ``(k+1, S)``.
+
+    Row ``j`` holds the base states with progress ``j`` (augmented state ``aug.index(s, j)``);
+    for a reward fitted on :func:`local_features` it is segment ``j``'s local reward
+    ``f^T theta_j``. The layout stays inside the augmented MDP instead of in a slice.
+    """
+    v = np.asarray(values)
+    n = aug.n_base * (aug.k + 1)
+    if v.shape != (n,):
+        raise ValueError(f"values must have one entry per augmented state, shape ({n},), got {v.shape}")
+    return v[aug.index(np.arange(aug.n_base)[None, :], np.arange(aug.k + 1)[:, None])]
 
 
 # --- the estimator --------------------------------------------------------------

@@ -7,7 +7,7 @@ from scipy.special import logsumexp
 
 from hirl.augment import augment_mdp
 from hirl.irl import (MaxEntIRL, cell_features, expected_state_visitation, fold_absorbing, local_features,
-                      log_likelihood, logsumexp_rows, one_hot_states, plain_features,
+                      log_likelihood, logsumexp_rows, one_hot_states, per_progress, plain_features,
                       planned_outcomes, progress_features, soft_policy, soft_values)
 from hirl.maxent_checks import (as_arrays, brute_force_maxent, causal_by_hand, cliff_corridor,
                                 deterministic_mdp, enumerate_trajectories, gradient_check, icy_world,
@@ -311,7 +311,12 @@ def test_reward_variants_over_the_augmented_mdp():
         rew = dense[2] @ thetas.ravel()
         for j in range(3):
             np.testing.assert_allclose(rew[aug.progress == j], F @ thetas[j])
+        # per_progress reads the same blocks without knowing the layout
+        np.testing.assert_allclose(per_progress(aug, rew), thetas @ F.T, atol=1e-13)
         np.testing.assert_allclose(dense[0], F[aug.base_state])
+    assert np.array_equal(per_progress(aug, np.arange(12))[:, 2], aug.index(2, np.arange(3)))
+    with pytest.raises(ValueError, match=r"one entry per augmented state, shape \(12,\), got \(4,\)"):
+        per_progress(aug, np.zeros(4))
 
 
 def test_ten_to_the_five_states_run_on_sparse_matrices():
