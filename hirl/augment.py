@@ -43,6 +43,8 @@ __all__ = [
     "progress_counts",
     "encode_progress",
     "progress_vectors",
+    "region_advance",
+    "reachable_states",
     "AugmentedMDP",
     "augment_mdp",
     "grid_cell_mdp",
@@ -160,6 +162,39 @@ def progress_vectors(counts, k: int) -> np.ndarray:
     return (np.arange(k) < counts[..., None]).astype(np.uint8)
 
 
+def region_advance(in_region) -> np.ndarray:
+    """(k + 1, C) int: the progress after entering cell ``c`` with progress ``j``.
+
+    Algorithm 3 as a table: ``j + 1`` if ``j < k`` and cell ``c`` lies in region ``j``,
+    else ``j`` (a later region entered early does nothing). ``in_region`` is (k, C)
+    bool. The one definition for the simulated learners (parking, acrobot, pinball).
+    """
+    R = np.asarray(in_region)
+    if R.ndim != 2 or R.dtype != bool:
+        raise ValueError(f"in_region must be a (k, C) bool array, got {R.dtype} {R.shape}")
+    k, C = R.shape
+    hit = np.vstack([R, np.zeros((1, C), dtype=bool)])
+    return (np.arange(k + 1)[:, None] + hit).astype(np.int64)
+
+
+def reachable_states(mdp: TabularMDP) -> np.ndarray:
+    """(S,) bool: the states reachable from the initial distribution (any horizon),
+    through non-terminal states (no flow out of a terminal state)."""
+    if not isinstance(mdp, TabularMDP):
+        raise TypeError(f"mdp must be a TabularMDP, got {type(mdp).__name__}")
+    P = mdp.P
+    # state -> state adjacency: the source state of every stored transition
+    src = np.repeat(np.arange(P.shape[0]) // mdp.n_actions, np.diff(P.indptr))
+    adj = sp.csr_array((np.ones(P.nnz), (src, P.indices)), shape=(mdp.n_states, mdp.n_states))
+    seen = mdp.initial > 0
+    frontier = seen.copy()
+    while frontier.any():
+        nxt = (adj.T @ (frontier & ~mdp.terminal).astype(np.float64)) > 0
+        frontier = nxt & ~seen
+        seen |= nxt
+    return seen
+
+
 def encode_progress(regions: Sequence, history, entry_only=None) -> np.ndarray:
     """Algorithm 3: the progress vectors ``v_t`` (T, k) of a history of features (T, p).
 
@@ -267,19 +302,7 @@ class AugmentedMDP:
 
     def reachable(self) -> np.ndarray:
         """(S (k+1),) bool: states reachable from the initial distribution (any horizon)."""
-        mdp = self.mdp
-        P = mdp.P
-        # state -> state adjacency: the source state of every stored transition
-        src = np.repeat(np.arange(P.shape[0]) // mdp.n_actions, np.diff(P.indptr))
-        adj = sp.csr_array((np.ones(P.nnz), (src, P.indices)), shape=(mdp.n_states, mdp.n_states))
-        seen = mdp.initial > 0
-        frontier = seen.copy()
-        while frontier.any():
-            live = frontier & ~mdp.terminal  # no flow out of terminal states
-            nxt = (adj.T @ live.astype(np.float64)) > 0
-            frontier = nxt & ~seen
-            seen |= nxt
-        return seen
+        return reachable_states(self.mdp)
 
 
 def augment_mdp(mdp: TabularMDP, in_region, terminal_on_completion: bool = False,

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import methods as M
+from .augment import reachable_states
 from .book import write_csv, write_json
 from .demonstrations import grid_demonstrations
 from .envs.gridworlds import make_domain
@@ -29,7 +30,8 @@ from .validation import check_array, check_int, check_real, check_seed
 
 __all__ = ["QLearningSettings", "ExperimentResult", "run_method", "run_grid_experiment",
            "episodes_to_reach", "planned_success", "SUBGOAL_MODES", "subgoal_rows", "planned_rows",
-           "PLANNED_HEADER", "record_grid_pipeline"]
+           "PLANNED_HEADER", "record_grid_pipeline", "compare_region_rules", "RULES_HEADER", "RULE_CHOICES", "planned_policy", "planned_path",
+           "snapping_rows", "SNAPPING_HEADER"]
 
 
 @dataclass(frozen=True)
@@ -169,6 +171,87 @@ def _check_common(n_seeds, n_demos, methods):
 SUBGOAL_MODES = ("regions", "snapped")
 
 
+def _rules_seed(domain: str, rules, ends_options, seed: int, n_demos: int, demo_epsilon: float) -> dict:
+    env = make_domain(domain)
+    model = env.tabular_model()
+    demos = grid_demonstrations(env, n_demos, epsilon=demo_epsilon,
+                                rng=np.random.SeedSequence([seed, 1]), model=model)
+    tsc, centres = M.learned_subgoals(demos, random_state=seed)
+    out = {}
+    for rule in rules:
+        if rule == "true goals":
+            R = M._cell_regions(model, [model.cell_index(g) for g in env.goals])
+        elif rule == "snapped":
+            R = M._cell_regions(model, M.grid_subgoal_cells(model, demos, centres))
+        else:
+            R = M.grid_subgoal_regions(model, demos, tsc, rule=rule)
+        for ends in ends_options:
+            prob = M.hirl_problem(model, demos, R, ends=ends)
+            # Where does the planned policy's most likely episode stop? At the world's end
+            # (every goal collected), or at a progress value short of the sequence's end.
+            last = planned_path(prob)[-1]
+            stalls = (not prob.mdp.terminal[last]) and int(prob.observation[last] // model.n_cells) < len(R)
+            out[rule, ends] = (bool(M.goals_in_order(model, R, env.goals)), planned_success(prob),
+                               [int(r.sum()) for r in R[:-1]], stalls)
+    return out
+
+
+RULES_HEADER = ["domain", "rule", "ends", "goals_in_order", "planned", "planned_ci_low", "planned_ci_high",
+                "optimum", "median_region_cells", "path_stalls", "n_seeds"]
+
+
+RULE_CHOICES = M.REGION_RULES + ("snapped", "true goals")
+
+
+def compare_region_rules(domains, rules=RULE_CHOICES, seeds=range(10), n_demos: int = 5,
+                         demo_epsilon: float = 0.3, n_jobs: int = 2, ends=("zero",)) -> list[list]:
+    """How each way of turning TSC's sub-goals into cells (:data:`hirl.methods.REGION_RULES`,
+    ``"snapped"``, the authors' one cell per sub-goal, and ``"true goals"``, the Oracle's
+    cells) serves HIRL, per domain and per way of valuing the sequence's end (``ends``,
+    :func:`hirl.methods.hirl_problem`).
+
+    One TSC fit per seed, shared by the rules (the same demonstrations and
+    ``random_state`` as :func:`run_grid_experiment`); per rule: the fraction of seeds
+    whose regions contain every goal in order, the planned success of HIRL's reward
+    (:func:`planned_success`, mean and 95% interval), the optimum of the task, the
+    median region size (the end cell excluded) and the fraction of seeds whose planned
+    policy's most likely episode (:func:`planned_path`) stalls: it runs to the horizon
+    at a learned progress value short of the sequence's end. No Q-learning: this is the
+    segmentation -> reward link alone. Rows as :data:`RULES_HEADER`.
+    """
+    from joblib import Parallel, delayed
+
+    from .mdp import value_iteration
+
+    rules, ends = list(rules), list(ends)
+    bad = [r for r in rules if r not in RULE_CHOICES]
+    if bad or not rules:
+        raise ValueError(f"unknown region rules {bad}; choose from {RULE_CHOICES}")
+    bad = [e for e in ends if e not in ("zero", "absorbing")]
+    if bad or not ends:
+        raise ValueError(f"unknown ends {bad}; choose from ('zero', 'absorbing')")
+    seeds = [check_seed("seed", s) for s in seeds]
+    domains = list(domains)
+    for d in domains:
+        make_domain(d)
+    _check_common(len(seeds), n_demos, [])
+    out = Parallel(n_jobs=n_jobs)(delayed(_rules_seed)(d, rules, ends, s, n_demos, demo_epsilon)
+                                  for d in domains for s in seeds)
+    rows = []
+    for a, d in enumerate(domains):
+        model = make_domain(d).tabular_model()
+        V, _, _ = value_iteration(model.mdp, model.reward)
+        per = out[a * len(seeds):(a + 1) * len(seeds)]
+        for rule, e in ((r, e) for r in rules for e in ends):
+            ok = np.array([p[rule, e][0] for p in per], dtype=float)
+            ps = mean_ci(np.array([p[rule, e][1] for p in per]))
+            sizes = [z for p in per for z in p[rule, e][2]]
+            rows.append([d, rule, e, float(ok.mean()), float(ps.mean), float(ps.low), float(ps.high),
+                         float(model.mdp.initial @ V[0]), float(np.median(sizes)) if sizes else float("nan"),
+                         float(np.mean([p[rule, e][3] for p in per])), len(seeds)])
+    return rows
+
+
 def _grid_seed(domain: str, methods, seed: int, n_demos: int, settings: QLearningSettings,
                window: int, demo_epsilon: float, env_kwargs: dict, subgoals: str = "regions",
                planned: bool = False):
@@ -221,49 +304,58 @@ def _grid_seed(domain: str, methods, seed: int, n_demos: int, settings: QLearnin
     return curves, checks, info, demo_info
 
 
-def _reachable(mdp) -> np.ndarray:
-    """(S,) bool: states reachable from the initial distribution, through non-terminal states."""
-    import scipy.sparse as sp
+def planned_policy(problem: M.LearningProblem, discount: float = 0.9) -> np.ndarray:
+    """(W,) the action of every world state under the policy optimal for the method's
+    reward, planned on the model (value iteration with the learner's discount), one
+    action per observation; for a method without a reward, its fixed policy."""
+    from .mdp import value_iteration
 
-    P = mdp.P
-    src = np.repeat(np.arange(P.shape[0]) // mdp.n_actions, np.diff(P.indptr))
-    adj = sp.csr_array((np.ones(P.nnz), (src, P.indices)), shape=(mdp.n_states, mdp.n_states))
-    seen = mdp.initial > 0
-    frontier = seen.copy()
-    while frontier.any():
-        nxt = (adj.T @ (frontier & ~mdp.terminal).astype(np.float64)) > 0
-        frontier = nxt & ~seen
-        seen |= nxt
-    return seen
+    mdp = problem.mdp
+    if problem.policy is not None:
+        return problem.policy[problem.observation]
+    _, Q, _ = value_iteration(mdp.with_horizon(None, discount), problem.reward)
+    # The agent sees only its observation: states that look alike get one action,
+    # the best for the observation on average (exact for observations that are
+    # the state, as for every reward here but the RL baseline's cell view).
+    Qs = np.asarray(Q[0] if np.ndim(Q) == 3 else Q)
+    # Only reachable states speak for their observation (the product with a
+    # learned progress holds combinations no episode can produce).
+    live = reachable_states(mdp)
+    L = int(problem.observation.max()) + 1
+    Qo = np.zeros((L, mdp.n_actions))
+    np.add.at(Qo, problem.observation[live], Qs[live])
+    return np.argmax(Qo, axis=1)[problem.observation]
 
 
 def planned_success(problem: M.LearningProblem, discount: float = 0.9) -> float:
     """The true return of the policy that is optimal for the method's reward, planned on
-    the model: value iteration (the learner's discount) on the method's MDP with its
-    reward, the greedy policy scored exactly by the task's true reward (``hirl.mdp``).
-
-    For a method without a reward (a fixed policy) it is that policy's true return.
-    """
-    from .mdp import expected_return, value_iteration
+    the model (:func:`planned_policy`), scored exactly by the task's true reward
+    (``hirl.mdp``). For a method without a reward (a fixed policy) it is that policy's
+    true return."""
+    from .mdp import expected_return
 
     mdp = problem.mdp
-    if problem.policy is not None:
-        pi = problem.policy[problem.observation]
-    else:
-        _, Q, _ = value_iteration(mdp.with_horizon(None, discount), problem.reward)
-        # The agent sees only its observation: states that look alike get one action,
-        # the best for the observation on average (exact for observations that are
-        # the state, as for every reward here but the RL baseline's cell view).
-        Qs = np.asarray(Q[0] if np.ndim(Q) == 3 else Q)
-        # Only reachable states speak for their observation (the product with a
-        # learned progress holds combinations no episode can produce).
-        live = _reachable(mdp)
-        L = int(problem.observation.max()) + 1
-        Qo = np.zeros((L, mdp.n_actions))
-        np.add.at(Qo, problem.observation[live], Qs[live])
-        pi = np.argmax(Qo, axis=1)[problem.observation]
-    pol = np.broadcast_to(pi, (mdp.horizon, mdp.n_states))
+    pol = np.broadcast_to(planned_policy(problem, discount), (mdp.horizon, mdp.n_states))
     return float(expected_return(mdp, pol, problem.true_reward))
+
+
+def planned_path(problem: M.LearningProblem, discount: float = 0.9) -> np.ndarray:
+    """The most likely episode of the planned policy (:func:`planned_policy`): from the most
+    likely start, each step to the most likely successor, until a terminal state or the
+    horizon. Returns the world states visited (T,), so that a chapter can show where
+    the learned progress advanced and where the policy stayed."""
+    mdp = problem.mdp
+    pi = planned_policy(problem, discount)
+    s = int(np.argmax(mdp.initial))
+    path = [s]
+    A = mdp.n_actions
+    for _ in range(mdp.horizon):
+        if mdp.terminal[s]:
+            break
+        lo, hi = mdp.P.indptr[s * A + pi[s]], mdp.P.indptr[s * A + pi[s] + 1]
+        s = int(mdp.P.indices[lo + np.argmax(mdp.P.data[lo:hi])])
+        path.append(s)
+    return np.array(path, dtype=np.int64)
 
 
 def run_grid_experiment(domain: str, methods=None, n_seeds: int = 10, n_demos: int = 5,
@@ -364,3 +456,26 @@ def record_grid_pipeline(prefix: str, result: ExperimentResult, methods) -> None
                            "reward over (cell, true-goal progress)")
     record_pipeline(prefix, result.domain, subgoals=sub, planned_success=planned, competence=comp,
                     final_success=final)
+
+
+SNAPPING_HEADER = ["domain", "sub-goals", "goals_in_order", "median_region_cells", "planned", "planned_ci_low",
+                   "planned_ci_high", "max", "max_ci_low", "max_ci_high", "n_seeds"]
+
+
+def snapping_rows(regions: ExperimentResult, snapped: ExperimentResult, method: str = "HIRL") -> list[list]:
+    """The regions beside the authors' snapping (``subgoals="snapped"``), same seeds: per
+    mode, the fraction of seeds whose sub-goals contain every goal in order, the median
+    region size (end cell excluded), ``method``'s planned success and its Max (means and
+    95% intervals). Both runs need ``planned=True``. Rows as :data:`SNAPPING_HEADER`."""
+    if regions.domain != snapped.domain or not np.array_equal(regions.seeds, snapped.seeds):
+        raise ValueError("the two runs must share their domain and seeds")
+    rows = []
+    for name, res in (("regions", regions), ("snapped", snapped)):
+        ok = np.mean([bool(d["goals_in_order"]) for d in res.demos_info])
+        sizes = [z for d in res.demos_info for z in d["region_sizes"][:-1]]
+        ps = mean_ci(np.array([i["planned_success"] for i in res.info[method]]))
+        mx = mean_ci(res.max_reward(method))
+        rows.append([res.domain, name, float(ok), float(np.median(sizes)) if sizes else float("nan"),
+                     float(ps.mean), float(ps.low), float(ps.high), float(mx.mean), float(mx.low),
+                     float(mx.high), ps.n])
+    return rows

@@ -55,15 +55,15 @@ from .augment import augment_mdp, grid_cell_mdp, progress_counts
 from .irl import local_features, progress_features
 from .demonstrations import Demonstrations
 from .envs.gridworld import GridModel
-from .irl import MaxEntIRL, one_hot_states
+from .irl import MaxEntIRL, fold_absorbing, one_hot_states
 from .mdp import TabularMDP
 from .segmentation import TransitionStateClustering
-from .validation import check_choice
+from .validation import check_choice, check_real
 
 __all__ = [
     "METHODS", "LearningProblem", "grid_subgoal_cells", "learned_subgoals", "grid_subgoal_regions",
     "regions_in_demo_order", "goals_in_order", "start_entry_only", "GRID_TSC", "direction_purity",
-    "transitions_near",
+    "transitions_near", "turning_points", "REGION_RULES",
     "rl_problem", "irl_problem", "tsc_endpoints_problem", "hirl_problem",
     "sliding_window_problem", "k_rl_problem", "oracle_problem", "svm_policy",
 ]
@@ -73,6 +73,12 @@ METHODS = ["RL", "IRL", "TSC+Endpoints", "HIRL", "HIRL [f; v]", "Sliding window"
 
 IRL_DISCOUNT = 0.9
 IRL_L2 = 0.1
+#: How the augmented IRL (HIRL, its [f; v] variant, the Oracle) treats the end of the
+#: learned sequence: "zero" (the end is worth 0) or "absorbing" (the end state's reward
+#: is learned and keeps paying, :mod:`hirl.irl`). Compared on development seeds in
+#: book/motion_planning.md: "absorbing" makes the Oracle's reward plan the optimum, but
+#: by the rule of choice fixed there (HIRL's planned success) "zero" stays.
+AUGMENTED_ENDS = "zero"
 
 
 @dataclass(eq=False)
@@ -191,26 +197,75 @@ def regions_in_demo_order(model: GridModel, demos: Demonstrations, regions, min_
         del keep[bad[0]]
 
 
+def turning_points(tsc: TransitionStateClustering, demos: Demonstrations) -> list[tuple[int, int]]:
+    """Each stage-1 transition ``(i, t)`` moved to the step where demonstration ``i`` turned.
+
+    On displacement windows the label changes once a window holds the new direction of
+    travel, which ends one or two steps *after* the cell where the agent turned: at a
+    dead-end goal the transition is marked on the cell beside the goal, which the
+    demonstrations also cross on the way in. The turning point is the step ``s`` in
+    ``[t - window, t]`` where the move into ``x_s`` and the move out of it agree least
+    (the smallest dot product ``(x_s - x_{s-1}) . (x_{s+1} - x_s)``, standing still not
+    counted; ties: the earliest); ``t`` itself when no step qualifies.
+    """
+    w = int(getattr(tsc, "window", 1))
+    out = []
+    for i, t in tsc.transitions_:
+        x = np.asarray(demos.features[i], dtype=np.float64)
+        best, score = int(t), np.inf
+        for s in range(max(1, t - w), min(t, len(x) - 2) + 1):
+            d0, d1 = x[s] - x[s - 1], x[s + 1] - x[s]
+            if d0.any() and d1.any() and float(d0 @ d1) < score:
+                best, score = s, float(d0 @ d1)
+        out.append((int(i), best))
+    return out
+
+
+#: How a TSC sub-goal becomes a region of cells (compared on development seeds in
+#: book/motion_planning.md; the first is the default):
+#: ``"zalpha+turns"`` the z_alpha cells and the cells where its transitions turned
+#: (:func:`turning_points`); ``"zalpha+transitions"`` the z_alpha cells and the cells of
+#: its transition states as marked by stage 1; ``"turns"`` / ``"transitions"`` those cells
+#: alone; ``"most turns"`` / ``"most transitions"`` the one cell where most of them
+#: stand (ties: the closest to the mean).
+REGION_RULES = ("zalpha+turns", "zalpha+transitions", "turns", "transitions", "most turns",
+                "most transitions")
+
+
 def grid_subgoal_regions(model: GridModel, demos: Demonstrations, tsc: TransitionStateClustering,
-                         min_fraction: float = 0.5) -> np.ndarray:
+                         min_fraction: float = 0.5, rule: str = "zalpha+turns",
+                         z_alpha: float | None = None) -> np.ndarray:
     """TSC's sub-goals as regions of cells, then the demonstrations' common end cell.
 
-    A cell lies in sub-goal ``i`` when its (row, col) lies in the ``z_alpha`` region
-    of ``tsc.subgoals_[i]`` or a transition state of that sub-goal stands on it (so
-    that the demonstrations' own entries count, as in :func:`hirl.continuous.subgoal_regions`).
-    The end region is the cell where most demonstrations ended. Regions that most
-    demonstrations do not pass in order are dropped (:func:`regions_in_demo_order`).
-    Returns (k, n_cells) bool.
+    ``rule`` (:data:`REGION_RULES`) says which cells make sub-goal ``i``'s region: by
+    default those whose (row, col) lies in the ``z_alpha`` region of
+    ``tsc.subgoals_[i]`` (``z_alpha`` overrides the estimator's radius) and those where
+    the demonstrations turned at its transitions (so that the goal a demonstration
+    turned back at counts, as in :func:`hirl.continuous.subgoal_regions`). The end region
+    is the cell where most demonstrations ended. Regions that most demonstrations do
+    not pass in order are dropped (:func:`regions_in_demo_order`). Returns (k, n_cells) bool.
     """
+    check_choice("rule", rule, REGION_RULES)
+    if z_alpha is not None:
+        check_real("z_alpha", z_alpha, low=0.0)
     F = model.cells.astype(np.float64)
     cells = _demo_cells(model, demos)
+    steps = turning_points(tsc, demos) if "turns" in rule else tsc.transitions_
     R = []
     for k, g in enumerate(tsc.subgoals_):
-        r = np.asarray(g.contains(F), dtype=bool).copy()
-        for (i, t), j in zip(tsc.transitions_, tsc.transition_subgoal_):
-            if j == k:
-                r[cells[i, t]] = True
-        R.append(r)
+        at = np.array([cells[i, t] for (i, t), j in zip(steps, tsc.transition_subgoal_) if j == k], dtype=np.int64)
+        r = np.zeros(model.n_cells, dtype=bool)
+        if rule.startswith("zalpha"):
+            r |= g.mahalanobis(F) <= (g.z_alpha if z_alpha is None else z_alpha)
+        if rule.startswith("most"):
+            if at.size:
+                count = np.bincount(at, minlength=model.n_cells)
+                top = np.flatnonzero(count == count.max())
+                r[top[np.argmin(g.mahalanobis(F[top]))]] = True
+        else:
+            r[at] = True
+        if r.any():
+            R.append(r)
     ends = [int(c[L]) for c, L in zip(cells, demos.lengths)]
     end = np.zeros(model.n_cells, dtype=bool)
     end[max(sorted(set(ends)), key=ends.count)] = True
@@ -314,8 +369,8 @@ def _irl_model(mdp: TabularMDP) -> TabularMDP:
     return mdp.with_horizon(None, IRL_DISCOUNT)
 
 
-def _fit_maxent(mdp: TabularMDP, features, states, actions) -> MaxEntIRL:
-    return MaxEntIRL(variant="causal", l2=IRL_L2).fit(mdp, features, states, actions)
+def _fit_maxent(mdp: TabularMDP, features, states, actions, ends: str = "zero") -> MaxEntIRL:
+    return MaxEntIRL(variant="causal", l2=IRL_L2, ends=ends).fit(mdp, features, states, actions)
 
 
 def _cut_at_terminal(mdp: TabularMDP, states: np.ndarray, actions: np.ndarray):
@@ -362,7 +417,8 @@ def irl_problem(model: GridModel, demos: Demonstrations) -> LearningProblem:
 
 
 def _augmented_irl(name: str, model: GridModel, demos: Demonstrations, cells,
-                   features: str = "local") -> LearningProblem:
+                   features: str = "local", ends: str | None = None) -> LearningProblem:
+    ends = AUGMENTED_ENDS if ends is None else check_choice("ends", ends, ("zero", "absorbing"))
     regions = _as_regions(model, cells)
     # The learner's model: cells times learned progress, ending at the last sub-goal.
     caug = augment_mdp(_irl_model(grid_cell_mdp(model)), regions,
@@ -370,30 +426,40 @@ def _augmented_irl(name: str, model: GridModel, demos: Demonstrations, cells,
     aug_states, actions, n_cut = _cut_at_terminal(
         caug.mdp, caug.lift_trajectories(_demo_cells(model, demos)), demos.actions)
     build = {"progress": progress_features, "local": local_features}[features]
-    est = _fit_maxent(caug.mdp, build(caug, one_hot_states(model.n_cells)), aug_states, actions)
+    est = _fit_maxent(caug.mdp, build(caug, one_hot_states(model.n_cells)), aug_states, actions, ends)
     world, obs = _world_with_progress(model, regions)
-    r = est.reward_[obs]
-    return LearningProblem(name, world.mdp, np.repeat(r[:, None], 4, axis=1),
+    if ends == "absorbing":
+        # pay the learner what the model pays: the end's value on the step that enters it,
+        # nothing after it (the learned sequence is over; the world may go on)
+        folded = fold_absorbing(caug.mdp, est.reward_)
+        folded[caug.mdp.terminal] = 0.0
+        r = folded[obs]
+    else:
+        r = np.repeat(est.reward_[obs][:, None], model.mdp.n_actions, axis=1)
+    return LearningProblem(name, world.mdp, r,
                            model.reward[world.base_state], obs,
                            info={**_region_info(model, regions), "theta": est.theta_,
                                  "demos_cut_short": n_cut})
 
 
-def hirl_problem(model: GridModel, demos: Demonstrations, cells, features: str = "local") -> LearningProblem:
+def hirl_problem(model: GridModel, demos: Demonstrations, cells, features: str = "local",
+                 ends: str | None = None) -> LearningProblem:
     """HIRL: MaxEnt IRL over (cell, learned progress).
 
     ``features="local"`` gives one reward per cell and progress value (the local
     reward sequence); ``"progress"`` the paper's formula ``f^T theta_f + v^T theta_s``.
+    ``ends`` (default :data:`AUGMENTED_ENDS`): how the end of the learned sequence is
+    valued, "zero" or "absorbing".
     """
     check_choice("features", features, ("local", "progress"))
     name = "HIRL" if features == "local" else "HIRL [f; v]"
-    return _augmented_irl(name, model, demos, cells, features)
+    return _augmented_irl(name, model, demos, cells, features, ends)
 
 
-def oracle_problem(model: GridModel, demos: Demonstrations, goals) -> LearningProblem:
+def oracle_problem(model: GridModel, demos: Demonstrations, goals, ends: str | None = None) -> LearningProblem:
     """HIRL with the a-priori known segmentation: the true goal cells."""
     cells = [model.cell_index(g) for g in goals]
-    return _augmented_irl("Oracle", model, demos, cells)
+    return _augmented_irl("Oracle", model, demos, cells, ends=ends)
 
 
 def tsc_endpoints_problem(model: GridModel, cells) -> LearningProblem:

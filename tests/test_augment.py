@@ -9,8 +9,8 @@ import scipy.sparse as sp
 from gymnasium.utils.env_checker import check_env
 
 from hirl.augment import (AugmentedMDP, BoxRegion, ProgressWrapper, augment_mdp, encode_progress,
-                          grid_cell_mdp, progress_counts, progress_vectors,
-                          region_membership)
+                          grid_cell_mdp, progress_counts, progress_vectors, reachable_states,
+                          region_advance, region_membership)
 from hirl.envs import GridWorldEnv
 from hirl.envs.gridworld import ACTIONS
 from hirl.mdp import TabularMDP, sample_trajectories
@@ -27,6 +27,30 @@ TWO_GOALS = """
 
 # Three 1-D regions: [0, 1], [2, 3] and [2.5, 4] (the last two overlap).
 REGIONS = [BoxRegion([0.0], [1.0]), BoxRegion([2.0], [3.0]), BoxRegion([2.5], [4.0])]
+
+
+def _random_kernel(rng, S, A, density):
+    """A random (S, A, S) transition kernel with about ``density`` of its entries nonzero."""
+    P = rng.random((S, A, S)) * (rng.random((S, A, S)) < density)
+    P[:, :, 0] += 1e-3
+    return P / P.sum(axis=2, keepdims=True)
+
+
+def _dense_product(P, R, entry_only=False):
+    """The product MDP's (W, A, W) kernel, written out from its definition: from
+    (s, j) to s' the count becomes j + 1 iff s' lies in region j (and, for entry-only
+    regions, s does not)."""
+    S, A, _ = P.shape
+    k = R.shape[0]
+    W = S * (k + 1)
+    Pd = np.zeros((W, A, W))
+    for j in range(k + 1):
+        for s in range(S):
+            for a in range(A):
+                for s2 in range(S):
+                    hit = j < k and R[j, s2] and not (entry_only and R[j, s])
+                    Pd[j * S + s, a, (j + 1 if hit else j) * S + s2] += P[s, a, s2]
+    return Pd
 
 
 def bits(*rows):
@@ -110,9 +134,7 @@ def test_product_mdp_equals_the_grid_worlds_direct_construction():
 def test_product_mdp_against_a_dense_loop_construction():
     rng = np.random.default_rng(2)
     S, A, k = 6, 3, 2
-    P = rng.random((S, A, S)) * (rng.random((S, A, S)) < 0.5)
-    P[:, :, 0] += 1e-3
-    P /= P.sum(axis=2, keepdims=True)
+    P = _random_kernel(rng, S, A, 0.5)
     p0 = rng.random(S)
     p0 /= p0.sum()
     term = np.zeros(S, dtype=bool)
@@ -122,15 +144,8 @@ def test_product_mdp_against_a_dense_loop_construction():
     R[1, [2, 4]] = True  # state 2 lies in both regions
     mdp = TabularMDP.create(P, p0, horizon=7, discount=0.95, terminal=term)
     aug = augment_mdp(mdp, R)
-    W = S * (k + 1)
-    Pd = np.zeros((W, A, W))
-    init = np.zeros(W)
-    for j in range(k + 1):
-        for s in range(S):
-            for a in range(A):
-                for s2 in range(S):
-                    j2 = j + 1 if j < k and R[j, s2] else j
-                    Pd[j * S + s, a, j2 * S + s2] += P[s, a, s2]
+    Pd = _dense_product(P, R)
+    init = np.zeros(S * (k + 1))
     for s in range(S):
         init[(1 if R[0, s] else 0) * S + s] += p0[s]
     np.testing.assert_allclose(aug.mdp.dense(), Pd, atol=1e-15)
@@ -247,9 +262,7 @@ def test_entry_only_regions_against_a_dense_loop_and_the_encoder():
     # definition, and the lifted trajectories against progress_counts.
     rng = np.random.default_rng(5)
     S, A, k = 6, 3, 2
-    P = rng.random((S, A, S)) * (rng.random((S, A, S)) < 0.6)
-    P[:, :, 0] += 1e-3
-    P /= P.sum(axis=2, keepdims=True)
+    P = _random_kernel(rng, S, A, 0.6)
     p0 = np.zeros(S)
     p0[[0, 3]] = 0.5
     mdp = TabularMDP.create(P, p0, horizon=9, discount=1.0)
@@ -258,14 +271,7 @@ def test_entry_only_regions_against_a_dense_loop_and_the_encoder():
     R[1, [3, 4]] = True     # contains start state 3
     entry = np.array([True, True])
     aug = augment_mdp(mdp, R, entry_only=entry)
-    W = S * (k + 1)
-    Pd = np.zeros((W, A, W))
-    for j in range(k + 1):
-        for s in range(S):
-            for a in range(A):
-                for s2 in range(S):
-                    j2 = j + 1 if j < k and R[j, s2] and not R[j, s] else j
-                    Pd[j * S + s, a, j2 * S + s2] += P[s, a, s2]
+    Pd = _dense_product(P, R, entry_only=True)
     np.testing.assert_allclose(aug.mdp.dense(), Pd, atol=1e-15)
     np.testing.assert_allclose(aug.mdp.initial[:S], p0)        # progress 0 at the start
     # known answers: standing in the start region never counts; leaving and re-entering does
@@ -280,3 +286,50 @@ def test_entry_only_regions_against_a_dense_loop_and_the_encoder():
         np.testing.assert_array_equal(aug.progress[lifted[i, :L]], progress_counts(R[:, st[i, :L]], entry))
         rows = lifted[i, : L - 1] * A + ac[i, : L - 1]
         assert np.all(np.asarray(aug.mdp.P[rows, lifted[i, 1:L]]).ravel() > 0)
+
+
+def test_region_advance_is_algorithm_3_on_cells():
+    # regions 0 = {1, 2}, 1 = {2, 3}: the table against progress_counts one step at a time
+    R = np.zeros((2, 5), dtype=bool)
+    R[0, [1, 2]] = True
+    R[1, [2, 3]] = True
+    adv = region_advance(R)
+    assert adv.shape == (3, 5)
+    for path in ([0, 3, 1, 2, 4], [2, 2, 3], [3, 1, 1, 4, 3]):
+        j, got = 0, []
+        for c in path:
+            j = adv[j, c]
+            got.append(int(j))
+        assert got == progress_counts(R[:, path]).tolist()
+    with pytest.raises(ValueError, match="bool"):
+        region_advance(np.zeros((2, 3), dtype=int))
+
+
+def test_reachable_states_against_a_breadth_first_search():
+    rng = np.random.default_rng(7)
+    S, A = 9, 2
+    P = np.zeros((S, A, S))
+    for s in range(S):        # states 6-8 lead only among themselves: not reachable from 3
+        for a in range(A):
+            succ = np.arange(6) if s < 6 else np.array([6, 7, 8])
+            P[s, a, rng.choice(succ, 2, replace=False)] = 0.5
+    p0 = np.zeros(S)
+    p0[3] = 1.0
+    term = np.zeros(S, dtype=bool)
+    term[[2, 5]] = True
+    mdp = TabularMDP.create(P, p0, horizon=5, discount=1.0, terminal=term)
+    seen, todo = {3}, [3]
+    while todo:     # written from the definition: no flow out of a terminal state
+        s = todo.pop()
+        if term[s]:
+            continue
+        for s2 in np.flatnonzero(P[s].sum(axis=0) > 0):
+            if int(s2) not in seen:
+                seen.add(int(s2))
+                todo.append(int(s2))
+    expect = np.zeros(S, dtype=bool)
+    expect[list(seen)] = True
+    assert 1 < expect.sum() < S
+    np.testing.assert_array_equal(reachable_states(mdp), expect)
+    with pytest.raises(TypeError, match="TabularMDP"):
+        reachable_states(P)

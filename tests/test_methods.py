@@ -222,3 +222,61 @@ def test_planned_success_of_the_true_reward_on_the_world_state_is_the_optimum(co
 def test_subgoal_mode_is_validated():
     with pytest.raises(ValueError, match="subgoals must be one of"):
         run_grid_experiment("Maze", subgoals="cells", progress=False)
+
+
+def test_turning_points_move_a_transition_to_the_cell_where_the_path_turned():
+    # Known answers on written-out paths: right to (1, 4), then back. Stage 1 marks the
+    # change one or two steps late (t = 4 or 5); the turning point is step 3, (1, 4).
+    from types import SimpleNamespace
+    back = np.array([[1, 1], [1, 2], [1, 3], [1, 4], [1, 3], [1, 2], [1, 1]], dtype=float)
+    # a right-angle turn at step 2, (1, 3): the dot product 0 is the smallest in reach
+    corner = np.array([[1, 1], [1, 2], [1, 3], [2, 3], [3, 3], [4, 3]], dtype=float)
+    # standing still: no step in reach has two moves, the marked step is kept
+    still = np.array([[1, 1], [1, 2], [1, 2], [1, 2], [1, 2]], dtype=float)
+    demos = SimpleNamespace(features=[back, corner, still])
+    tsc = SimpleNamespace(window=2, transitions_=[(0, 4), (0, 5), (1, 4), (2, 3)])
+    assert M.turning_points(tsc, demos) == [(0, 3), (0, 3), (1, 2), (2, 3)]
+
+
+def test_region_rules_on_a_dead_end_corridor_and_their_validation():
+    # One sub-goal whose transitions stage 1 marked one step after the dead end (5):
+    # with "transitions" the region is the cell before it, with "turns" the dead end.
+    from types import SimpleNamespace
+    from hirl.segmentation import SubGoal
+    env = GridWorldEnv("#######\n#S...0#\n#######", noise=0.0, step_reward=-0.001)
+    model = env.tabular_model()
+    demos = grid_demonstrations(env, 3, epsilon=0.0, rng=0, model=model)
+    assert all(L == 4 for L in demos.lengths)
+    # pretend the task goes on: the demonstrations come back one step after the goal
+    back = [np.vstack([f, f[-2:-1]]) for f in demos.features]
+    demos = SimpleNamespace(features=back, states=np.array([np.r_[s[:5], s[3]] for s in demos.states]),
+                            lengths=np.array([5, 5, 5]), actions=demos.actions)
+    g = SubGoal(mean=np.array([1.0, 4.5]), covariance=np.eye(2) * 1e-4, time=0.9, z_alpha=2.45)
+    tsc = SimpleNamespace(window=2, subgoals_=[g], transitions_=[(i, 5) for i in range(3)],
+                          transition_subgoal_=np.zeros(3, dtype=int))
+    cell = lambda rc: model.cell_index(rc)
+    R = M.grid_subgoal_regions(model, demos, tsc, rule="transitions")
+    assert np.flatnonzero(R[0]).tolist() == [cell((1, 4))]
+    R = M.grid_subgoal_regions(model, demos, tsc, rule="turns")
+    assert np.flatnonzero(R[0]).tolist() == [cell((1, 5))]
+    with pytest.raises(ValueError, match="rule"):
+        M.grid_subgoal_regions(model, demos, tsc, rule="nearest")
+    with pytest.raises(ValueError, match="z_alpha"):
+        M.grid_subgoal_regions(model, demos, tsc, z_alpha=-1.0)
+
+
+def test_planned_path_of_the_true_reward_walks_the_corridor(corridor):
+    # Known answer: no noise, the optimal policy walks S -> 0 -> 1 in four steps and the
+    # episode ends on goal 1.
+    from hirl.experiments import planned_path
+    env, model, demos = corridor
+    full = M.LearningProblem("x", model.mdp, model.reward, model.reward, np.arange(model.mdp.n_states))
+    path = planned_path(full)
+    assert model.cells[model.cell[path]].tolist() == [[1, 1], [1, 2], [1, 3], [1, 4], [1, 5]]
+    assert model.mdp.terminal[path[-1]]
+
+
+def test_compare_region_rules_validates_its_rules():
+    from hirl.experiments import compare_region_rules
+    with pytest.raises(ValueError, match="unknown region rules"):
+        compare_region_rules(["Maze"], rules=["nearest"])
