@@ -54,12 +54,15 @@ thousands of aggregated cells costs minutes per fit.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Any, Callable
 
 import numpy as np
 import scipy.sparse as sp
 
 from .augment import augment_mdp
+from .envs import acrobot as _ac
+from .envs import pinball as _pb
 from .discretize import EstimatedModel, RolloutEvaluator, UniformDiscretizer, estimate_model
 from .experiments import ExperimentResult, QLearningSettings
 from .irl import MaxEntIRL, fold_absorbing, local_features, one_hot_states, progress_features
@@ -74,7 +77,8 @@ __all__ = [
     "svm_problem",
     "cell_clone_policy", "rollout_policy", "run_problem", "planned_success", "run_continuous_experiment", "IRL_L2", "SVM_C_GRID",
     "acrobot_domain", "SIMULATED_METHODS", "SimulatedLearner", "SimulatedExperiment", "run_simulated_experiment",
-    "learner_tables", "on_step_grid", "checked_steps", "compiled_domain",
+    "learner_tables", "reward_returns", "on_step_grid", "checked_steps", "compiled_domain",
+    "coarsest_planning_grid", "acrobot_discretizer", "acrobot_setup", "pinball_discretizer", "pinball_setup",
 ]
 
 CONTINUOUS_METHODS = ["RL", "RL (success)", "IRL", "TSC+Endpoints", "HIRL", "HIRL [f; v]", "Oracle",
@@ -319,7 +323,7 @@ def _check_base(model: EstimatedModel, base_features):
 def tile_base_features(discretizer: UniformDiscretizer, *, n_tilings: int = 8, coarsen: int = 2):
     """Base features that generalise across cells: tile coding of the cells' centres.
 
-    ``n_tilings`` offset copies (:class:`hirl.rbf_q.TileFeatures`) of a grid ``coarsen``
+    ``n_tilings`` offset copies (:class:`hirl.linear_q.TileFeatures`) of a grid ``coarsen``
     times coarser than ``discretizer`` in every dimension (at least one bin each), so a
     tile spans about ``coarsen`` cells per dimension and the reward of a cell the
     demonstrations never visit comes from its neighbours'. Returns the sparse
@@ -327,7 +331,7 @@ def tile_base_features(discretizer: UniformDiscretizer, *, n_tilings: int = 8, c
     indicators last), for ``base_features`` of :func:`irl_problem` and :func:`hirl_problem`.
     """
     from .irl import cell_features
-    from .rbf_q import TileFeatures
+    from .linear_q import TileFeatures
 
     if not isinstance(discretizer, UniformDiscretizer):
         raise TypeError(f"discretizer must be a UniformDiscretizer, got {type(discretizer).__name__}")
@@ -648,6 +652,49 @@ def planned_success(problem: ContinuousProblem, setup: ContinuousSetup, discount
             "timeout": float(np.mean(~succ & ~fail)), "mean_steps": float(np.mean(res.steps[0]))}
 
 
+def coarsest_planning_grid(make_setup, candidate_bins, dev_seeds, *, discount: float, min_success: float,
+                           eval_episodes: int, stop_at_first: bool = False):
+    """The model grid of a continuous chapter: the coarsest candidate that plans the task well.
+
+    For each candidate ``bins`` (coarsest first) and development replication ``d``, the
+    model of ``make_setup(bins)`` is estimated with the replication's model seed
+    (``_sub_seed(d, 0)``, as the experiments draw it) and the optimal policy of the
+    task's own reward on it is scored in the simulator (:func:`planned_success` on
+    ``eval_episodes`` episodes of the replication's evaluation seed). A rule that looks
+    only at the true reward. The chosen grid is the first whose mean over ``dev_seeds``
+    reaches ``min_success``; if none does, the one with the highest mean.
+    ``stop_at_first`` skips the candidates after the first qualifying one (their rows
+    are then absent).
+
+    Returns ``(bins, rows, qualified)``: the chosen bins (a tuple), one row
+    ``[str(bins), n_cells, mean, worst]`` per candidate evaluated, and whether the
+    chosen grid met ``min_success``.
+    """
+    cands = [tuple(int(b) for b in bins) for bins in candidate_bins]
+    seeds = [int(d) for d in dev_seeds]
+    if not cands or not seeds:
+        raise ValueError("candidate_bins and dev_seeds must be non-empty")
+    if not callable(make_setup):
+        raise TypeError("make_setup must be a callable bins -> ContinuousSetup")
+    if not 0.0 <= float(min_success) <= 1.0:
+        raise ValueError(f"min_success must lie in [0, 1], got {min_success!r}")
+    rows, chosen = [], None
+    for bins in cands:
+        s = make_setup(bins)
+        plans = [planned_success(rl_problem(estimate_model(s.domain, s.discretizer,
+                                                           samples_per_cell=s.samples_per_cell,
+                                                           seed=_sub_seed(d, 0))),
+                                 s, discount, int(eval_episodes), _sub_seed(d, 2)) for d in seeds]
+        rows.append([str(bins), int(s.discretizer.n_cells), float(np.mean(plans)), float(np.min(plans))])
+        if chosen is None and np.mean(plans) >= min_success:
+            chosen = bins
+            if stop_at_first:
+                break
+    if chosen is not None:
+        return chosen, rows, True
+    return cands[int(np.argmax([r[2] for r in rows]))], rows, False
+
+
 def _continuous_seed(setup: ContinuousSetup, methods, seed: int, n_demos: int, settings: QLearningSettings,
                      eval_episodes: int, plan: bool = False, distance=None):
     demos = setup.demonstrate(n_demos, _sub_seed(seed, 1))
@@ -885,8 +932,68 @@ def learner_tables(problem: ContinuousProblem, model: EstimatedModel, discount: 
             max(0.0, float(V.max())), V)
 
 
+def reward_returns(setup: ContinuousSetup, problem: ContinuousProblem, model: EstimatedModel, features, weights,
+                   discount: float, *, episodes: int, seed: int) -> dict:
+    """Does the learner fail to learn a reward, or does the reward pay something else in the simulator?
+
+    Rolls out two greedy policies in the simulator on the same ``episodes`` episodes
+    (start states and noise from ``seed``) and sums, along each episode, the
+    problem's reward as the in-simulator learner is paid it (:func:`learner_tables`:
+    the reward of (progress, cell) per step, the outcome's value on the step that
+    ends the episode), discounted by ``discount``:
+
+    - ``learned``: the learner's weights (P, F, A) over ``features``;
+    - ``planned``: the optimal policy of the reward on the model (value iteration).
+
+    If the learned policy earns more of the reward than the planned one while it
+    succeeds less, the learner did its job: in the real dynamics the reward's optimum
+    is not the task (e.g. the model's averaging forbids a behaviour the simulator
+    allows). Returns ``{"learned_return", "planned_return", "learned_success",
+    "planned_success"}`` (means over the episodes).
+    """
+    from .mdp import value_iteration
+
+    R, r_s, r_f, _, _ = learner_tables(problem, model, discount)
+    W = np.asarray(weights, dtype=np.float64)
+    P, C = R.shape
+    if W.shape != (P, features.n_features, setup.domain.n_actions):
+        raise ValueError(f"weights must have shape ({P}, {features.n_features}, {setup.domain.n_actions}), "
+                         f"got {W.shape}")
+    _, Qp, _ = value_iteration(problem.mdp.with_horizon(None, float(discount)), problem.reward)
+    obs = np.arange(C)[None, :] if problem.eval_observation is None else np.asarray(problem.eval_observation)
+    adv = None if problem.advance is None else np.asarray(problem.advance)
+    sim, disc = setup.domain, setup.discretizer
+    out = {}
+    for name in ("learned", "planned"):
+        rng = np.random.default_rng(int(seed))
+        S = sim.reset_batch(int(episodes), rng)
+        n = S.shape[0]
+        cells = disc.transform(sim.coordinates(S))
+        j = np.zeros(n, dtype=np.int64) if adv is None else adv[0, cells]
+        ret, succ = np.zeros(n), np.zeros(n, dtype=bool)
+        alive, g = np.ones(n, dtype=bool), 1.0
+        for _ in range(int(sim.max_steps)):
+            if name == "learned":
+                phi = features.transform(sim.coordinates(S))
+                a = np.einsum("nf,nfa->na", phi, W[j]).argmax(axis=1)
+            else:
+                a = Qp[obs[j, cells]].argmax(axis=1)
+            S, s_ok, s_fail = sim.step_batch(S, a.astype(np.int64), rng)
+            ret += alive * g * (R[j, cells] + s_ok * r_s + s_fail * r_f)
+            succ |= alive & s_ok
+            alive &= ~(s_ok | s_fail)
+            g *= float(discount)
+            if not alive.any():
+                break
+            cells = disc.transform(sim.coordinates(S))
+            if adv is not None:
+                j = adv[j, cells]
+        out[f"{name}_return"], out[f"{name}_success"] = float(ret.mean()), float(succ.mean())
+    return out
+
+
 def _simulated_seed(setup: ContinuousSetup, domain, learner: SimulatedLearner, methods, seed: int, n_demos: int,
-                    distance, svm_kwargs):
+                    distance, svm_kwargs, return_episodes=0):
     demos = setup.demonstrate(n_demos, _sub_seed(seed, 1))
     model = estimate_model(setup.domain, setup.discretizer, samples_per_cell=setup.samples_per_cell,
                            seed=_sub_seed(seed, 0))
@@ -934,6 +1041,9 @@ def _simulated_seed(setup: ContinuousSetup, domain, learner: SimulatedLearner, m
             info["q_init"] = q0
             res = learner.run(domain, learn_seed, eval_seed=ev_seed, reward=R, success_reward=r_s,
                               failure_reward=r_f, discretizer=setup.discretizer, advance=prob.advance, q_init=q0)
+            if return_episodes:
+                info["returns"] = reward_returns(setup, prob, model, learner.features, res.weights[0], g,
+                                                 episodes=return_episodes, seed=ev_seed)
         out[m] = {"curve": res.curve[0], "steps": checked_steps(res)[0], "final": float(res.curve[0, -1]),
                   "info": info}
     return out, demo_info
@@ -969,7 +1079,7 @@ class SimulatedExperiment:
 
 def run_simulated_experiment(setup: ContinuousSetup, learner: SimulatedLearner, methods, *, distance,
                              n_seeds: int = 10, n_demos: int = 5, first_seed: int = 0, n_jobs: int = 2,
-                             svm_kwargs=None, progress: bool = True) -> SimulatedExperiment:
+                             svm_kwargs=None, progress: bool = True, return_episodes: int = 0) -> SimulatedExperiment:
     """Every method on ``setup`` with ``learner`` stepping the simulator, ``n_seeds`` replications.
 
     A replication (seed ``s``) draws its own demonstrations, model, segmentation and
@@ -979,6 +1089,8 @@ def run_simulated_experiment(setup: ContinuousSetup, learner: SimulatedLearner, 
     replication, planned, learned or cloned, is scored on the same simulator episodes.
     ``distance`` (states -> distance to the goal) defines the ``RL`` baseline (:func:`distance_problem`);
     ``svm_kwargs`` maps a kernel ("linear", "rbf") to keyword arguments of :func:`svm_problem`.
+    ``return_episodes`` > 0: every learned reward but the success reward also gets
+    ``info[m][i]["returns"]``, :func:`reward_returns` on that many episodes.
     """
     from joblib import Parallel, delayed
     from tqdm.auto import tqdm
@@ -994,8 +1106,10 @@ def run_simulated_experiment(setup: ContinuousSetup, learner: SimulatedLearner, 
             raise ValueError(f"{name} must be a positive integer, got {v!r}")
     domain = compiled_domain(setup.domain)
     seeds = np.arange(first_seed, first_seed + n_seeds)
-    jobs = (delayed(_simulated_seed)(setup, domain, learner, methods, int(s), int(n_demos), distance, svm_kwargs)
-            for s in seeds)
+    if isinstance(return_episodes, bool) or not isinstance(return_episodes, (int, np.integer)) or return_episodes < 0:
+        raise ValueError(f"return_episodes must be a non-negative integer, got {return_episodes!r}")
+    jobs = (delayed(_simulated_seed)(setup, domain, learner, methods, int(s), int(n_demos), distance, svm_kwargs,
+                                     int(return_episodes)) for s in seeds)
     out = Parallel(n_jobs=n_jobs, return_as="generator")(jobs)
     if progress:
         out = tqdm(out, total=int(n_seeds), desc=f"{setup.name}: seeds", leave=False)
@@ -1023,3 +1137,55 @@ def compiled_domain(simulator):
     if isinstance(simulator, ParkingSimulator):
         return parking_domain(simulator)
     raise TypeError(f"no compiled domain for {type(simulator).__name__}")
+
+
+# --- the tabular representations of the acrobot and pinball chapters ---------------
+
+def acrobot_discretizer(bins=_ac.BINS, velocity_box=_ac.VELOCITY_BOX):
+    """The :class:`hirl.discretize.UniformDiscretizer` of (theta1, theta2, dtheta1, dtheta2):
+    periodic angles on [-pi, pi), velocities on ``+-velocity_box`` with edge bins to the bounds."""
+    v1, v2 = (float(v) for v in velocity_box)
+    lo, hi = _ac.AcrobotSimulator.coordinate_low, _ac.AcrobotSimulator.coordinate_high  # gymnasium's bounds
+    return UniformDiscretizer([-np.pi, -np.pi, -v1, -v2], [np.pi, np.pi, v1, v2], bins,
+                              periodic=[True, True, False, False], extent_low=lo, extent_high=hi)
+
+
+def acrobot_setup(bins=_ac.BINS, samples_per_cell: int = 16, noise: float = _ac.NOISE, irl_horizon: int = 200,
+                  demo_epsilon: float = 0.3, tsc_kwargs=None):
+    """The :class:`hirl.continuous.ContinuousSetup` of the acrobot chapter.
+
+    Demonstrations are :func:`hirl.envs.acrobot.demonstrations` with random-action rate ``demo_epsilon``
+    (0.3, the authors' noisy expert, as in the grid chapters).
+    """
+    return ContinuousSetup("Acrobot", _ac.AcrobotSimulator(noise=noise), acrobot_discretizer(bins),
+                           partial(_ac.demonstrations, noise=noise, epsilon=_ac.check_epsilon(demo_epsilon)),
+                           _ac.features,
+                           samples_per_cell=samples_per_cell, known_regions=_ac.known_regions,
+                           tsc_kwargs=dict(tsc_kwargs or {}), irl_horizon=irl_horizon)
+
+
+def pinball_discretizer(bins=_pb.BINS, velocity_box: float = _pb.VELOCITY_BOX):
+    """The :class:`hirl.discretize.UniformDiscretizer` of (x, y, xdot, ydot): the unit
+    square, velocities on ``+-velocity_box`` with edge bins reaching +-2."""
+    v = float(velocity_box)
+    if not (0 < v <= _pb.MAX_VELOCITY):
+        raise ValueError(f"velocity_box must lie in (0, {_pb.MAX_VELOCITY}], got {velocity_box!r}")
+    return UniformDiscretizer([0.0, 0.0, -v, -v], [1.0, 1.0, v, v], bins,
+                              extent_low=[0.0, 0.0, -_pb.MAX_VELOCITY, -_pb.MAX_VELOCITY],
+                              extent_high=[1.0, 1.0, _pb.MAX_VELOCITY, _pb.MAX_VELOCITY])
+
+
+def pinball_setup(bins=_pb.BINS, samples_per_cell: int = 8, noise: float = _pb.NOISE, irl_horizon: int = 200,
+                  demo_epsilon: float = 0.3, max_steps: int = _pb.MAX_STEPS, tsc_kwargs=None,
+                  velocity_box: float = _pb.VELOCITY_BOX):
+    """The :class:`hirl.continuous.ContinuousSetup` of the pinball chapter.
+
+    Demonstrations are :func:`hirl.envs.pinball.demonstrations` (the planner) with random-action rate
+    ``demo_epsilon`` (0.3, the authors' noisy expert, as in the other chapters).
+    """
+    return ContinuousSetup("Pinball", _pb.PinballSimulator(noise=noise, max_steps=max_steps),
+                           pinball_discretizer(bins, velocity_box),
+                           partial(_pb.demonstrations, noise=noise, max_steps=max_steps,
+                                   epsilon=_ac.check_epsilon(demo_epsilon)),
+                           _pb.features, samples_per_cell=samples_per_cell, known_regions=None,
+                           tsc_kwargs=dict(tsc_kwargs or {}), irl_horizon=irl_horizon)

@@ -238,7 +238,8 @@ def test_epsilon_exploring_demonstrations():
 
 from gymnasium.utils import seeding  # noqa: E402
 
-from hirl.envs.acrobot import AcrobotSimulator, acrobot_discretizer, features, known_regions  # noqa: E402
+from hirl.continuous import acrobot_discretizer  # noqa: E402
+from hirl.envs.acrobot import AcrobotSimulator, features, known_regions  # noqa: E402
 
 
 @pytest.mark.parametrize("noise", [0.0, 0.2, 1.0])
@@ -439,7 +440,7 @@ def test_on_step_grid_is_the_last_check_within_each_budget():
 
 def _small_model(bins=(4, 4, 2, 2)):
     from hirl.discretize import estimate_model
-    from hirl.envs.acrobot import acrobot_setup
+    from hirl.continuous import acrobot_setup
 
     setup = acrobot_setup(bins=bins, samples_per_cell=4)
     return setup, estimate_model(setup.domain, setup.discretizer, samples_per_cell=4, seed=0)
@@ -486,7 +487,6 @@ def test_learner_tables_value_the_outcomes_as_the_planner():
 
 def test_simulated_learner_settings_are_checked():
     from hirl.linear_q import TileFeatures
-    from hirl.envs.acrobot import acrobot_discretizer
 
     f = TileFeatures(acrobot_discretizer((4, 4, 2, 2)), 2)
     with pytest.raises(ValueError, match="episodes must be a positive integer"):

@@ -6,7 +6,8 @@ import pytest
 from hirl import continuous as C
 from hirl.augment import augment_mdp, encode_progress
 from hirl.discretize import RolloutEvaluator, estimate_model
-from hirl.envs.acrobot import AcrobotSimulator, acrobot_setup, features, swing_up_action, tip_height
+from hirl.continuous import acrobot_setup
+from hirl.envs.acrobot import AcrobotSimulator, features, swing_up_action, tip_height
 from hirl.experiments import QLearningSettings
 from hirl.segmentation import SubGoal
 
@@ -291,3 +292,73 @@ def test_cell_clone_takes_the_majority_action_per_cell(setup):
         C.cell_clone_policy([demo([0], [3])], dom, disc, n_actions=3)
     with pytest.raises(ValueError, match="default_action"):
         C.cell_clone_policy(demos, dom, disc, n_actions=3, default_action=3)
+
+
+# --- the model grid rule shared by the acrobot and pinball chapters ------------------
+
+def _written_out_plans(bins, seeds, discount, episodes):
+    from hirl.discretize import estimate_model
+
+    s = acrobot_setup(bins=bins, samples_per_cell=2)
+    return [C.planned_success(C.rl_problem(estimate_model(s.domain, s.discretizer, samples_per_cell=2,
+                                                            seed=C._sub_seed(d, 0))), s, discount, episodes,
+                               C._sub_seed(d, 2)) for d in seeds]
+
+
+def test_coarsest_planning_grid_follows_its_rule():
+    cands, seeds = [(2, 2, 2, 2), (4, 4, 2, 2)], [0, 1]
+    make = lambda b: acrobot_setup(bins=b, samples_per_cell=2)  # noqa: E731
+    plans = {b: _written_out_plans(b, seeds, 0.99, 5) for b in cands}
+    means = [float(np.mean(plans[b])) for b in cands]
+    assert means[0] < means[1] < 1.0  # what makes the three cases below distinct
+    # the first candidate whose mean reaches the level
+    bins, rows, ok = C.coarsest_planning_grid(make, cands, seeds, discount=0.99, min_success=means[1],
+                                              eval_episodes=5)
+    assert ok and bins == cands[1]
+    assert [r[2] for r in rows] == means and [r[3] for r in rows] == [min(plans[b]) for b in cands]
+    assert [r[1] for r in rows] == [16, 64] and [r[0] for r in rows] == [str(b) for b in cands]
+    # none qualifies: the best mean, flagged
+    bins, rows, ok = C.coarsest_planning_grid(make, cands[::-1], seeds, discount=0.99, min_success=1.0,
+                                              eval_episodes=5)
+    assert not ok and bins == cands[1]
+    # every candidate qualifies: the coarsest, and with stop_at_first only its row
+    bins, rows, ok = C.coarsest_planning_grid(make, cands, seeds, discount=0.99, min_success=0.0, eval_episodes=5,
+                                              stop_at_first=True)
+    assert ok and bins == cands[0] and len(rows) == 1 and rows[0][2] == means[0]
+
+
+def test_coarsest_planning_grid_checks_its_input():
+    make = lambda b: acrobot_setup(bins=b, samples_per_cell=2)  # noqa: E731
+    with pytest.raises(ValueError, match="non-empty"):
+        C.coarsest_planning_grid(make, [], [0], discount=0.9, min_success=0.5, eval_episodes=2)
+    with pytest.raises(ValueError, match="min_success"):
+        C.coarsest_planning_grid(make, [(2, 2, 2, 2)], [0], discount=0.9, min_success=1.5, eval_episodes=2)
+    with pytest.raises(TypeError, match="make_setup"):
+        C.coarsest_planning_grid(None, [(2, 2, 2, 2)], [0], discount=0.9, min_success=0.5, eval_episodes=2)
+
+
+def test_reward_returns_sum_the_learners_pay_along_a_written_out_rollout():
+    """Zero weights: the greedy policy ties to action 0; its discounted return of the
+    distance reward, rolled out by hand, is what reward_returns reports."""
+    from hirl.envs.acrobot import goal_distance
+    from hirl.linear_q import CellFeatures
+
+    s = acrobot_setup(bins=(4, 4, 2, 2), samples_per_cell=2)
+    model = estimate_model(s.domain, s.discretizer, samples_per_cell=2, seed=0)
+    prob = C.distance_problem(model, s, goal_distance)
+    f = CellFeatures(s.discretizer)
+    out = C.reward_returns(s, prob, model, f, np.zeros((1, f.n_features, 3)), 0.9, episodes=3, seed=7)
+    rng = np.random.default_rng(7)
+    S = s.domain.reset_batch(3, rng)
+    cost = goal_distance(s.centre_states()) ** 2
+    ret, alive, g = np.zeros(3), np.ones(3, bool), 1.0
+    for _ in range(s.domain.max_steps):
+        c = s.discretizer.transform(s.domain.coordinates(S))
+        S, ok, _ = s.domain.step_batch(S, np.zeros(3, dtype=np.int64), rng)
+        ret -= alive * g * cost[c]
+        alive &= ~ok
+        g *= 0.9
+    assert out["learned_return"] == pytest.approx(ret.mean(), rel=1e-12)
+    assert out["learned_success"] == 0.0  # a constant torque never swings up
+    with pytest.raises(ValueError, match="weights must have shape"):
+        C.reward_returns(s, prob, model, f, np.zeros((2, f.n_features, 3)), 0.9, episodes=3, seed=7)

@@ -300,9 +300,10 @@ def test_epsilon_exploring_demonstrations():
 import copy  # noqa: E402
 
 from hirl.envs.pinball import (  # noqa: E402
-    BINS, PinballDemonstration, PinballSimulator, features, pinball_discretizer, pinball_setup,
+    BINS, PinballDemonstration, PinballSimulator, features,
     transitions_at_collisions,
 )
+from hirl.continuous import pinball_discretizer, pinball_setup  # noqa: E402
 
 
 @pytest.mark.parametrize("noise", [0.0, 0.1, 0.5])

@@ -13,8 +13,11 @@ Three things live here:
   domain the in-simulator learners step (one env step of one pendulum from a noise
   draw ``u`` in [0, 1), the protocol of :class:`hirl.simulated_rl.CompiledDomain`);
 - :class:`AcrobotSimulator` (the batch-domain protocol of :mod:`hirl.discretize`,
-  stepping through :func:`domain_step`) and :func:`acrobot_setup`, the tabular
-  representation the chapter's models and rewards are built on.
+  stepping through :func:`domain_step`), :func:`features` and :func:`known_regions`.
+
+The tabular representation the chapter's models and rewards are built on
+(``acrobot_discretizer``, ``acrobot_setup``) is experiment code and lives in
+:mod:`hirl.continuous`: this module imports nothing of the experiment layer.
 """
 
 from __future__ import annotations
@@ -47,8 +50,7 @@ __all__ = [
     "episode_seeds",
     "evaluate",
     "render_rgb",
-    "acrobot_discretizer",
-    "acrobot_setup",
+    "check_epsilon",
     "features",
     "known_regions",
     "BINS",
@@ -550,7 +552,8 @@ def episode_seeds(n: int, seed: int) -> list[int]:
     return [int(c.generate_state(1)[0]) for c in np.random.SeedSequence(seed).spawn(int(n))]
 
 
-def _check_epsilon(epsilon) -> float:
+def check_epsilon(epsilon) -> float:
+    """``epsilon`` as a float after checking it is a random-action rate in [0, 1]."""
     if isinstance(epsilon, bool) or not isinstance(epsilon, (int, float, np.number)) \
             or not 0.0 <= epsilon <= 1.0:
         raise ValueError(f"epsilon must lie in [0, 1], got {epsilon!r}")
@@ -570,7 +573,7 @@ def demonstrations(n: int, seed: int = 0, noise: float = NOISE, max_steps: int =
     epsilon = 0.3 still on); ``actions`` records what was executed. Failed
     episodes are kept, with ``success`` False.
     """
-    epsilon = _check_epsilon(epsilon)
+    epsilon = check_epsilon(epsilon)
     seeds = episode_seeds(n, seed)
     env = BatchedAcrobot(n, noise=noise, max_steps=max_steps)
     S = [env.reset(seed=seeds)]
@@ -724,18 +727,6 @@ BINS = (6, 6, 4, 4)
 VELOCITY_BOX = (7.0, 12.0)
 
 
-def acrobot_discretizer(bins=BINS, velocity_box=VELOCITY_BOX):
-    """The :class:`hirl.discretize.UniformDiscretizer` of (theta1, theta2, dtheta1, dtheta2):
-    periodic angles on [-pi, pi), velocities on ``+-velocity_box`` with edge bins to the bounds."""
-    from ..discretize import UniformDiscretizer
-
-    v1, v2 = (float(v) for v in velocity_box)
-    return UniformDiscretizer([-_PI, -_PI, -v1, -v2], [_PI, _PI, v1, v2], bins,
-                              periodic=[True, True, False, False],
-                              extent_low=[-_PI, -_PI, -_MAX_VEL_1, -_MAX_VEL_2],
-                              extent_high=[_PI, _PI, _MAX_VEL_1, _MAX_VEL_2])
-
-
 def features(states) -> np.ndarray:
     """(n, 6) float64 features for segmentation and policy learning: gymnasium's
     observation (cos t1, sin t1, cos t2, sin t2, dt1, dt2), continuous across the angle wrap."""
@@ -751,20 +742,3 @@ def known_regions(centre_states, heights=SUBGOAL_HEIGHTS[:-1]) -> np.ndarray:
     """
     h = tip_height(np.asarray(centre_states, dtype=np.float64))
     return np.stack([h > float(x) for x in heights])
-
-
-def acrobot_setup(bins=BINS, samples_per_cell: int = 16, noise: float = NOISE, irl_horizon: int = 200,
-                  demo_epsilon: float = 0.3, tsc_kwargs=None):
-    """The :class:`hirl.continuous.ContinuousSetup` of the acrobot chapter.
-
-    Demonstrations are :func:`demonstrations` with random-action rate ``demo_epsilon``
-    (0.3, the authors' noisy expert, as in the grid chapters).
-    """
-    from functools import partial
-
-    from ..continuous import ContinuousSetup
-
-    return ContinuousSetup("Acrobot", AcrobotSimulator(noise=noise), acrobot_discretizer(bins),
-                           partial(demonstrations, noise=noise, epsilon=_check_epsilon(demo_epsilon)), features,
-                           samples_per_cell=samples_per_cell, known_regions=known_regions,
-                           tsc_kwargs=dict(tsc_kwargs or {}), irl_horizon=irl_horizon)

@@ -8,9 +8,10 @@
   follows a shortest-path distance field to the target; its demonstrations
   (:class:`PinballDemonstration`) keep the env's collision flags, and
   :func:`transitions_at_collisions` tests segmentations against them.
-- :class:`PinballSimulator`, :func:`pinball_discretizer`, :func:`features` and
-  :func:`pinball_setup`: the batch-domain protocol of :mod:`hirl.discretize` and
-  the tabular representation of the Pinball chapter.
+- :class:`PinballSimulator` and :func:`features`: the batch-domain protocol of
+  :mod:`hirl.discretize`. The tabular representation of the Pinball chapter
+  (``pinball_discretizer``, ``pinball_setup``) is experiment code and lives in
+  :mod:`hirl.continuous`: this module imports nothing of the experiment layer.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ import numpy as np
 import pymunk
 from gymnasium import spaces
 
-from .acrobot import Demonstration, _check_epsilon, episode_seeds
+from .acrobot import Demonstration, check_epsilon, episode_seeds
 from ..validation import check_reset_options
 
 __all__ = [
@@ -35,8 +36,6 @@ __all__ = [
     "PinballSimulator",
     "PinballDemonstration",
     "transitions_at_collisions",
-    "pinball_discretizer",
-    "pinball_setup",
     "features",
     "BINS",
     "VELOCITY_BOX",
@@ -730,7 +729,7 @@ def demonstrations(n: int, seed: int = 0, noise: float = NOISE, max_steps: int =
     itself acts at random (the authors' experts kept epsilon = 0.3). Failed
     episodes are kept, with ``success`` False.
     """
-    epsilon = _check_epsilon(epsilon)
+    epsilon = check_epsilon(epsilon)
     env = PinballEnv(config=config, noise=noise, max_steps=max_steps)
     if policy is None:
         policy = _planner(env.config)
@@ -939,41 +938,8 @@ BINS = (10, 10, 3, 3)
 VELOCITY_BOX = 1.5
 
 
-def pinball_discretizer(bins=BINS, velocity_box: float = VELOCITY_BOX):
-    """The :class:`hirl.discretize.UniformDiscretizer` of (x, y, xdot, ydot): the unit
-    square, velocities on ``+-velocity_box`` with edge bins reaching +-2."""
-    from ..discretize import UniformDiscretizer
-
-    v = float(velocity_box)
-    if not (0 < v <= MAX_VELOCITY):
-        raise ValueError(f"velocity_box must lie in (0, {MAX_VELOCITY}], got {velocity_box!r}")
-    return UniformDiscretizer([0.0, 0.0, -v, -v], [1.0, 1.0, v, v], bins,
-                              extent_low=[0.0, 0.0, -MAX_VELOCITY, -MAX_VELOCITY],
-                              extent_high=[1.0, 1.0, MAX_VELOCITY, MAX_VELOCITY])
-
-
 def features(states) -> np.ndarray:
     """(n, 4) float64 features for segmentation and policy learning: the state itself
     (x, y, xdot, ydot). Under a constant push the window (x_{t-1}, x_t) is linear in
     free flight; a bounce changes the regime, which is what the paper's C13 is about."""
     return PinballSimulator._check_states(states).copy()
-
-
-def pinball_setup(bins=BINS, samples_per_cell: int = 8, noise: float = NOISE, irl_horizon: int = 200,
-                  demo_epsilon: float = 0.3, max_steps: int = MAX_STEPS, tsc_kwargs=None,
-                  velocity_box: float = VELOCITY_BOX):
-    """The :class:`hirl.continuous.ContinuousSetup` of the pinball chapter.
-
-    Demonstrations are :func:`demonstrations` (the planner) with random-action rate
-    ``demo_epsilon`` (0.3, the authors' noisy expert, as in the other chapters).
-    """
-    from functools import partial
-
-    from ..continuous import ContinuousSetup
-
-    return ContinuousSetup("Pinball", PinballSimulator(noise=noise, max_steps=max_steps),
-                           pinball_discretizer(bins, velocity_box),
-                           partial(demonstrations, noise=noise, max_steps=max_steps,
-                                   epsilon=_check_epsilon(demo_epsilon)),
-                           features, samples_per_cell=samples_per_cell, known_regions=None,
-                           tsc_kwargs=dict(tsc_kwargs or {}), irl_horizon=irl_horizon)
