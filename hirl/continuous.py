@@ -949,7 +949,9 @@ def reward_returns(setup: ContinuousSetup, problem: ContinuousProblem, model: Es
     succeeds less, the learner did its job: in the real dynamics the reward's optimum
     is not the task (e.g. the model's averaging forbids a behaviour the simulator
     allows). Returns ``{"learned_return", "planned_return", "learned_success",
-    "planned_success"}`` (means over the episodes).
+    "planned_success", "learned_at_start", "planned_at_start"}``: means over the
+    episodes, and the fraction of all steps each policy spends in a start cell (a
+    cell one of the episodes starts in).
     """
     from .mdp import value_iteration
 
@@ -969,13 +971,20 @@ def reward_returns(setup: ContinuousSetup, problem: ContinuousProblem, model: Es
         S = sim.reset_batch(int(episodes), rng)
         n = S.shape[0]
         cells = disc.transform(sim.coordinates(S))
+        starts = np.unique(cells)
         j = np.zeros(n, dtype=np.int64) if adv is None else adv[0, cells]
         ret, succ = np.zeros(n), np.zeros(n, dtype=bool)
         alive, g = np.ones(n, dtype=bool), 1.0
+        at_start, steps = 0, 0
         for _ in range(int(sim.max_steps)):
+            at_start += int(np.sum(alive & np.isin(cells, starts)))
+            steps += int(alive.sum())
             if name == "learned":
                 phi = features.transform(sim.coordinates(S))
-                a = np.einsum("nf,nfa->na", phi, W[j]).argmax(axis=1)
+                q = np.empty((n, W.shape[2]))
+                for jj in np.unique(j):  # one product per progress value present
+                    q[j == jj] = phi[j == jj] @ W[jj]
+                a = q.argmax(axis=1)
             else:
                 a = Qp[obs[j, cells]].argmax(axis=1)
             S, s_ok, s_fail = sim.step_batch(S, a.astype(np.int64), rng)
@@ -989,6 +998,7 @@ def reward_returns(setup: ContinuousSetup, problem: ContinuousProblem, model: Es
             if adv is not None:
                 j = adv[j, cells]
         out[f"{name}_return"], out[f"{name}_success"] = float(ret.mean()), float(succ.mean())
+        out[f"{name}_at_start"] = at_start / steps
     return out
 
 

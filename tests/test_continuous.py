@@ -352,13 +352,17 @@ def test_reward_returns_sum_the_learners_pay_along_a_written_out_rollout():
     S = s.domain.reset_batch(3, rng)
     cost = goal_distance(s.centre_states()) ** 2
     ret, alive, g = np.zeros(3), np.ones(3, bool), 1.0
+    starts, at_start, steps = set(s.discretizer.transform(s.domain.coordinates(S)).tolist()), 0, 0
     for _ in range(s.domain.max_steps):
         c = s.discretizer.transform(s.domain.coordinates(S))
+        at_start += sum(1 for i in range(3) if alive[i] and int(c[i]) in starts)
+        steps += int(alive.sum())
         S, ok, _ = s.domain.step_batch(S, np.zeros(3, dtype=np.int64), rng)
         ret -= alive * g * cost[c]
         alive &= ~ok
         g *= 0.9
     assert out["learned_return"] == pytest.approx(ret.mean(), rel=1e-12)
     assert out["learned_success"] == 0.0  # a constant torque never swings up
+    assert out["learned_at_start"] == at_start / steps
     with pytest.raises(ValueError, match="weights must have shape"):
         C.reward_returns(s, prob, model, f, np.zeros((2, f.n_features, 3)), 0.9, episodes=3, seed=7)
