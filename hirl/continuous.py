@@ -68,6 +68,7 @@ from .experiments import ExperimentResult, QLearningSettings
 from .irl import MaxEntIRL, fold_absorbing, local_features, one_hot_states, progress_features
 from .mdp import TabularMDP
 from .rl import q_learning
+from .runner import map_tasks
 from .segmentation import TransitionStateClustering
 
 __all__ = [
@@ -759,9 +760,6 @@ def run_continuous_experiment(setup: ContinuousSetup, methods=None, n_seeds: int
     (states -> distance to the goal) ``RL`` is the paper's squared-distance reward
     (:func:`distance_problem`); ``RL (success)`` is always the success reward.
     """
-    from joblib import Parallel, delayed
-    from tqdm.auto import tqdm
-
     methods = list(CONTINUOUS_METHODS if methods is None else methods)
     unknown = [m for m in methods if m not in CONTINUOUS_METHODS]
     if unknown:
@@ -773,13 +771,10 @@ def run_continuous_experiment(setup: ContinuousSetup, methods=None, n_seeds: int
             raise ValueError(f"{name} must be a positive integer, got {v!r}")
     settings = QLearningSettings(discount=0.99) if settings is None else settings
     seeds = np.arange(first_seed, first_seed + n_seeds)
-    jobs = (delayed(_continuous_seed)(setup, methods, int(s), int(n_demos), settings, int(eval_episodes),
-                                      bool(plan), distance)
-            for s in seeds)
-    out = Parallel(n_jobs=n_jobs, return_as="generator")(jobs)
-    if progress:
-        out = tqdm(out, total=int(n_seeds), desc=f"{setup.name}: seeds", leave=False)
-    results = list(out)
+    results = map_tasks(_continuous_seed,
+                        [(setup, methods, int(s), int(n_demos), settings, int(eval_episodes), bool(plan), distance)
+                         for s in seeds],
+                        n_jobs=n_jobs, progress=f"{setup.name}: seeds" if progress else None)
     checks = results[0][1]
     curves = {m: np.vstack([r[0][m] for r in results]) for m in methods}
     info = {m: [r[2][m] for r in results] for m in methods}
@@ -1102,9 +1097,6 @@ def run_simulated_experiment(setup: ContinuousSetup, learner: SimulatedLearner, 
     ``return_episodes`` > 0: every learned reward but the success reward also gets
     ``info[m][i]["returns"]``, :func:`reward_returns` on that many episodes.
     """
-    from joblib import Parallel, delayed
-    from tqdm.auto import tqdm
-
     methods = list(methods)
     unknown = [m for m in methods if m not in SIMULATED_METHODS]
     if unknown or not methods:
@@ -1118,12 +1110,10 @@ def run_simulated_experiment(setup: ContinuousSetup, learner: SimulatedLearner, 
     seeds = np.arange(first_seed, first_seed + n_seeds)
     if isinstance(return_episodes, bool) or not isinstance(return_episodes, (int, np.integer)) or return_episodes < 0:
         raise ValueError(f"return_episodes must be a non-negative integer, got {return_episodes!r}")
-    jobs = (delayed(_simulated_seed)(setup, domain, learner, methods, int(s), int(n_demos), distance, svm_kwargs,
-                                     int(return_episodes)) for s in seeds)
-    out = Parallel(n_jobs=n_jobs, return_as="generator")(jobs)
-    if progress:
-        out = tqdm(out, total=int(n_seeds), desc=f"{setup.name}: seeds", leave=False)
-    results = list(out)
+    results = map_tasks(_simulated_seed,
+                        [(setup, domain, learner, methods, int(s), int(n_demos), distance, svm_kwargs,
+                          int(return_episodes)) for s in seeds],
+                        n_jobs=n_jobs, progress=f"{setup.name}: seeds" if progress else None)
     learned = [m for m in methods if not m.startswith("SVM")]
     curves = {m: (np.vstack([r[0][m]["curve"] for r in results]) if m in learned else None) for m in methods}
     steps = {m: (np.vstack([r[0][m]["steps"] for r in results]) if m in learned else None) for m in methods}
