@@ -171,11 +171,18 @@ def _check_common(n_seeds, n_demos, methods):
 SUBGOAL_MODES = ("regions", "snapped")
 
 
-def _rules_seed(domain: str, rules, ends_options, seed: int, n_demos: int, demo_epsilon: float) -> dict:
+def _rules_demos(domain: str, seed: int, n_demos: int, demo_epsilon: float):
     env = make_domain(domain)
     model = env.tabular_model()
     demos = grid_demonstrations(env, n_demos, epsilon=demo_epsilon,
                                 rng=np.random.SeedSequence([seed, 1]), model=model)
+    return env, model, demos
+
+
+def _rules_regions(domain: str, rules, seed: int, n_demos: int, demo_epsilon: float) -> dict:
+    """Phase 1 (no IRL): each rule's regions, whether they hold the goals in order, and
+    how the demonstrations' learned progress meets the goals."""
+    env, model, demos = _rules_demos(domain, seed, n_demos, demo_epsilon)
     tsc, centres = M.learned_subgoals(demos, random_state=seed)
     out = {}
     for rule in rules:
@@ -185,26 +192,41 @@ def _rules_seed(domain: str, rules, ends_options, seed: int, n_demos: int, demo_
             R = M._cell_regions(model, M.grid_subgoal_cells(model, demos, centres))
         else:
             R = M.grid_subgoal_regions(model, demos, tsc, rule=rule)
-        for ends in ends_options:
-            prob = M.hirl_problem(model, demos, R, ends=ends)
-            # Where does the planned policy's most likely episode stop? At the world's end
-            # (every goal collected), or at a progress value short of the sequence's end.
-            last = planned_path(prob)[-1]
-            stalls = (not prob.mdp.terminal[last]) and int(prob.observation[last] // model.n_cells) < len(R)
-            out[rule, ends] = (bool(M.goals_in_order(model, R, env.goals)), planned_success(prob),
-                               [int(r.sum()) for r in R[:-1]], stalls)
+        out[rule] = {"regions": R, "ok": bool(M.goals_in_order(model, R, env.goals)),
+                     "sizes": [int(r.sum()) for r in R[:-1]], **M.progress_at_goals(model, demos, R)}
     return out
 
 
-RULES_HEADER = ["domain", "rule", "ends", "goals_in_order", "planned", "planned_ci_low", "planned_ci_high",
-                "optimum", "median_region_cells", "path_stalls", "n_seeds"]
+def _rules_fits(domain: str, regions: dict, ends_options, seed: int, n_demos: int, demo_epsilon: float) -> dict:
+    """Phase 2: HIRL's reward for each rule's regions and each way of valuing the end;
+    its planned success and where its planned episode ends."""
+    env, model, demos = _rules_demos(domain, seed, n_demos, demo_epsilon)
+    out = {}
+    for rule, R in regions.items():
+        for ends in ends_options:
+            prob = M.hirl_problem(model, demos, R, ends=ends)
+            # Where does the planned policy's most likely episode stop? At the world's end
+            # (every goal collected), or at a learned progress value short of the sequence's
+            # end (it stalls), or at the sequence's end with the world's task undone (skips).
+            last = planned_path(prob)[-1]
+            level = int(prob.observation[last] // model.n_cells)
+            done = bool(prob.mdp.terminal[last])
+            out[rule, ends] = (planned_success(prob), (not done) and level < len(R),
+                               (not done) and level == len(R))
+    return out
+
+
+RULES_HEADER = ["domain", "rule", "ends", "goals_in_order", "advance_at_goals", "demos_complete", "planned",
+                "planned_ci_low", "planned_ci_high", "optimum", "median_region_cells", "path_stalls",
+                "path_skips", "n_seeds"]
 
 
 RULE_CHOICES = M.REGION_RULES + ("snapped", "true goals")
 
 
 def compare_region_rules(domains, rules=RULE_CHOICES, seeds=range(10), n_demos: int = 5,
-                         demo_epsilon: float = 0.3, n_jobs: int = 2, ends=("zero",)) -> list[list]:
+                         demo_epsilon: float = 0.3, n_jobs: int = 2, ends=("zero",),
+                         fit_if_in_order: float = 0.0, always_fit=("true goals",)) -> list[list]:
     """How each way of turning TSC's sub-goals into cells (:data:`hirl.methods.REGION_RULES`,
     ``"snapped"``, the authors' one cell per sub-goal, and ``"true goals"``, the Oracle's
     cells) serves HIRL, per domain and per way of valuing the sequence's end (``ends``,
@@ -212,43 +234,63 @@ def compare_region_rules(domains, rules=RULE_CHOICES, seeds=range(10), n_demos: 
 
     One TSC fit per seed, shared by the rules (the same demonstrations and
     ``random_state`` as :func:`run_grid_experiment`); per rule: the fraction of seeds
-    whose regions contain every goal in order, the planned success of HIRL's reward
-    (:func:`planned_success`, mean and 95% interval), the optimum of the task, the
-    median region size (the end cell excluded) and the fraction of seeds whose planned
-    policy's most likely episode (:func:`planned_path`) stalls: it runs to the horizon
-    at a learned progress value short of the sequence's end. No Q-learning: this is the
-    segmentation -> reward link alone. Rows as :data:`RULES_HEADER`.
+    whose regions contain every goal in order, the two fractions of
+    :func:`hirl.methods.progress_at_goals` (means over seeds), the planned success of
+    HIRL's reward (:func:`planned_success`, mean and 95% interval), the optimum of the
+    task, the median region size (the end cell excluded), and the fractions of seeds
+    whose planned policy's most likely episode (:func:`planned_path`) stalls (runs to
+    the horizon at a learned progress value short of the sequence's end) or skips
+    (completes the learned sequence, the world's task undone). No Q-learning: this is
+    the segmentation -> reward link alone. Rows as :data:`RULES_HEADER`.
+
+    The IRL fits are the cost. A rule whose regions hold the goals in order in fewer
+    than ``fit_if_in_order`` of the seeds on some domain (a rule no choice by that
+    threshold can pick) gets none, unless it is in ``always_fit``: its planned columns
+    are NaN.
     """
     from joblib import Parallel, delayed
 
     from .mdp import value_iteration
 
-    rules, ends = list(rules), list(ends)
-    bad = [r for r in rules if r not in RULE_CHOICES]
+    rules, ends, always_fit = list(rules), list(ends), list(always_fit)
+    bad = [r for r in rules + always_fit if r not in RULE_CHOICES]
     if bad or not rules:
         raise ValueError(f"unknown region rules {bad}; choose from {RULE_CHOICES}")
     bad = [e for e in ends if e not in ("zero", "absorbing")]
     if bad or not ends:
         raise ValueError(f"unknown ends {bad}; choose from ('zero', 'absorbing')")
+    check_real("fit_if_in_order", fit_if_in_order, low=0.0, high=1.0)
     seeds = [check_seed("seed", s) for s in seeds]
     domains = list(domains)
     for d in domains:
         make_domain(d)
     _check_common(len(seeds), n_demos, [])
-    out = Parallel(n_jobs=n_jobs)(delayed(_rules_seed)(d, rules, ends, s, n_demos, demo_epsilon)
-                                  for d in domains for s in seeds)
+    jobs = [(d, s) for d in domains for s in seeds]
+    phase1 = Parallel(n_jobs=n_jobs)(delayed(_rules_regions)(d, rules, s, n_demos, demo_epsilon) for d, s in jobs)
+    in_order = {r: min(np.mean([p[r]["ok"] for (d, _), p in zip(jobs, phase1) if d == dom]) for dom in domains)
+                for r in rules}
+    fitted = [r for r in rules if r in always_fit or in_order[r] >= fit_if_in_order]
+    phase2 = Parallel(n_jobs=n_jobs)(
+        delayed(_rules_fits)(d, {r: p[r]["regions"] for r in fitted}, ends, s, n_demos, demo_epsilon)
+        for (d, s), p in zip(jobs, phase1))
     rows = []
+    nan = float("nan")
     for a, d in enumerate(domains):
         model = make_domain(d).tabular_model()
         V, _, _ = value_iteration(model.mdp, model.reward)
-        per = out[a * len(seeds):(a + 1) * len(seeds)]
+        sl = slice(a * len(seeds), (a + 1) * len(seeds))
+        per, fits = phase1[sl], phase2[sl]
         for rule, e in ((r, e) for r in rules for e in ends):
-            ok = np.array([p[rule, e][0] for p in per], dtype=float)
-            ps = mean_ci(np.array([p[rule, e][1] for p in per]))
-            sizes = [z for p in per for z in p[rule, e][2]]
-            rows.append([d, rule, e, float(ok.mean()), float(ps.mean), float(ps.low), float(ps.high),
-                         float(model.mdp.initial @ V[0]), float(np.median(sizes)) if sizes else float("nan"),
-                         float(np.mean([p[rule, e][3] for p in per])), len(seeds)])
+            sizes = [z for p in per for z in p[rule]["sizes"]]
+            seg = [float(np.mean([p[rule][key] for p in per])) for key in ("ok", "advance_at_goals", "demos_complete")]
+            if rule in fitted:
+                ps = mean_ci(np.array([f[rule, e][0] for f in fits]))
+                plan = [float(ps.mean), float(ps.low), float(ps.high)]
+                path = [float(np.mean([f[rule, e][i] for f in fits])) for i in (1, 2)]
+            else:
+                plan, path = [nan] * 3, [nan] * 2
+            rows.append([d, rule, e, *seg, *plan, float(model.mdp.initial @ V[0]),
+                         float(np.median(sizes)) if sizes else nan, *path, len(seeds)])
     return rows
 
 

@@ -63,7 +63,7 @@ from .validation import check_choice, check_real
 __all__ = [
     "METHODS", "LearningProblem", "grid_subgoal_cells", "learned_subgoals", "grid_subgoal_regions",
     "regions_in_demo_order", "goals_in_order", "start_entry_only", "GRID_TSC", "direction_purity",
-    "transitions_near", "turning_points", "REGION_RULES",
+    "transitions_near", "turning_points", "REGION_RULES", "progress_at_goals",
     "rl_problem", "irl_problem", "tsc_endpoints_problem", "hirl_problem",
     "sliding_window_problem", "k_rl_problem", "oracle_problem", "svm_policy",
 ]
@@ -286,6 +286,36 @@ def goals_in_order(model: GridModel, regions, goals) -> bool:
             return False
         i += 1
     return True
+
+
+def progress_at_goals(model: GridModel, demos: Demonstrations, regions) -> dict:
+    """How the demonstrations' learned progress relates to the true goals.
+
+    Each demonstration is relabelled with the progress of ``regions`` (the learner's
+    augmented model, :func:`hirl.augment.augment_mdp`). Returns
+    ``{"advance_at_goals": ..., "demos_complete": ...}``: the fraction of the visits to
+    an intermediate goal (every goal but the last, on the step the world counts it)
+    on which the learned progress also advances, and the fraction of demonstrations
+    whose learned progress reaches the end of the sequence. With the true goals as
+    regions both are 1. When a region is entered before its goal, the progress value
+    that follows holds the way to the goal *and* the way back: a reversal that no
+    reward of (cell, progress) can ask for.
+    """
+    R = _as_regions(model, regions)
+    aug = augment_mdp(grid_cell_mdp(model), R, terminal_on_completion=True,
+                      entry_only=start_entry_only(model, R))
+    lifted = aug.lift_trajectories(_demo_cells(model, demos))
+    k_true = int(model.progress.max())
+    hits = visits = complete = 0
+    for s, lab, L in zip(demos.states, lifted, demos.lengths):
+        wp, lp = model.progress[s[: L + 1]], aug.progress[lab[: L + 1]]
+        complete += int(lp[-1] == len(R))
+        for t in np.flatnonzero(np.diff(wp) > 0) + 1:
+            if wp[t] < k_true:
+                visits += 1
+                hits += int(lp[t] > lp[t - 1])
+    return {"advance_at_goals": hits / visits if visits else float("nan"),
+            "demos_complete": complete / len(lifted)}
 
 
 def _as_regions(model: GridModel, sub) -> np.ndarray:

@@ -280,3 +280,38 @@ def test_compare_region_rules_validates_its_rules():
     from hirl.experiments import compare_region_rules
     with pytest.raises(ValueError, match="unknown region rules"):
         compare_region_rules(["Maze"], rules=["nearest"])
+
+
+def test_progress_at_goals_known_answers(corridor):
+    # The demonstrations walk (1,1) -> (1,5) straight; goal 0 is (1,3), goal 1 (1,5).
+    env, model, demos = corridor
+    cell = model.cell_index
+    true = M._cell_regions(model, [cell(g) for g in env.goals])
+    assert M.progress_at_goals(model, demos, true) == {"advance_at_goals": 1.0, "demos_complete": 1.0}
+    # A region holding goal 0 and the cell before it is entered one step early: the
+    # sequence still completes, but the progress never advances at the goal.
+    early = np.zeros((2, model.n_cells), dtype=bool)
+    early[0, [cell((1, 2)), cell((1, 3))]] = True
+    early[1, cell((1, 5))] = True
+    assert M.progress_at_goals(model, demos, early) == {"advance_at_goals": 0.0, "demos_complete": 1.0}
+    # Regions out of the demonstrations' order: (1,4) then (1,3) is never completed.
+    wrong = M._cell_regions(model, [cell((1, 4)), cell((1, 3)), cell((1, 5))])
+    assert M.progress_at_goals(model, demos, wrong) == {"advance_at_goals": 0.0, "demos_complete": 0.0}
+
+
+def test_compare_region_rules_fits_only_the_rules_that_can_be_chosen():
+    # Written-out rule: a rule gets IRL fits (a planned value) iff it is in always_fit
+    # or its goals-in-order fraction reaches fit_if_in_order on every domain.
+    from hirl.experiments import RULES_HEADER, compare_region_rules
+    rows = compare_region_rules(["Maze"], rules=["snapped", "most turns", "true goals"], seeds=[0, 1],
+                                n_jobs=1, ends=("absorbing",), fit_if_in_order=1.0, always_fit=("true goals",))
+    col = {h: i for i, h in enumerate(RULES_HEADER)}
+    for r in rows:
+        fitted = r[col["rule"]] == "true goals" or r[col["goals_in_order"]] >= 1.0
+        assert np.isnan(r[col["planned"]]) == (not fitted)
+        assert np.isnan(r[col["path_skips"]]) == (not fitted)
+    oracle = [r for r in rows if r[col["rule"]] == "true goals"][0]
+    # The Maze has one goal, so no intermediate goal is visited: no fraction to report.
+    assert np.isnan(oracle[col["advance_at_goals"]]) and oracle[col["demos_complete"]] == 1.0
+    with pytest.raises(ValueError, match="fit_if_in_order"):
+        compare_region_rules(["Maze"], fit_if_in_order=2.0)
