@@ -25,6 +25,7 @@ from .book import write_csv, write_json
 from .demonstrations import grid_demonstrations
 from .envs.gridworlds import make_domain
 from .rl import check_learner_settings, evaluate_greedy, q_learning
+from .runner import map_tasks
 from .stats import mean_ci
 from .validation import check_array, check_int, check_real, check_seed
 
@@ -248,8 +249,6 @@ def compare_region_rules(domains, rules=RULE_CHOICES, seeds=range(10), n_demos: 
     threshold can pick) gets none, unless it is in ``always_fit``: its planned columns
     are NaN.
     """
-    from joblib import Parallel, delayed
-
     from .mdp import value_iteration
 
     rules, ends, always_fit = list(rules), list(ends), list(always_fit)
@@ -266,13 +265,12 @@ def compare_region_rules(domains, rules=RULE_CHOICES, seeds=range(10), n_demos: 
         make_domain(d)
     _check_common(len(seeds), n_demos, [])
     jobs = [(d, s) for d in domains for s in seeds]
-    phase1 = Parallel(n_jobs=n_jobs)(delayed(_rules_regions)(d, rules, s, n_demos, demo_epsilon) for d, s in jobs)
+    phase1 = map_tasks(_rules_regions, [(d, rules, s, n_demos, demo_epsilon) for d, s in jobs], n_jobs=n_jobs)
     in_order = {r: min(np.mean([p[r]["ok"] for (d, _), p in zip(jobs, phase1) if d == dom]) for dom in domains)
                 for r in rules}
     fitted = [r for r in rules if r in always_fit or in_order[r] >= fit_if_in_order]
-    phase2 = Parallel(n_jobs=n_jobs)(
-        delayed(_rules_fits)(d, {r: p[r]["regions"] for r in fitted}, ends, s, n_demos, demo_epsilon)
-        for (d, s), p in zip(jobs, phase1))
+    phase2 = map_tasks(_rules_fits, [(d, {r: p[r]["regions"] for r in fitted}, ends, s, n_demos, demo_epsilon)
+                                     for (d, s), p in zip(jobs, phase1)], n_jobs=n_jobs)
     rows = []
     nan = float("nan")
     for a, d in enumerate(domains):
@@ -414,9 +412,6 @@ def run_grid_experiment(domain: str, methods=None, n_seeds: int = 10, n_demos: i
     """
     if subgoals not in SUBGOAL_MODES:
         raise ValueError(f"subgoals must be one of {SUBGOAL_MODES}, got {subgoals!r}")
-    from joblib import Parallel, delayed
-    from tqdm import tqdm  # text bars: readable in papermill's log and in a terminal
-
     from .mdp import value_iteration
 
     methods = list(M.METHODS if methods is None else methods)
@@ -424,16 +419,12 @@ def run_grid_experiment(domain: str, methods=None, n_seeds: int = 10, n_demos: i
     make_domain(domain, **env_kwargs)  # an unknown domain or setting fails here, not in a worker
     check_seed("first_seed", first_seed)
     check_real("demo_epsilon", demo_epsilon, low=0.0, high=1.0)
-    if check_int("n_jobs", n_jobs) == 0:
-        raise ValueError("n_jobs must be a positive number of processes (or negative, joblib's 'all but'), got 0")
+    check_int("n_jobs", n_jobs, low=1)
     settings = QLearningSettings() if settings is None else settings
     seeds = np.arange(first_seed, first_seed + n_seeds)
-    jobs = (delayed(_grid_seed)(domain, methods, int(s), n_demos, settings, window, demo_epsilon,
-                                env_kwargs, subgoals, planned) for s in seeds)
-    out = Parallel(n_jobs=n_jobs, return_as="generator")(jobs)
-    if progress:
-        out = tqdm(out, total=n_seeds, desc=f"{domain}: seeds", leave=False)
-    results = list(out)
+    results = map_tasks(_grid_seed, [(domain, methods, int(s), n_demos, settings, window, demo_epsilon,
+                                      env_kwargs, subgoals, planned) for s in seeds],
+                        n_jobs=n_jobs, progress=f"{domain}: seeds" if progress else None)
     checks = results[0][1]
     curves = {m: np.vstack([r[0][m] for r in results]) for m in methods}
     info = {m: [r[2][m] for r in results] for m in methods}
