@@ -8,7 +8,7 @@ the tabular learner :func:`hirl.simulated_rl.simulated_q_learning` over the book
 cells, which is :func:`hirl.linear_q.linear_q_learning` on one-hot cell features
 (one learner loop). Against it: tile coding (8 tilings over the same grid, the
 parking chapter's declared learner), the same with Watkins traces (lambda 0.9), the
-book's RBF map (:func:`hirl.linear_q.parking_features`: x, y every 0.2 m, 12
+book's RBF map (:func:`hirl.parking.parking_features`: x, y every 0.2 m, 12
 headings, 3 speeds, cutoff 3 widths) and the Fourier basis of order 3 over
 (x, y, theta, v) (heading periodic). Learning is timed with evaluation switched off;
 the greedy-policy evaluators are timed apart (10 policies x 100 episodes). Best of 3
@@ -26,9 +26,10 @@ import numpy as np
 from hirl.envs.parking import ParkingSimulator
 from hirl.parking import parking_discretizer
 from hirl.envs.parking import MAX_SPEED
-from hirl.linear_q import (FourierFeatures, LinearRolloutEvaluator, TileFeatures, linear_q_learning,
-                           parking_features)
-from hirl.simulated_rl import parking_domain, simulated_q_learning
+from hirl.envs.parking import parking_domain
+from hirl.linear_q import FourierFeatures, LinearRolloutEvaluator, TileFeatures, linear_q_learning
+from hirl.parking import parking_features
+from hirl.simulated_rl import simulated_q_learning
 
 GRID = dict(x_width=0.2, heading_bins_in_tolerance=1, speed_levels=3, y_top=-0.4)  # book/parking.md
 

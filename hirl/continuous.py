@@ -1018,7 +1018,7 @@ def compiled_domain(simulator):
     if isinstance(simulator, AcrobotSimulator):
         return acrobot_domain(simulator)
     from .envs.parking import ParkingSimulator
-    from .simulated_rl import parking_domain
+    from .envs.parking import parking_domain
 
     if isinstance(simulator, ParkingSimulator):
         return parking_domain(simulator)

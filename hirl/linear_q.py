@@ -54,7 +54,7 @@ centre x, y [m], heading theta [rad], speed v [m/s]):
 :class:`hirl.discretize.UniformDiscretizer` (optionally of the sub-grid of
 ``dims``). With it the linear learner *is* the tabular one, bit for bit (tested).
 
-:func:`parking_features` -- the book's fixed choice for the car (decided
+:func:`hirl.parking.parking_features` -- the book's fixed RBF choice for the car (decided
 before any result): x and y every 0.2 m over the parking discretizer's bounds,
 12 headings (30 degrees apart, one at 0), 3 speeds over [-0.3, 0.3] m/s.
 
@@ -94,10 +94,10 @@ import numpy as np
 
 from .discretize import RolloutResult, UniformDiscretizer
 from .rl import check_learner_settings
-from .simulated_rl import CompiledDomain, _cell, reward_table  # shared with the tabular learner
+from .simulated_rl import CompiledDomain, cell_index, reward_table  # shared with the tabular learner
 from .streams import epsilon_greedy, next_uniform, seed_streams
 
-__all__ = ["FeatureMap", "RBFFeatures", "CellFeatures", "TileFeatures", "FourierFeatures", "parking_features", "LinearQResult", "linear_q_learning",
+__all__ = ["FeatureMap", "RBFFeatures", "CellFeatures", "TileFeatures", "FourierFeatures", "LinearQResult", "linear_q_learning",
            "LinearRolloutEvaluator"]
 
 
@@ -359,6 +359,21 @@ def _as_int_vector(name, v, d):
     return a.astype(np.int64)
 
 
+def _check_box(low, high):
+    """(low, high, d): the bounds as float vectors of one positive length d, finite, low < high."""
+    low = np.asarray(low, dtype=np.float64).ravel()
+    high = np.asarray(high, dtype=np.float64).ravel()
+    d = low.size
+    if d == 0 or high.size != d:
+        raise ValueError(f"low and high must have the same positive length, got {low.size} and {high.size}")
+    if not (np.all(np.isfinite(low)) and np.all(np.isfinite(high))):
+        raise ValueError("low and high must be finite")
+    if np.any(high <= low):
+        raise ValueError(f"every dimension needs low < high, not so in dimensions "
+                         f"{np.flatnonzero(high <= low).tolist()}")
+    return low, high, d
+
+
 def _check_dims(dims, d):
     if dims is None:
         return np.arange(d, dtype=np.int64)
@@ -391,16 +406,7 @@ class RBFFeatures(FeatureMap):
     kernel = staticmethod(_rbf_kernel)
 
     def __init__(self, low, high, n_centres, periodic=None, *, dims=None, cutoff: float | None = 3.0):
-        low = np.asarray(low, dtype=np.float64).ravel()
-        high = np.asarray(high, dtype=np.float64).ravel()
-        d = low.size
-        if d == 0 or high.size != d:
-            raise ValueError(f"low and high must have the same positive length, got {low.size} and {high.size}")
-        if not (np.all(np.isfinite(low)) and np.all(np.isfinite(high))):
-            raise ValueError("low and high must be finite")
-        if np.any(high <= low):
-            bad = np.flatnonzero(high <= low).tolist()
-            raise ValueError(f"every dimension needs low < high, not so in dimensions {bad}")
+        low, high, d = _check_box(low, high)
         n = _as_int_vector("n_centres", n_centres, d)
         if np.any(n < 1):
             raise ValueError(f"n_centres must be at least 1 per dimension, got {n.tolist()}")
@@ -589,16 +595,7 @@ class FourierFeatures(FeatureMap):
     def __init__(self, low, high, order: int, periodic=None, *, dims=None):
         import itertools
 
-        low = np.asarray(low, dtype=np.float64).ravel()
-        high = np.asarray(high, dtype=np.float64).ravel()
-        d = low.size
-        if d == 0 or high.size != d:
-            raise ValueError(f"low and high must have the same positive length, got {low.size} and {high.size}")
-        if not (np.all(np.isfinite(low)) and np.all(np.isfinite(high))):
-            raise ValueError("low and high must be finite")
-        if np.any(high <= low):
-            raise ValueError(f"every dimension needs low < high, not so in dimensions "
-                             f"{np.flatnonzero(high <= low).tolist()}")
+        low, high, d = _check_box(low, high)
         if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or order < 0:
             raise ValueError(f"order must be a non-negative integer, got {order!r}")
         per = np.zeros(d, dtype=bool) if periodic is None else np.asarray(periodic, dtype=bool).ravel()
@@ -652,30 +649,6 @@ class FourierFeatures(FeatureMap):
                 f"periodic={self.periodic[self.dims].tolist()}, n_features={self.n_features})")
 
 
-def parking_features(discretizer: UniformDiscretizer, *, dims=None, cutoff: float | None = 3.0,
-                     xy_spacing: float = 0.2, n_headings: int = 12, n_speeds: int = 3) -> RBFFeatures:
-    """The book's RBF map for the car, over ``ParkingSimulator.coordinates``.
-
-    x and y centres every ``xy_spacing`` m (rounded to a whole number of
-    intervals) over ``discretizer``'s box (a :func:`hirl.parking.parking_discretizer`),
-    ``n_headings`` periodic heading centres over the discretizer's heading
-    period (centred on its bins: one at heading 0), ``n_speeds`` speed centres
-    over [-MAX_SPEED, MAX_SPEED]. ``dims=[0, 1, 2]`` for partial observation.
-    """
-    from .envs.parking import MAX_SPEED
-
-    if not isinstance(discretizer, UniformDiscretizer) or discretizer.n_dims != 4:
-        raise TypeError("parking_features needs the 4-d parking UniformDiscretizer (x, y, theta, v)")
-    if not (np.isfinite(xy_spacing) and xy_spacing > 0):
-        raise ValueError(f"xy_spacing must be a positive distance in metres, got {xy_spacing!r}")
-    lo, hi = discretizer.low, discretizer.high
-    nx = int(round((hi[0] - lo[0]) / xy_spacing)) + 1
-    ny = int(round((hi[1] - lo[1]) / xy_spacing)) + 1
-    return RBFFeatures([lo[0], lo[1], lo[2], -MAX_SPEED], [hi[0], hi[1], hi[2], MAX_SPEED],
-                       np.array([nx, ny, n_headings, n_speeds]), periodic=[False, False, True, False],
-                       dims=dims, cutoff=cutoff)
-
-
 # --- compiled loops -----------------------------------------------------------------
 
 @nb.njit(cache=True, inline="always")
@@ -727,7 +700,7 @@ def _learn(step, coords, feat, params, ip, fp, iwork, fwork, starts, e1, target_
             m = feat(x, ip, fp, iwork, fwork, idx, val)
             c = 0
             if use_cells:
-                c = _cell(x, low, width, bins, periodic, strides)
+                c = cell_index(x, low, width, bins, periodic, strides)
             j = advance[0, c]
             _qvals(W[i, j], idx, val, m, q)
             t = 0
@@ -778,7 +751,7 @@ def _learn(step, coords, feat, params, ip, fp, iwork, fwork, starts, e1, target_
                     coords(s2, params, x)
                     m2 = feat(x, ip, fp, iwork, fwork, idx2, val2)
                     if use_cells:
-                        c2 = _cell(x, low, width, bins, periodic, strides)
+                        c2 = cell_index(x, low, width, bins, periodic, strides)
                     j2 = advance[j, c2]
                     _qvals(W[i, j2], idx2, val2, m2, q2)
                     mx = q2[0]
@@ -843,7 +816,7 @@ def _rollout(step, coords, feat, params, ip, fp, iwork, fwork, W, starts, ep_str
             m = feat(x, ip, fp, iwork, fwork, idx, val)
             j = 0
             if use_adv:
-                j = advance[0, _cell(x, low, width, bins, periodic, strides)]
+                j = advance[0, cell_index(x, low, width, bins, periodic, strides)]
             t = 0
             while t < T:
                 _qvals(W[i, j], idx, val, m, q)
@@ -867,7 +840,7 @@ def _rollout(step, coords, feat, params, ip, fp, iwork, fwork, W, starts, ep_str
                 coords(s, params, x)
                 m = feat(x, ip, fp, iwork, fwork, idx, val)
                 if use_adv:
-                    j = advance[j, _cell(x, low, width, bins, periodic, strides)]
+                    j = advance[j, cell_index(x, low, width, bins, periodic, strides)]
             steps[i, e] = t
 
 
@@ -875,7 +848,7 @@ def _rollout(step, coords, feat, params, ip, fp, iwork, fwork, W, starts, ep_str
 
 def _check_domain_features(domain, features):
     if not isinstance(domain, CompiledDomain):
-        raise TypeError(f"domain must be a CompiledDomain (see hirl.simulated_rl.parking_domain), "
+        raise TypeError(f"domain must be a CompiledDomain (see hirl.envs.parking.parking_domain), "
                         f"got {type(domain).__name__}")
     if not isinstance(features, FeatureMap):
         raise TypeError(f"features must be a FeatureMap (CellFeatures, TileFeatures, RBFFeatures, "
@@ -1053,7 +1026,7 @@ def linear_q_learning(domain: CompiledDomain, features, *, seeds, episodes: int 
 
     Parameters
     ----------
-    domain : :class:`hirl.simulated_rl.CompiledDomain` (e.g. ``parking_domain``).
+    domain : :class:`hirl.simulated_rl.CompiledDomain` (e.g. ``hirl.envs.parking.parking_domain``).
     features : a :class:`FeatureMap` (cells, tiles, RBFs, Fourier) over the domain's coordinates (F features).
     seeds : ints, one independent learner each (the streams of ``simulated_q_learning``).
     episodes : learning episodes per seed; with ``steps``, the most episodes a seed may run

@@ -41,7 +41,7 @@ import numba as nb
 import numpy as np
 
 from .rl import check_learner_settings
-from .validation import check_int, check_seed, check_seeds
+from .validation import check_int, check_real, check_seed, check_seeds
 from .envs.parking import (
     CAR_LENGTH,
     CAR_WIDTH,
@@ -59,11 +59,11 @@ from .envs.parking import (
     ACCELERATION,
     DT,
     ParkingConfig,
-    _draw_episode,
-    _step_kernel_streams,
+    draw_episode,
+    step_kernel_streams,
 )
 
-__all__ = ["goal_centre", "distance_reward", "distance_problem", "learner_features", "planned_successes",
+__all__ = ["goal_centre", "distance_reward", "distance_problem", "parking_features", "learner_features", "planned_successes",
            "PARKING_METHODS", "DEFAULT_METHODS", "LEARNERS", "Demonstration", "demonstrate", "episode_seeds",
            "demonstrator_actions", "parking_discretizer", "ParkingCondition", "run_parking_condition",
            "run_parking_sweep", "svm_success", "PHASES"]
@@ -218,7 +218,7 @@ def _rollout(states, streams, mems, p, max_steps, out_states, out_actions, lengt
         t = 0
         while t < max_steps:
             a[0] = _controller(s[0], mems[i], L, dt, dv, kmax, max_steer)
-            _step_kernel_streams(s, a, stream, p, nxt, st, u)
+            step_kernel_streams(s, a, stream, p, nxt, st, u)
             out_actions[i, t] = a[0]
             s[0] = nxt[0]
             t += 1
@@ -319,7 +319,7 @@ def _run(config: ParkingConfig, seeds) -> list[Demonstration]:
     mems = np.empty((m, 5))
     for i, s in enumerate(seeds):
         rng, _ = seeding.np_random(int(s))
-        starts[i], streams[i] = _draw_episode(rng, config)
+        starts[i], streams[i] = draw_episode(rng, config)
         mems[i] = _initial_memory(starts[i], p)
     out_states = np.zeros((m, T + 1, STATE_DIM))
     out_actions = np.zeros((m, T), dtype=np.int64)
@@ -491,10 +491,36 @@ def _po_map(disc):
     return po
 
 
+def parking_features(discretizer, *, dims=None, cutoff: float | None = 3.0,
+                     xy_spacing: float = 0.2, n_headings: int = 12, n_speeds: int = 3):
+    """The book's RBF map for the car, over ``ParkingSimulator.coordinates``.
+
+    x and y centres every ``xy_spacing`` m (rounded to a whole number of
+    intervals) over ``discretizer``'s box (a :func:`hirl.parking.parking_discretizer`),
+    ``n_headings`` periodic heading centres over the discretizer's heading
+    period (centred on its bins: one at heading 0), ``n_speeds`` speed centres
+    over [-MAX_SPEED, MAX_SPEED]. ``dims=[0, 1, 2]`` for partial observation.
+    """
+    from .discretize import UniformDiscretizer
+    from .envs.parking import MAX_SPEED
+    from .linear_q import RBFFeatures
+
+    if not isinstance(discretizer, UniformDiscretizer) or discretizer.n_dims != 4:
+        raise TypeError("parking_features needs the 4-d parking UniformDiscretizer (x, y, theta, v)")
+    if not (np.isfinite(xy_spacing) and xy_spacing > 0):
+        raise ValueError(f"xy_spacing must be a positive distance in metres, got {xy_spacing!r}")
+    lo, hi = discretizer.low, discretizer.high
+    nx = int(round((hi[0] - lo[0]) / xy_spacing)) + 1
+    ny = int(round((hi[1] - lo[1]) / xy_spacing)) + 1
+    return RBFFeatures([lo[0], lo[1], lo[2], -MAX_SPEED], [hi[0], hi[1], hi[2], MAX_SPEED],
+                       np.array([nx, ny, n_headings, n_speeds]), periodic=[False, False, True, False],
+                       dims=dims, cutoff=cutoff)
+
+
 def learner_features(learner: str, disc, observation: str, n_tilings: int = 8):
     """The feature map of ``learner`` ("tiles": ``n_tilings`` tilings of ``disc``; "rbf":
-    :func:`hirl.linear_q.parking_features`; "tabular": None) for "FO" or "PO"."""
-    from .linear_q import TileFeatures, parking_features
+    :func:`parking_features`; "tabular": None) for "FO" or "PO"."""
+    from .linear_q import TileFeatures
 
     dims = None if observation == "FO" else [0, 1, 2]
     if learner == "tiles":
@@ -511,7 +537,8 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
                           epsilon: float = 0.3, learning_rate: float = 0.1, eval_every: int = 50,
                           eval_episodes: int = 100, eval_seed: int = 2016, model=None,
                           keep_q: bool = True, learner: str = "tabular", n_tilings: int = 8,
-                          steps: int | None = None, eval_every_steps: int | None = None) -> ParkingCondition:
+                          steps: int | None = None, eval_every_steps: int | None = None,
+                          trace_decay: float = 0.0, q_init: float = 0.0) -> ParkingCondition:
     """Every method of the parking chapter on one task setting, in the real simulator.
 
     Methods: "Success" (1 on parking, nothing else: the true reward, the competence
@@ -529,15 +556,16 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
     arguments of :func:`parking_discretizer`. The sub-goals are found by TSC on the
     body-centre (x, y, theta) of the demonstrations and hold for every speed, so the PO
     learner is not handed the speed it must not see. ``keep_q=False`` drops the final Q
-    tables / weights.
+    tables / weights. ``trace_decay`` (Watkins's lambda) and ``q_init`` (initial Q) are the
+    linear learners' (:func:`hirl.linear_q.linear_q_learning`).
     """
     import time
 
     from . import continuous as HC
     from .discretize import estimate_model
-    from .envs.parking import ParkingSimulator
+    from .envs.parking import ParkingSimulator, parking_domain
     from .linear_q import linear_q_learning
-    from .simulated_rl import parking_domain, region_advance, simulated_q_learning
+    from .simulated_rl import region_advance, simulated_q_learning
 
     # every check before the first demonstration: a bad value once failed after minutes of work
     for name, v in (("episodes", episodes), ("eval_every", eval_every), ("eval_episodes", eval_episodes),
@@ -565,6 +593,10 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
         raise ValueError(f"learner must be one of {LEARNERS}, got {learner!r}")
     if steps is not None and learner == "tabular":
         raise ValueError("a steps budget needs a linear learner ('tiles' or 'rbf')")
+    trace_decay = check_real("trace_decay", trace_decay, low=0.0, high=1.0)
+    q_init = check_real("q_init", q_init)
+    if learner == "tabular" and (trace_decay != 0.0 or q_init != 0.0):
+        raise ValueError("trace_decay and q_init are options of the linear learners ('tiles' or 'rbf')")
     seeds = np.atleast_1d(np.asarray(list(seeds) if not isinstance(seeds, np.ndarray) else seeds))
     if seeds.size == 0 or seeds.dtype.kind not in "iu":
         raise ValueError("seeds must be a non-empty sequence of integers")
@@ -646,7 +678,8 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
             else:
                 runs[o, m] = linear_q_learning(dom, feats, discretizer=disc, episodes=episodes,
                                                eval_every=eval_every, steps=steps,
-                                               eval_every_steps=eval_every_steps, **common)
+                                               eval_every_steps=eval_every_steps, trace_decay=trace_decay,
+                                               q_init=q_init, **common)
                 if not keep_q:
                     runs[o, m].weights = None
     svm = {}

@@ -16,7 +16,7 @@ What one learner run needs
   ``step(s, a, u, params, out) -> status`` (0 running, 1 success, 2 failure;
   ``u`` in [0, 1) the step's noise draw), a numba ``coordinates(s, params, out)``
   (the point the discretizer sees), the parameter vector, the start-state
-  sampler and the horizon. :func:`parking_domain` builds it for
+  sampler and the horizon. :func:`hirl.envs.parking.parking_domain` builds it for
   :class:`hirl.envs.parking.ParkingSimulator` from the environment's own kernel,
   so learner and evaluator step bit-identical dynamics.
 - ``advance`` (P, C) int: the progress after entering cell ``c`` with progress
@@ -63,8 +63,8 @@ import numpy as np
 from .discretize import UniformDiscretizer
 from .rl import check_learner_settings
 
-__all__ = ["CompiledDomain", "parking_domain", "SimulatedQResult", "simulated_q_learning",
-           "region_advance", "track_progress"]
+__all__ = ["CompiledDomain", "SimulatedQResult", "simulated_q_learning", "region_advance", "track_progress",
+           "cell_index"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -87,27 +87,6 @@ class CompiledDomain:
     coord_dim: int
     reset_batch: Callable
     simulator: Any
-
-
-@nb.njit(cache=True)
-def _parking_coordinates(s, p, out):
-    # body centre (x, y), heading, speed: ParkingSimulator.coordinates
-    off = p[9]  # _P_OFFSET
-    out[0] = s[0] + off * np.cos(s[2])
-    out[1] = s[1] + off * np.sin(s[2])
-    out[2] = s[2]
-    out[3] = s[3]
-
-
-def parking_domain(simulator) -> CompiledDomain:
-    """:class:`CompiledDomain` of a :class:`hirl.envs.parking.ParkingSimulator`."""
-    from .envs.parking import _P_OFFSET, ParkingSimulator, _step_one
-
-    if not isinstance(simulator, ParkingSimulator):
-        raise TypeError(f"parking_domain needs a ParkingSimulator, got {type(simulator).__name__}")
-    assert _P_OFFSET == 9  # the layout _parking_coordinates reads
-    return CompiledDomain(_step_one, _parking_coordinates, simulator.params, simulator.n_actions,
-                          simulator.max_steps, 4, simulator.reset_batch, simulator)
 
 
 def region_advance(in_region) -> np.ndarray:
@@ -138,7 +117,9 @@ def track_progress(cells, advance) -> np.ndarray:
 
 
 @nb.njit(cache=True, inline="always")
-def _cell(x, low, width, bins, periodic, strides):
+def cell_index(x, low, width, bins, periodic, strides):
+    """Flat cell of point ``x`` on a :class:`hirl.discretize.UniformDiscretizer`'s arrays
+    (numba; edge bins hold what lies beyond them, periodic dimensions wrap)."""
     c = 0
     for j in range(x.shape[0]):
         k = int(np.floor((x[j] - low[j]) / width[j]))
@@ -205,7 +186,7 @@ def simulated_q_learning(domain: CompiledDomain, discretizer: UniformDiscretizer
 
     Parameters
     ----------
-    domain : :class:`CompiledDomain` (e.g. :func:`parking_domain`).
+    domain : :class:`CompiledDomain` (e.g. :func:`hirl.envs.parking.parking_domain`).
     discretizer : cells of ``domain``'s coordinates (C cells).
     seeds : ints, one independent learner each.
     episodes : learning episodes per seed.
@@ -226,7 +207,7 @@ def simulated_q_learning(domain: CompiledDomain, discretizer: UniformDiscretizer
     loop. ``observation`` must therefore be a per-progress copy of one cell map.
     """
     if not isinstance(domain, CompiledDomain):
-        raise TypeError(f"domain must be a CompiledDomain (see parking_domain), got {type(domain).__name__}")
+        raise TypeError(f"domain must be a CompiledDomain (see hirl.envs.parking.parking_domain), got {type(domain).__name__}")
     if not isinstance(discretizer, UniformDiscretizer):
         raise TypeError(f"discretizer must be a UniformDiscretizer, got {type(discretizer).__name__}")
     if discretizer.n_dims != domain.coord_dim:

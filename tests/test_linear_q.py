@@ -6,11 +6,10 @@ import numpy as np
 import pytest
 
 from hirl.discretize import RolloutEvaluator, UniformDiscretizer
-from hirl.envs.parking import ParkingSimulator
-from hirl.parking import parking_discretizer
-from hirl.linear_q import (CellFeatures, LinearRolloutEvaluator, RBFFeatures, parking_features,
-                        linear_q_learning)
-from hirl.simulated_rl import CompiledDomain, parking_domain, region_advance, simulated_q_learning
+from hirl.envs.parking import ParkingSimulator, parking_domain
+from hirl.linear_q import CellFeatures, LinearRolloutEvaluator, RBFFeatures, linear_q_learning
+from hirl.parking import parking_discretizer, parking_features
+from hirl.simulated_rl import CompiledDomain, region_advance, simulated_q_learning
 
 SIM = ParkingSimulator()
 DOM = parking_domain(SIM)

@@ -260,12 +260,12 @@ def test_vector_env_equals_sync_vector_of_single_envs(mode):
 
 def test_step_batch_streams_reproduce_single_env():
     """The array function with per-car streams is the environment, car by car."""
-    from hirl.envs.parking import _draw_episode
+    from hirl.envs.parking import draw_episode
     from gymnasium.utils import seeding
 
     cfg = ParkingConfig(noise=0.3)
     seeds = [3, 4, 5]
-    starts, keys = zip(*(_draw_episode(seeding.np_random(s)[0], cfg) for s in seeds))
+    starts, keys = zip(*(draw_episode(seeding.np_random(s)[0], cfg) for s in seeds))
     S, streams = np.array(starts), np.array(keys, dtype=np.uint64)
     envs = [ParkingEnv(noise=0.3) for _ in seeds]
     for e, s in zip(envs, seeds):
@@ -410,7 +410,8 @@ def test_condition_runner_is_the_learner_it_wraps():
     from hirl.envs.parking import ParkingSimulator
     from hirl.linear_q import TileFeatures, linear_q_learning
     from hirl.parking import parking_discretizer, run_parking_condition
-    from hirl.simulated_rl import parking_domain, simulated_q_learning
+    from hirl.envs.parking import parking_domain
+    from hirl.simulated_rl import simulated_q_learning
 
     grid = dict(x_width=0.3, heading_bins_in_tolerance=1, speed_levels=2, y_top=-0.4)
     c = run_parking_condition(methods=("Success",), observations=("FO",), svm_kernels=(), seeds=[3, 4], episodes=20,

@@ -6,8 +6,8 @@ import pytest
 
 from hirl.augment import progress_counts
 from hirl.discretize import UniformDiscretizer
-from hirl.simulated_rl import (CompiledDomain, parking_domain, region_advance, simulated_q_learning,
-                               track_progress)
+from hirl.envs.parking import parking_domain
+from hirl.simulated_rl import CompiledDomain, region_advance, simulated_q_learning, track_progress
 
 # A chain of N_CELLS unit cells; the car sits at a cell centre. Action 1 moves right,
 # action 0 left; with probability FLIP the move goes the other way. Moving left of

@@ -42,6 +42,9 @@ __all__ = [
     "ParkingConfig",
     "step_batch",
     "noise_streams",
+    "parking_domain",
+    "draw_episode",
+    "step_kernel_streams",
     "car_corners",
     "rectangles_intersect",
     "draw_scene",
@@ -208,7 +211,7 @@ def _wrap_np(t):
     return t - 2 * np.pi * np.floor((t + np.pi) / (2 * np.pi))
 
 
-def _draw_episode(rng: np.random.Generator, config: ParkingConfig):
+def draw_episode(rng: np.random.Generator, config: ParkingConfig):
     """The random draws of one reset: start state (10,) and the noise stream key.
 
     Single and vector environments both reset through this function, in this
@@ -371,7 +374,7 @@ def _step_kernel(state, actions, u, p, out, status):
 
 
 @nb.njit(cache=True)
-def _step_kernel_streams(state, actions, streams, p, out, status, u):
+def step_kernel_streams(state, actions, streams, p, out, status, u):
     for i in range(state.shape[0]):
         u[i] = _next_uniform(streams, i)
         status[i] = _step_one(state[i], actions[i], u[i], p, out[i])
@@ -448,7 +451,7 @@ def step_batch(state, actions, rng, *, noise: float = NOISE, params=None):
             raise ValueError(
                 f"rng must be a numpy Generator or a uint64 array of {n} noise streams (noise_streams)"
             )
-        _step_kernel_streams(s, a, streams, p, out, status, np.empty(n))
+        step_kernel_streams(s, a, streams, p, out, status, np.empty(n))
     return out, status == 1, status == 2
 
 
@@ -727,7 +730,7 @@ class ParkingEnv(gym.Env):
     def reset(self, *, seed=None, options=None):
         check_reset_options(type(self).__name__, options)
         super().reset(seed=seed)
-        s, key = _draw_episode(self.np_random, self.config)
+        s, key = draw_episode(self.np_random, self.config)
         self._state[0] = s
         self._stream[0] = key
         self._hirl_reset_done = True
@@ -738,7 +741,7 @@ class ParkingEnv(gym.Env):
             raise ValueError(f"invalid action {action!r}; actions are integers in [0, 9)")
         check_reset_called(self)
         self._action[0] = int(action)
-        _step_kernel_streams(self._state, self._action, self._stream, self._params,
+        step_kernel_streams(self._state, self._action, self._stream, self._params,
                              self._out, self._status, self._u)
         self._state, self._out = self._out, self._state
         status = int(self._status[0])
@@ -829,7 +832,7 @@ class ParkingVectorEnv(VectorEnv):
         return self._state[:, :k].copy()
 
     def _reset_car(self, i):
-        s, key = _draw_episode(self._rngs[i], self.config)
+        s, key = draw_episode(self._rngs[i], self.config)
         self._state[i] = s
         self._streams[i] = key
         self._elapsed[i] = 0
@@ -870,7 +873,7 @@ class ParkingVectorEnv(VectorEnv):
         # Every car is stepped; a car being reset then gets a new start state
         # and a new noise stream, so what the step did to it does not matter.
         live = ~resetting
-        _step_kernel_streams(self._state, a, self._streams, self._params, self._next, self._status, self._u)
+        step_kernel_streams(self._state, a, self._streams, self._params, self._next, self._status, self._u)
         self._state, self._next = self._next, self._state
         self._elapsed[live] += 1
         parked = (self._status == 1) & live
@@ -975,3 +978,26 @@ def _render_rgb(env, states):
     ax.set_axis_off()
     fig.canvas.draw()
     return np.asarray(fig.canvas.buffer_rgba())[:, :, :3].copy()
+
+
+# --- the compiled domain of the in-simulator learners -----------------------------------
+
+@nb.njit(cache=True)
+def _parking_coordinates(s, p, out):
+    # body centre (x, y), heading, speed: ParkingSimulator.coordinates
+    off = p[_P_OFFSET]
+    out[0] = s[0] + off * np.cos(s[2])
+    out[1] = s[1] + off * np.sin(s[2])
+    out[2] = s[2]
+    out[3] = s[3]
+
+
+def parking_domain(simulator):
+    """The :class:`hirl.simulated_rl.CompiledDomain` of a :class:`ParkingSimulator`: the
+    environment's own step kernel and the body-centre coordinates, for the learners."""
+    from ..simulated_rl import CompiledDomain
+
+    if not isinstance(simulator, ParkingSimulator):
+        raise TypeError(f"parking_domain needs a ParkingSimulator, got {type(simulator).__name__}")
+    return CompiledDomain(_step_one, _parking_coordinates, simulator.params, simulator.n_actions,
+                          simulator.max_steps, 4, simulator.reset_batch, simulator)
