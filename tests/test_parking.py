@@ -403,14 +403,20 @@ def test_condition_runner_names_bad_arguments():
         run_parking_condition(noise=1.5)
     with pytest.raises(ValueError, match="list of dicts"):
         run_parking_sweep([])
+    with pytest.raises(ValueError, match="trace_decay"):
+        run_parking_condition(learner="tiles", trace_decay=1.5)
+    with pytest.raises(ValueError, match="q_init"):
+        run_parking_condition(learner="tiles", q_init=float("nan"))
+    with pytest.raises(ValueError, match="linear learners"):
+        run_parking_condition(learner="tabular", trace_decay=0.9)
 
 
 def test_condition_runner_is_the_learner_it_wraps():
     """The success reward alone through run_parking_condition equals the learners called directly."""
     from hirl.envs.parking import ParkingSimulator
     from hirl.linear_q import TileFeatures, linear_q_learning
-    from hirl.parking import parking_discretizer, run_parking_condition
     from hirl.envs.parking import parking_domain
+    from hirl.parking import parking_discretizer, run_parking_condition
     from hirl.simulated_rl import simulated_q_learning
 
     grid = dict(x_width=0.3, heading_bins_in_tolerance=1, speed_levels=2, y_top=-0.4)
@@ -427,6 +433,15 @@ def test_condition_runner_is_the_learner_it_wraps():
                           eval_every_steps=100, eval_episodes=5, eval_seed=2016, discretizer=disc)
     assert np.array_equal(t.runs["PO", "Success"].weights, e.weights)
     assert np.array_equal(t.runs["PO", "Success"].check_steps, e.check_steps)
+    # the declared learner's options reach the learner (and change what it learns)
+    kw = dict(seeds=[3], steps=300, episodes=50, eval_every_steps=100, eval_episodes=5)
+    lam = run_parking_condition(methods=("Success",), observations=("FO",), svm_kernels=(), grid=grid,
+                                learner="tiles", trace_decay=0.9, q_init=0.5, **kw)
+    e = linear_q_learning(dom, TileFeatures(disc, 8), eval_seed=2016, discretizer=disc, trace_decay=0.9,
+                          q_init=0.5, **kw)
+    one = linear_q_learning(dom, TileFeatures(disc, 8), eval_seed=2016, discretizer=disc, **kw)
+    assert np.array_equal(lam.runs["FO", "Success"].weights, e.weights)
+    assert not np.array_equal(e.weights, one.weights)
 
 
 def test_distance_reward_is_the_squared_distance_to_the_slot_centre():
