@@ -436,7 +436,12 @@ def distance_reward(sim, discretizer, discount: float):
 def distance_problem(model, reward, failure_reward):
     """The squared-distance reward as a :class:`hirl.continuous.ContinuousProblem` on the
     estimated model (for :func:`hirl.continuous.planned_success`): ``R[c, a] = reward[c]
-    + failure_reward P(crash | c, a)``."""
+    + failure_reward P(crash | c, a)``.
+
+    Not :func:`hirl.continuous.distance_problem`, which pays a failure nothing (so there a
+    mostly negative reward makes ending the episode early optimal) and takes a distance
+    function of states: here the crash pays :func:`distance_reward`'s ``failure_reward``,
+    and the reward is the learner's own (C,) table, so planner and learner see one reward."""
     from .continuous import ContinuousProblem
 
     mdp = model.mdp
