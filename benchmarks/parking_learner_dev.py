@@ -26,15 +26,15 @@ GRID = dict(x_width=0.2, heading_bins_in_tolerance=1, speed_levels=3, y_top=-0.4
 STEPS = 1_000_000
 # (label, q_init, trace_decay, observation, seed blocks)
 SETTINGS = [
-    ("one-step Q, Q0 = 0 (last session's)", 0.0, 0.0, "FO", (0, 10)),
+    ("one-step Q, Q0 = 0", 0.0, 0.0, "FO", (0, 10)),
     ("Q(lambda) 0.5, Q0 = 0", 0.0, 0.5, "FO", (0, 10)),
-    ("Q(lambda) 0.9, Q0 = 0 (the authors' lambda)", 0.0, 0.9, "FO", (0, 10)),
+    ("Q(lambda) 0.9, Q0 = 0 (authors' lambda)", 0.0, 0.9, "FO", (0, 10)),
     ("one-step Q, optimistic Q0 = 0.1", 0.1, 0.0, "FO", (0,)),
     ("one-step Q, optimistic Q0 = 0.3", 0.3, 0.0, "FO", (0,)),
-    ("one-step Q, optimistic Q0 = 1 (the largest return)", 1.0, 0.0, "FO", (0,)),
+    ("one-step Q, optimistic Q0 = 1 (largest return)", 1.0, 0.0, "FO", (0,)),
     ("Q(lambda) 0.9, optimistic Q0 = 1", 1.0, 0.9, "FO", (0,)),
-    ("one-step Q, Q0 = 0 (last session's)", 0.0, 0.0, "PO", (0,)),
-    ("Q(lambda) 0.9, Q0 = 0 (the authors' lambda)", 0.0, 0.9, "PO", (0,)),
+    ("one-step Q, Q0 = 0", 0.0, 0.0, "PO", (0,)),
+    ("Q(lambda) 0.9, Q0 = 0 (authors' lambda)", 0.0, 0.9, "PO", (0,)),
 ]
 OUT = Path(__file__).with_suffix(".csv")
 
