@@ -260,12 +260,12 @@ def test_vector_env_equals_sync_vector_of_single_envs(mode):
 
 def test_step_batch_streams_reproduce_single_env():
     """The array function with per-car streams is the environment, car by car."""
-    from hirl.envs.parking import _draw_episode
+    from hirl.envs.parking import draw_episode
     from gymnasium.utils import seeding
 
     cfg = ParkingConfig(noise=0.3)
     seeds = [3, 4, 5]
-    starts, keys = zip(*(_draw_episode(seeding.np_random(s)[0], cfg) for s in seeds))
+    starts, keys = zip(*(draw_episode(seeding.np_random(s)[0], cfg) for s in seeds))
     S, streams = np.array(starts), np.array(keys, dtype=np.uint64)
     envs = [ParkingEnv(noise=0.3) for _ in seeds]
     for e, s in zip(envs, seeds):
@@ -403,14 +403,21 @@ def test_condition_runner_names_bad_arguments():
         run_parking_condition(noise=1.5)
     with pytest.raises(ValueError, match="list of dicts"):
         run_parking_sweep([])
+    with pytest.raises(ValueError, match="trace_decay"):
+        run_parking_condition(learner="tiles", trace_decay=1.5)
+    with pytest.raises(ValueError, match="q_init"):
+        run_parking_condition(learner="tiles", q_init=float("nan"))
+    with pytest.raises(ValueError, match="linear learners"):
+        run_parking_condition(learner="tabular", trace_decay=0.9)
 
 
 def test_condition_runner_is_the_learner_it_wraps():
     """The success reward alone through run_parking_condition equals the learners called directly."""
     from hirl.envs.parking import ParkingSimulator
     from hirl.linear_q import TileFeatures, linear_q_learning
+    from hirl.envs.parking import parking_domain
     from hirl.parking import parking_discretizer, run_parking_condition
-    from hirl.simulated_rl import parking_domain, simulated_q_learning
+    from hirl.simulated_rl import simulated_q_learning
 
     grid = dict(x_width=0.3, heading_bins_in_tolerance=1, speed_levels=2, y_top=-0.4)
     c = run_parking_condition(methods=("Success",), observations=("FO",), svm_kernels=(), seeds=[3, 4], episodes=20,
@@ -426,6 +433,15 @@ def test_condition_runner_is_the_learner_it_wraps():
                           eval_every_steps=100, eval_episodes=5, eval_seed=2016, discretizer=disc)
     assert np.array_equal(t.runs["PO", "Success"].weights, e.weights)
     assert np.array_equal(t.runs["PO", "Success"].check_steps, e.check_steps)
+    # the declared learner's options reach the learner (and change what it learns)
+    kw = dict(seeds=[3], steps=300, episodes=50, eval_every_steps=100, eval_episodes=5)
+    lam = run_parking_condition(methods=("Success",), observations=("FO",), svm_kernels=(), grid=grid,
+                                learner="tiles", trace_decay=0.9, q_init=0.5, **kw)
+    e = linear_q_learning(dom, TileFeatures(disc, 8), eval_seed=2016, discretizer=disc, trace_decay=0.9,
+                          q_init=0.5, **kw)
+    one = linear_q_learning(dom, TileFeatures(disc, 8), eval_seed=2016, discretizer=disc, **kw)
+    assert np.array_equal(lam.runs["FO", "Success"].weights, e.weights)
+    assert not np.array_equal(e.weights, one.weights)
 
 
 def test_distance_reward_is_the_squared_distance_to_the_slot_centre():
