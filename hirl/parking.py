@@ -710,16 +710,17 @@ def planned_successes(cond: ParkingCondition, discount: float, eval_episodes: in
 def run_parking_sweep(settings, *, n_jobs: int = 1, **common) -> list[ParkingCondition]:
     """:func:`run_parking_condition` for every dict of ``settings`` (merged over ``common``).
 
-    Conditions run in ``n_jobs`` processes (joblib); each depends only on its own
-    arguments, so the results do not depend on ``n_jobs``. Q tables are dropped.
+    Conditions run through :func:`hirl.runner.map_tasks`: in ``n_jobs`` local processes,
+    or on the dask cluster that ``$HIRL_DASK_SCHEDULER`` names; each depends only on its
+    own arguments, so the results do not depend on where they ran. Q tables are dropped.
     """
-    from joblib import Parallel, delayed
+    from .runner import map_tasks
 
     settings = list(settings)
     if not settings or not all(isinstance(s, dict) for s in settings):
         raise ValueError("settings must be a non-empty list of dicts of run_parking_condition arguments")
-    jobs = (delayed(run_parking_condition)(**{**common, **s, "keep_q": False}) for s in settings)
-    return list(Parallel(n_jobs=n_jobs)(jobs))
+    return map_tasks(run_parking_condition, [{**s, "keep_q": False} for s in settings], common=common,
+                     n_jobs=n_jobs)
 
 
 def svm_success(kernel: str, observe_velocity: bool, n_demos: int, *, gap: float = GAP, noise: float = NOISE,

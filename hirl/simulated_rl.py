@@ -55,38 +55,16 @@ there is one learner loop for tables, tiles, RBFs and the Fourier basis.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Callable
 
 import numba as nb
 import numpy as np
 
 from .discretize import UniformDiscretizer
+from .envs.compiled import CompiledDomain  # the interface a simulator hands to the learners
 from .rl import check_learner_settings
 
 __all__ = ["CompiledDomain", "SimulatedQResult", "simulated_q_learning", "region_advance", "track_progress",
            "cell_index"]
-
-
-@dataclass(frozen=True, eq=False)
-class CompiledDomain:
-    """A batch domain with numba kernels for the learner's inner loop.
-
-    step : njit ``(s (D,), a int, u float, params, out (D,)) -> int`` status.
-    coordinates : njit ``(s (D,), params, out (d,)) -> None``.
-    params : float64 parameter vector passed to both.
-    n_actions, max_steps, coord_dim : ints.
-    reset_batch : ``(n, rng) -> (n, D)`` start states (Python).
-    simulator : the batch domain the evaluator rolls out in (``RolloutEvaluator``).
-    """
-
-    step: Any
-    coordinates: Any
-    params: np.ndarray
-    n_actions: int
-    max_steps: int
-    coord_dim: int
-    reset_batch: Callable
-    simulator: Any
 
 
 def region_advance(in_region) -> np.ndarray:

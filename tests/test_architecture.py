@@ -128,13 +128,6 @@ def test_a_private_name_of_another_module_is_caught():
 
 # --- the package ----------------------------------------------------------------------
 
-# Violations left in modules other helpers own this session (issue 17); the lead removes
-# the mark at merge once their branches are in and the list printed below is empty.
-@pytest.mark.xfail(strict=False, reason=(
-    "issue 17, in modules other helpers own: envs/acrobot.py and envs/pinball.py import discretize and "
-    "continuous; pinball imports acrobot._check_epsilon; linear_q imports simulated_rl._cell; parking "
-    "imports envs.parking._draw_episode and _step_kernel_streams; simulated_rl imports envs.parking."
-    "_P_OFFSET and _step_one (the test prints the current list)"))
 def test_no_module_breaks_the_layers(capsys):
     found = violations(package_sources())
     if found:

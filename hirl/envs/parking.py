@@ -34,6 +34,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 
 from ..streams import next_uniform, seed_streams
 from ..validation import check_array, check_real, check_reset_called, check_reset_options
+from .compiled import CompiledDomain
 
 __all__ = [
     "ParkingEnv",
@@ -995,8 +996,6 @@ def _parking_coordinates(s, p, out):
 def parking_domain(simulator):
     """The :class:`hirl.simulated_rl.CompiledDomain` of a :class:`ParkingSimulator`: the
     environment's own step kernel and the body-centre coordinates, for the learners."""
-    from ..simulated_rl import CompiledDomain
-
     if not isinstance(simulator, ParkingSimulator):
         raise TypeError(f"parking_domain needs a ParkingSimulator, got {type(simulator).__name__}")
     return CompiledDomain(_step_one, _parking_coordinates, simulator.params, simulator.n_actions,
