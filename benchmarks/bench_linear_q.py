@@ -13,6 +13,10 @@ headings, 3 speeds, cutoff 3 widths) and the Fourier basis of order 3 over
 (x, y, theta, v) (heading periodic). Learning is timed with evaluation switched off;
 the greedy-policy evaluators are timed apart (10 policies x 100 episodes). Best of 3
 after a compiling warm-up. Success rates are not printed: this measures speed only.
+Then the acrobot chapter's learners (book/acrobot.md: success reward, epsilon 0.2,
+rate 0.1, discount 0.99, optimistic start 1): tabular cells and tile coding (8 tilings)
+of the 6x6x6x6 grid, and the authors' Fourier basis of order 3 with Watkins lambda 0.9
+(the angles periodic), against the tabular learner of that grid.
 ``--full`` also times one complete 10-seed, 1M-step tile run with its evaluations.
 """
 
@@ -68,7 +72,8 @@ def main():
     for name, f, lam in ((f"tiles ({tiles.max_active} of {tiles.n_features} active)", tiles, 0.0),
                          ("tiles, Watkins lambda 0.9", tiles, 0.9),
                          (f"RBF ({rbf.max_active} of {rbf.n_features} active)", rbf, 0.0),
-                         (f"Fourier order 3 ({fourier.n_features} features)", fourier, 0.0)):
+                         (f"Fourier order 3 ({fourier.n_features} features)", fourier, 0.0),
+                         ("Fourier order 3, Watkins lambda 0.9", fourier, 0.9)):
         r, dt = best(lambda: linear_q_learning(dom, f, evaluator=skip, trace_decay=lam, **kw))
         rates[f"linear_q_learning, {name}"] = r.steps.sum() / dt
 
@@ -91,6 +96,8 @@ def main():
     for k, v in ev_rates.items():
         print(f"{'LinearRolloutEvaluator, ' + k:56s} {v:12,.0f} {v / ev_rates['one-hot cells']:10.2f}")
 
+    acrobot(args.seeds, skip)
+
     if args.full:
         t = time.perf_counter()
         res = linear_q_learning(dom, tiles, seeds=np.arange(100, 110), steps=1_000_000, episodes=40_000,
@@ -98,6 +105,30 @@ def main():
         dt = time.perf_counter() - t
         print(f"\nfull tile run, 10 seeds x 1M steps + {res.curve.shape[1]} evaluations: {dt:.1f} s "
               f"({res.steps.sum():,} learning steps)")
+
+
+def acrobot(n_seeds, skip, episodes=60):
+    from hirl.continuous import acrobot_discretizer, acrobot_domain
+    from hirl.envs.acrobot import AcrobotSimulator
+    from hirl.linear_q import CellFeatures
+
+    dom = acrobot_domain(AcrobotSimulator())
+    disc = acrobot_discretizer((6, 6, 6, 6))
+    lo, hi = AcrobotSimulator.coordinate_low, AcrobotSimulator.coordinate_high
+    fourier = FourierFeatures(lo, hi, 3, [True, True, False, False])
+    kw = dict(seeds=np.arange(n_seeds), episodes=episodes, eval_every=episodes, q_init=1.0, epsilon=0.2,
+              learning_rate=0.1, discount=0.99, evaluator=skip)
+    rates = {}
+    for name, f, lam in (("tabular (one-hot cells)", CellFeatures(disc), 0.0),
+                         ("tiles (8 tilings)", TileFeatures(disc, 8), 0.0),
+                         (f"Fourier order 3, lambda 0.9 ({fourier.n_features} features)", fourier, 0.9)):
+        r, dt = best(lambda: linear_q_learning(dom, f, trace_decay=lam, **kw))
+        rates[name] = r.steps.sum() / dt
+    peer = rates["tabular (one-hot cells)"]
+    print(f"\nacrobot, success reward, {n_seeds} seeds x {episodes} episodes (the chapter's learners)")
+    print(f"{'learner':56s} {'steps/s':>12s} {'x tabular':>10s}")
+    for k, v in rates.items():
+        print(f"{k:56s} {v:12,.0f} {v / peer:10.2f}")
 
 
 if __name__ == "__main__":

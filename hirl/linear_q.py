@@ -258,28 +258,70 @@ def _tile_kernel(x, ip, fp, iwork, fwork, idx, val):
 
 @nb.njit(cache=True)
 def _fourier_kernel(x, ip, fp, iwork, fwork, idx, val):
-    # ip: [D, dims(D), periodic(D), K]; fp: [low(D), span(D), coef(K * D), phase(K), scale(K)].
-    # Feature k = scale_k cos(sum_d coef_kd u_d + phase_k), u the point scaled to [0, 1].
+    # ip: [D, dims(D), periodic(D), K, n, grid index of feature k (K), takes sin (K)];
+    # fp: [low(D), span(D), frequency unit (D: pi bounded, 2 pi periodic), scale(K)].
+    # Feature k = scale_k cos(sum_d c_kd w_d) (or sin), w_d = unit_d u_d, u the point scaled
+    # to [0, 1]. Why by products: cos/sin of the sum is the real/imaginary part of
+    # prod_d exp(i c_kd w_d). exp(i c w_d) for the dimension's c (0..n bounded, -n..n
+    # periodic) takes 2 n trig calls per dimension; the products over the whole grid of
+    # c are built one dimension at a time (a product per grid point, the cos and the sin
+    # of a c share one), so a point costs about one complex product per grid point
+    # instead of one cos per feature (equal to the sum's cos up to rounding).
     D = ip[0]
     K = ip[1 + 2 * D]
+    n = ip[2 + 2 * D]
+    g0 = 3 + 2 * D
+    s0 = g0 + K
+    # fwork: per dimension its exp(i c w_d) (re, im) from its lowest c up, then the grid
+    t = 0
     for d in range(D):
         u = (x[ip[1 + d]] - fp[d]) / fp[D + d]
-        if ip[1 + D + d] != 0:
+        per = ip[1 + D + d] != 0
+        if per:
             u -= np.floor(u)
         elif u < 0.0:
             u = 0.0
         elif u > 1.0:
             u = 1.0
-        fwork[d] = u
-    c0 = 2 * D
-    p0 = c0 + K * D
-    s0 = p0 + K
+        w = fp[2 * D + d] * u
+        z = t + 2 * n if per else t  # where c = 0 sits
+        fwork[z] = 1.0
+        fwork[z + 1] = 0.0
+        for c in range(1, n + 1):
+            cr = np.cos(c * w)
+            ci = np.sin(c * w)
+            fwork[z + 2 * c] = cr
+            fwork[z + 2 * c + 1] = ci
+            if per:
+                fwork[z - 2 * c] = cr
+                fwork[z - 2 * c + 1] = -ci
+        t += 2 * (2 * n + 1) if per else 2 * (n + 1)
+    G = t  # the grid starts here; grid point (c_0, ..., c_{D-1}), last dimension fastest
+    size = 0
+    e = 0
+    for d in range(D):
+        L = 2 * n + 1 if ip[1 + D + d] != 0 else n + 1
+        if d == 0:
+            for c in range(L):
+                fwork[G + 2 * c] = fwork[2 * c]
+                fwork[G + 2 * c + 1] = fwork[2 * c + 1]
+            size = L
+        else:  # in place, from the top: point p * L + c = point p times exp(i c w_d)
+            for p in range(size - 1, -1, -1):
+                gr = fwork[G + 2 * p]
+                gi = fwork[G + 2 * p + 1]
+                for c in range(L - 1, -1, -1):
+                    ar = fwork[e + 2 * c]
+                    ai = fwork[e + 2 * c + 1]
+                    q = G + 2 * (p * L + c)
+                    fwork[q] = gr * ar - gi * ai
+                    fwork[q + 1] = gr * ai + gi * ar
+            size *= L
+        e += 2 * L
+    f0 = 3 * D
     for k in range(K):
-        arg = fp[p0 + k]
-        for d in range(D):
-            arg += fp[c0 + k * D + d] * fwork[d]
         idx[k] = k
-        val[k] = fp[s0 + k] * np.cos(arg)
+        val[k] = fp[f0 + k] * fwork[G + 2 * ip[g0 + k] + ip[s0 + k]]
     return K
 
 
@@ -632,11 +674,16 @@ class FourierFeatures(FeatureMap):
         self.dims, self.n_inputs = dims, d
         self.coefficients, self.phase, self.scale = C, np.array(phases), scale
         K = C.shape[0]
-        self.ip = np.concatenate([[D], dims, pp.astype(np.int64), [K]]).astype(np.int64)
-        self.fp = np.concatenate([low[dims], high[dims] - low[dims], (np.pi * freq).ravel(), self.phase,
+        # the kernel's grid of c: dimension d runs over its own range (0..n, or -n..n periodic)
+        L = np.where(pp, 2 * n + 1, n + 1)
+        strides = np.concatenate([np.cumprod(L[::-1])[::-1][1:], [1]])
+        grid_index = ((C + np.where(pp, n, 0)) * strides).sum(axis=1)
+        self.ip = np.concatenate([[D], dims, pp.astype(np.int64), [K, n], grid_index,
+                                  (self.phase != 0).astype(np.int64)]).astype(np.int64)
+        self.fp = np.concatenate([low[dims], high[dims] - low[dims], np.where(pp, 2 * np.pi, np.pi),
                                   scale]).astype(np.float64)
         self.n_features = self.max_active = K
-        self.iwork_size, self.fwork_size = 1, D
+        self.iwork_size, self.fwork_size = 1, int(2 * L.sum() + 2 * np.prod(L))
 
     def initial_weights(self, q_init: float) -> np.ndarray:
         """Only the constant feature (the first) is weighted: ``Q = q_init`` everywhere."""
@@ -713,22 +760,11 @@ def _learn(step, coords, feat, params, ip, fp, iwork, fwork, starts, e1, target_
                     for b in range(1, A):
                         if q[b] > mx:
                             mx = q[b]
+                    # the decay by gamma lambda was done with the last update (one pass over the traces)
                     if q[a] < mx:  # exploratory: Watkins cuts the traces
                         for p in range(nz):
                             z[zpos[p]] = 0.0
                         nz = 0
-                    else:
-                        k2 = 0
-                        for p in range(nz):
-                            pos = zpos[p]
-                            v = z[pos] * gl
-                            if abs(v) <= trace_tol:
-                                z[pos] = 0.0
-                            else:
-                                z[pos] = v
-                                zpos[k2] = pos
-                                k2 += 1
-                        nz = k2
                     base = j * F * A + a
                     for k in range(m):
                         pos = base + idx[k] * A
@@ -762,9 +798,21 @@ def _learn(step, coords, feat, params, ip, fp, iwork, fwork, starts, e1, target_
                 # semi-gradient step: w[j, :, a] += alpha * (target - Q(s, j, a)) * phi(s)  (or * z)
                 g = alpha * (target - q[a])
                 if lam > 0.0:
+                    # and the next step's decay, the same values as decaying there: entries at
+                    # trace_tol or below are dropped
+                    k2 = 0
                     for p in range(nz):
                         pos = zpos[p]
-                        Wflat[pos] += g * z[pos]
+                        zp = z[pos]
+                        Wflat[pos] += g * zp
+                        v = zp * gl
+                        if abs(v) <= trace_tol:
+                            z[pos] = 0.0
+                        else:
+                            z[pos] = v
+                            zpos[k2] = pos
+                            k2 += 1
+                    nz = k2
                 else:
                     Wb = W[i, j]
                     for k in range(m):

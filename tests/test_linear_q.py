@@ -405,6 +405,31 @@ def test_fourier_features_are_the_written_out_basis(periodic):
     np.testing.assert_allclose(Phi @ f.initial_weights(0.37), 0.37, atol=1e-12)
 
 
+@pytest.mark.parametrize("order", [0, 1, 3])
+def test_fourier_features_of_the_acrobot_learner_are_the_written_out_basis(order):
+    # the kernel builds cos/sin of c . w from products over a grid of c; checked here on
+    # the acrobot chapter's map (two periodic angles, two bounded velocities), points
+    # beyond the box included (wrapped and clamped)
+    from hirl.envs.acrobot import AcrobotSimulator
+    from hirl.linear_q import FourierFeatures
+
+    lo, hi = AcrobotSimulator.coordinate_low, AcrobotSimulator.coordinate_high
+    per = [True, True, False, False]
+    f = FourierFeatures(lo, hi, order, per)
+    rng = np.random.default_rng(order)
+    X = rng.uniform(np.asarray(lo) * 1.3, np.asarray(hi) * 1.3, (300, 4))
+    Phi = f.transform(X)
+    ref = _fourier_by_hand(X, lo, hi, order, per)
+    assert f.n_features == len(ref)
+    for k in range(f.n_features):
+        key = (tuple(int(v) for v in f.coefficients[k]), "sin" if f.phase[k] != 0 else "cos")
+        np.testing.assert_allclose(Phi[:, k] / f.scale[k], ref[key], rtol=0, atol=1e-12)
+    # one point at a time through active(): the same values as the batch
+    i, v = f.active(X[7])
+    np.testing.assert_array_equal(i, np.arange(f.n_features))
+    np.testing.assert_array_equal(v, Phi[7])
+
+
 # --- a continuous-state chain: the learner reaches the value-iteration optimum ------------
 # Position x in [0, N); action 1 moves +1, action 0 moves -1, each flipped with probability
 # FLIP. Beyond the right end: success (pays 1); beyond the left end: failure (pays LEFT, a
