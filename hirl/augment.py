@@ -19,6 +19,12 @@ Convention (Algorithm 3, processed one step at a time):
   read as "the next region in order that contains ``x``", so that an earlier region
   overlapping a later one cannot block progress.
 
+Sub-goal regions over (state, action) pairs, the paper's features ``f(s, a)``: region
+``rho_i`` may also hold pairs ``(s, a)``; it is then passed on the transition
+``(s, a, s')`` that *takes* such an action there (the bit turns on in the state that
+follows, ``x_{t+1}``), whatever ``s'`` the dynamics draw. A region of states alone is
+the special case with no pairs, and gives the same augmented MDP as before.
+
 Bits turn on in order, so ``v`` is always ``1..10..0`` and is fully described by its
 count ``j = sum(v)`` in ``0..k``: the augmented state space is the product of the
 states with only ``k + 1`` progress values, not with the history.
@@ -44,6 +50,7 @@ __all__ = [
     "encode_progress",
     "progress_vectors",
     "region_advance",
+    "pair_advance",
     "reachable_states",
     "AugmentedMDP",
     "augment_mdp",
@@ -177,6 +184,32 @@ def region_advance(in_region) -> np.ndarray:
     return (np.arange(k + 1)[:, None] + hit).astype(np.int64)
 
 
+def pair_advance(in_pair) -> np.ndarray:
+    """(k + 1, S, A) int: the progress after taking action ``a`` in state ``s`` with progress ``j``.
+
+    The (state, action) generalisation of :func:`region_advance`: ``j + 1`` if ``j < k``
+    and the pair ``(s, a)`` lies in region ``j`` (``in_pair`` (k, S, A) bool), else
+    ``j``. It holds for every successor ``s'``; :func:`augment_mdp` combines it with the
+    state part of the regions (a region is passed by either).
+    """
+    R = np.asarray(in_pair)
+    if R.ndim != 3 or R.dtype != bool:
+        raise ValueError(f"in_pair must be a (k, S, A) bool array, got {R.dtype} {R.shape}")
+    k, S, A = R.shape
+    hit = np.concatenate([R, np.zeros((1, S, A), dtype=bool)])
+    return (np.arange(k + 1)[:, None, None] + hit).astype(np.int64)
+
+
+def _check_pairs(in_pair, k: int, S: int, A: int) -> np.ndarray | None:
+    if in_pair is None:
+        return None
+    Q = np.asarray(in_pair)
+    if Q.dtype != bool or Q.shape != (k, S, A):
+        raise ValueError(f"in_pair must be a bool array of shape (k, S, A) = ({k}, {S}, {A}), "
+                         f"got {Q.dtype} {Q.shape}")
+    return Q
+
+
 def reachable_states(mdp: TabularMDP) -> np.ndarray:
     """(S,) bool: the states reachable from the initial distribution (any horizon),
     through non-terminal states (no flow out of a terminal state)."""
@@ -231,6 +264,8 @@ class AugmentedMDP:
     in_region : (k, S) bool, the sub-goal membership of the base states.
     entry_only : (k,) bool, regions that count only when entered from outside
         (see :func:`progress_counts`).
+    in_pair : (k, S, A) bool or None, the (state, action) pairs of the regions (see
+        the module docstring).
     """
 
     mdp: TabularMDP
@@ -238,6 +273,7 @@ class AugmentedMDP:
     progress: np.ndarray
     in_region: np.ndarray
     entry_only: np.ndarray | None = None
+    in_pair: np.ndarray | None = None
 
     @property
     def n_base(self) -> int:
@@ -262,11 +298,13 @@ class AugmentedMDP:
             raise ValueError(f"the array to lift has leading dimension {x.shape[:1]}, expected ({self.n_base},)")
         return x[self.base_state]
 
-    def lift_trajectories(self, states) -> np.ndarray:
+    def lift_trajectories(self, states, actions=None) -> np.ndarray:
         """Base-state trajectories (N, T+1), padded with -1, as augmented states.
 
         The progress of each trajectory is computed with Algorithm 3 from the
-        sub-goal membership of its base states; padding stays -1.
+        sub-goal membership of its base states (and, for regions with (state, action)
+        pairs, of the actions (N, T) taken, padded with -1; then required); padding
+        stays -1.
         """
         st = np.asarray(states)
         if st.ndim == 1:
@@ -278,6 +316,18 @@ class AugmentedMDP:
         if np.any(st[valid] >= S) or np.any(st < -1):
             raise ValueError(f"base states must lie in [0, {S}) or be -1 padding")
         N, L = st.shape
+        pairs = self.in_pair is not None and bool(self.in_pair.any())
+        if pairs:
+            if actions is None:
+                raise ValueError("regions with (state, action) pairs need the actions to lift trajectories")
+            ac = np.asarray(actions)
+            if ac.ndim == 1:
+                ac = ac[None]
+            A = self.in_pair.shape[2]
+            if ac.dtype.kind not in "iu" or ac.shape[0] != N or ac.shape[1] < L - 1:
+                raise ValueError(f"actions must be an integer array (N, T) = ({N}, {L - 1}), got {ac.dtype} {ac.shape}")
+            if np.any(ac >= A) or np.any(ac < -1):
+                raise ValueError(f"actions must lie in [0, {A}) or be -1 padding")
         j = np.zeros(N, dtype=np.int64)
         out = np.full_like(st, -1, dtype=np.int64)
         k = self.k
@@ -295,6 +345,11 @@ class AugmentedMDP:
             had = can & (prev >= 0)
             was_in[had] = self.in_region[j[had], prev[had]]
             hit &= ~(entry[np.minimum(j, k - 1)] & (was_in | (prev < 0)))
+            if pairs and t > 0:
+                # the pair (x_{t-1}, a_{t-1}) taken on the way into x_t
+                a = ac[:, t - 1]
+                took = had & (a >= 0)
+                hit[took] |= self.in_pair[j[took], prev[took], a[took]]
             prev = np.where(ok, s, prev)
             j = j + hit
             out[ok, t] = j[ok] * S + st[ok, t]
@@ -306,7 +361,7 @@ class AugmentedMDP:
 
 
 def augment_mdp(mdp: TabularMDP, in_region, terminal_on_completion: bool = False,
-                entry_only=None) -> AugmentedMDP:
+                entry_only=None, in_pair=None) -> AugmentedMDP:
     """The product MDP of ``mdp`` with the progress counts of ordered sub-goals.
 
     Parameters
@@ -318,10 +373,13 @@ def augment_mdp(mdp: TabularMDP, in_region, terminal_on_completion: bool = False
         (progress ``k``), as the grid world does.
     entry_only : (k,) bool or None; region ``i`` then counts only on a step from a
         state outside it into it, and never at the start (:func:`progress_counts`).
+    in_pair : bool array (k, S, A) or None; ``in_pair[i, s, a]`` says that the pair
+        ``(s, a)`` lies in ``rho_i`` (:func:`pair_advance`). None (or all False): regions
+        of states only, the same MDP bit for bit.
 
     Transitions: from ``(s, j)`` under action ``a`` the base state moves to ``s'``
     with ``P(s' | s, a)`` and the count becomes ``j + 1`` if ``j < k`` and ``s'`` lies
-    in ``rho_j``, else stays ``j``. The start ``s0 ~ p0`` gets count 1 if ``s0`` lies
+    in ``rho_j`` (or ``(s, a)`` does), else stays ``j``. The start ``s0 ~ p0`` gets count 1 if ``s0`` lies
     in ``rho_0``. Terminal states, horizon and discount are those of ``mdp``.
 
     The construction is vectorized: block ``j`` of rows is the base CSR matrix with
@@ -343,16 +401,21 @@ def augment_mdp(mdp: TabularMDP, in_region, terminal_on_completion: bool = False
         R = R.astype(bool)
     k = R.shape[0]
     entry = _entry_only(entry_only, k)
+    Q = _check_pairs(in_pair, k, S, A)
     P = mdp.P
     nnz = P.nnz
     inc = np.vstack([R, np.zeros((1, S), dtype=bool)])  # no progress after the last goal
     cols = P.indices.astype(np.int64)
-    src = np.repeat(np.arange(S * A) // A, np.diff(P.indptr))  # source state of each entry
+    rows = np.repeat(np.arange(S * A), np.diff(P.indptr))  # row s * A + a of each entry
+    src = rows // A  # source state of each entry
     blocks = []
     for j in range(k + 1):
         step = inc[j][cols]
         if j < k and entry[j]:
             step = step & ~R[j][src]
+        if Q is not None and j < k:
+            # the pair (s, a) of each stored transition's row s * A + a
+            step = step | Q[j].reshape(-1)[rows]
         blocks.append(cols + S * (j + step))
     indices = np.concatenate(blocks)
     data = np.tile(P.data, k + 1)
@@ -369,7 +432,8 @@ def augment_mdp(mdp: TabularMDP, in_region, terminal_on_completion: bool = False
     if terminal_on_completion:
         terminal = terminal | (progress == k)
     aug = TabularMDP.create(Pa, initial, mdp.horizon, mdp.discount, terminal, n_actions=A)
-    return AugmentedMDP(aug, np.tile(np.arange(S), k + 1), progress, R.copy(), entry.copy())
+    return AugmentedMDP(aug, np.tile(np.arange(S), k + 1), progress, R.copy(), entry.copy(),
+                        None if Q is None else Q.copy())
 
 
 def grid_cell_mdp(model, horizon: int | None = None) -> TabularMDP:

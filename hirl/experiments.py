@@ -194,7 +194,7 @@ def _rules_regions(domain: str, rules, seed: int, n_demos: int, demo_epsilon: fl
         else:
             R = M.grid_subgoal_regions(model, demos, tsc, rule=rule)
         out[rule] = {"regions": R, "ok": bool(M.goals_in_order(model, R, env.goals)),
-                     "sizes": [int(r.sum()) for r in R[:-1]], **M.progress_at_goals(model, demos, R)}
+                     "sizes": [int(r.sum()) for r in M.region_cells(R)[:-1]], **M.progress_at_goals(model, demos, R)}
     return out
 
 
@@ -309,7 +309,7 @@ def _grid_seed(domain: str, methods, seed: int, n_demos: int, settings: QLearnin
         else:   # the authors' rule, an ablation: each centre snapped to one cell
             cells = M._cell_regions(model, M.grid_subgoal_cells(model, demos, centres))
         seg = {"goals_in_order": M.goals_in_order(model, cells, env.goals),
-               "region_sizes": [int(r.sum()) for r in cells],
+               "region_sizes": [int(r.sum()) for r in M.region_cells(cells)],
                "n_tsc_subgoals": len(tsc.subgoals_)}
     curves, info = {}, {}
     for m in methods:

@@ -51,7 +51,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
-from .augment import augment_mdp, grid_cell_mdp, progress_counts
+from .augment import augment_mdp, grid_cell_mdp
 from .irl import local_features, progress_features
 from .demonstrations import Demonstrations
 from .envs.gridworld import GridModel
@@ -63,7 +63,7 @@ from .validation import check_choice, check_real
 __all__ = [
     "METHODS", "LearningProblem", "grid_subgoal_cells", "learned_subgoals", "grid_subgoal_regions",
     "regions_in_demo_order", "goals_in_order", "start_entry_only", "GRID_TSC", "direction_purity",
-    "transitions_near", "turning_points", "REGION_RULES", "progress_at_goals",
+    "transitions_near", "turning_points", "REGION_RULES", "progress_at_goals", "region_cells",
     "rl_problem", "irl_problem", "tsc_endpoints_problem", "hirl_problem",
     "sliding_window_problem", "k_rl_problem", "oracle_problem", "svm_policy",
 ]
@@ -166,7 +166,7 @@ def start_entry_only(model: GridModel, regions: np.ndarray) -> np.ndarray:
     previous ones (:func:`hirl.augment.progress_counts`).
     """
     start = np.unique(model.cell[np.flatnonzero(model.mdp.initial > 0)])
-    return np.asarray(regions, dtype=bool)[:, start].any(axis=1)
+    return _split_regions(np.asarray(regions, dtype=bool))[0][:, start].any(axis=1)
 
 
 def regions_in_demo_order(model: GridModel, demos: Demonstrations, regions, min_fraction: float = 0.5):
@@ -183,11 +183,9 @@ def regions_in_demo_order(model: GridModel, demos: Demonstrations, regions, min_
     cells = _demo_cells(model, demos)
     while True:
         sub = R[keep]
-        entry = start_entry_only(model, sub)
         passed = np.zeros(len(keep))
-        for c, L in zip(cells, demos.lengths):
-            j = progress_counts(sub[:, c[: L + 1]], entry)[-1]
-            passed[:j] += 1
+        for j in _demo_progress(model, demos, sub)[1]:
+            passed[:j[-1]] += 1
         frac = passed / len(cells)
         bad = [i for i in range(len(keep) - 1) if frac[i] <= min_fraction]
         if not bad and (len(keep) == 1 or frac[-1] > min_fraction):
@@ -227,9 +225,12 @@ def turning_points(tsc: TransitionStateClustering, demos: Demonstrations) -> lis
 #: (:func:`turning_points`); ``"zalpha+transitions"`` the z_alpha cells and the cells of
 #: its transition states as marked by stage 1; ``"turns"`` / ``"transitions"`` those cells
 #: alone; ``"most turns"`` / ``"most transitions"`` the one cell where most of them
-#: stand (ties: the closest to the mean).
+#: stand (ties: the closest to the mean); ``"turn actions"`` the (cell, action) pairs
+#: of the turning points, the paper's ``f(s, a)``: the cell where a demonstration turned
+#: and the action it took there, so that the region is passed by turning there, not by
+#: crossing the cell (:func:`hirl.augment.augment_mdp`, ``in_pair``).
 REGION_RULES = ("zalpha+turns", "zalpha+transitions", "turns", "transitions", "most turns",
-                "most transitions")
+                "most transitions", "turn actions")
 
 
 def grid_subgoal_regions(model: GridModel, demos: Demonstrations, tsc: TransitionStateClustering,
@@ -243,17 +244,30 @@ def grid_subgoal_regions(model: GridModel, demos: Demonstrations, tsc: Transitio
     the demonstrations turned at its transitions (so that the goal a demonstration
     turned back at counts, as in :func:`hirl.continuous.subgoal_regions`). The end region
     is the cell where most demonstrations ended. Regions that most demonstrations do
-    not pass in order are dropped (:func:`regions_in_demo_order`). Returns (k, n_cells) bool.
+    not pass in order are dropped (:func:`regions_in_demo_order`). Returns (k, n_cells)
+    bool; for ``"turn actions"`` (k, n_cells, A + 1) bool, the (cell, action) pairs of
+    each region in ``[..., :A]`` and its cells (passed on entering) in ``[..., A]``
+    (only the end region has cells).
     """
     check_choice("rule", rule, REGION_RULES)
     if z_alpha is not None:
         check_real("z_alpha", z_alpha, low=0.0)
     F = model.cells.astype(np.float64)
     cells = _demo_cells(model, demos)
-    steps = turning_points(tsc, demos) if "turns" in rule else tsc.transitions_
+    steps = turning_points(tsc, demos) if "turn" in rule else tsc.transitions_
+    A = model.mdp.n_actions
     R = []
     for k, g in enumerate(tsc.subgoals_):
         at = np.array([cells[i, t] for (i, t), j in zip(steps, tsc.transition_subgoal_) if j == k], dtype=np.int64)
+        if rule == "turn actions":
+            # the action taken at the turning step (none at a demonstration's last state)
+            acts = np.array([demos.actions[i, t] if t < demos.lengths[i] else -1
+                             for (i, t), j in zip(steps, tsc.transition_subgoal_) if j == k], dtype=np.int64)
+            r = np.zeros((model.n_cells, A + 1), dtype=bool)
+            r[at[acts >= 0], acts[acts >= 0]] = True
+            if r.any():
+                R.append(r)
+            continue
         r = np.zeros(model.n_cells, dtype=bool)
         if rule.startswith("zalpha"):
             r |= g.mahalanobis(F) <= (g.z_alpha if z_alpha is None else z_alpha)
@@ -269,6 +283,8 @@ def grid_subgoal_regions(model: GridModel, demos: Demonstrations, tsc: Transitio
     ends = [int(c[L]) for c, L in zip(cells, demos.lengths)]
     end = np.zeros(model.n_cells, dtype=bool)
     end[max(sorted(set(ends)), key=ends.count)] = True
+    if rule == "turn actions":
+        end = np.column_stack([np.zeros((model.n_cells, A), dtype=bool), end])
     R.append(end)
     return regions_in_demo_order(model, demos, np.array(R), min_fraction)[0]
 
@@ -276,7 +292,7 @@ def grid_subgoal_regions(model: GridModel, demos: Demonstrations, tsc: Transitio
 def goals_in_order(model: GridModel, regions, goals) -> bool:
     """Whether the regions contain every true goal in order: regions
     ``i_0 < i_1 < ...`` with goal ``m`` in region ``i_m`` (a greedy scan finds them)."""
-    R = np.asarray(regions, dtype=bool)
+    R = region_cells(regions)
     i = 0
     for g in goals:
         c = model.cell_index(g)
@@ -295,32 +311,44 @@ def progress_at_goals(model: GridModel, demos: Demonstrations, regions) -> dict:
     augmented model, :func:`hirl.augment.augment_mdp`). Returns
     ``{"advance_at_goals": ..., "demos_complete": ...}``: the fraction of the visits to
     an intermediate goal (every goal but the last, on the step the world counts it)
-    on which the learned progress also advances, and the fraction of demonstrations
-    whose learned progress reaches the end of the sequence. With the true goals as
+    on which the learned progress also advances (with (cell, action) regions, also on the
+    step that leaves the goal, where a pair taken at the goal is passed), and the
+    fraction of demonstrations whose learned progress reaches the end of the sequence.
+    With the true goals as
     regions both are 1. When a region is entered before its goal, the progress value
     that follows holds the way to the goal *and* the way back: a reversal that no
     reward of (cell, progress) can ask for.
     """
     R = _as_regions(model, regions)
-    aug = augment_mdp(grid_cell_mdp(model), R, terminal_on_completion=True,
-                      entry_only=start_entry_only(model, R))
-    lifted = aug.lift_trajectories(_demo_cells(model, demos))
     k_true = int(model.progress.max())
     hits = visits = complete = 0
-    for s, lab, L in zip(demos.states, lifted, demos.lengths):
-        wp, lp = model.progress[s[: L + 1]], aug.progress[lab[: L + 1]]
+    lifted = _demo_progress(model, demos, R, terminal_on_completion=True)[1]
+    # a (cell, action) pair is passed on the step that leaves its cell: an advance on
+    # the step out of the goal is then an advance at the goal
+    late = int(R.ndim == 3)
+    for s, lp, L in zip(demos.states, lifted, demos.lengths):
+        wp = model.progress[s[: L + 1]]
         complete += int(lp[-1] == len(R))
         for t in np.flatnonzero(np.diff(wp) > 0) + 1:
             if wp[t] < k_true:
                 visits += 1
-                hits += int(lp[t] > lp[t - 1])
+                hits += int(lp[t] > lp[t - 1] or (late and t < L and lp[t + 1] > lp[t]))
     return {"advance_at_goals": hits / visits if visits else float("nan"),
             "demos_complete": complete / len(lifted)}
 
 
 def _as_regions(model: GridModel, sub) -> np.ndarray:
-    """Sub-goals given as cell indices (one cell each) or as (k, n_cells) bool regions."""
+    """Sub-goals given as cell indices (one cell each), as (k, n_cells) bool regions of
+    cells, or as (k, n_cells, A + 1) bool regions of (cell, action) pairs and cells
+    (:func:`grid_subgoal_regions`)."""
     a = np.asarray(sub)
+    if a.ndim == 3:
+        A = model.mdp.n_actions
+        if a.dtype != bool or a.shape[1:] != (model.n_cells, A + 1) or a.shape[0] == 0 \
+                or not a.any(axis=(1, 2)).all():
+            raise ValueError(f"(cell, action) sub-goal regions must be a (k, {model.n_cells}, {A + 1}) bool "
+                             f"array, each region non-empty; got {a.dtype} {a.shape}")
+        return a
     if a.ndim == 2:
         if a.dtype != bool or a.shape[1] != model.n_cells or a.shape[0] == 0 or not a.any(axis=1).all():
             raise ValueError(f"sub-goal regions must be a (k, {model.n_cells}) bool array, each region "
@@ -329,8 +357,36 @@ def _as_regions(model: GridModel, sub) -> np.ndarray:
     return _cell_regions(model, sub)
 
 
+def _split_regions(R: np.ndarray):
+    """(cells (k, C), pairs (k, C, A) or None) of regions of cells or of (cell, action) pairs."""
+    if R.ndim == 3:
+        return R[:, :, -1], R[:, :, :-1]
+    return R, None
+
+
+def region_cells(regions) -> np.ndarray:
+    """(k, n_cells) bool: the cells a region holds, as a cell or through a (cell, action) pair."""
+    R = np.asarray(regions, dtype=bool)
+    return R.any(axis=2) if R.ndim == 3 else R
+
+
+def _augment_cells(model: GridModel, mdp: TabularMDP, R: np.ndarray, terminal_on_completion: bool = False):
+    """:func:`hirl.augment.augment_mdp` of a cell MDP (states = cells) with regions of cells or pairs."""
+    cells, pairs = _split_regions(R)
+    return augment_mdp(mdp, cells, terminal_on_completion=terminal_on_completion,
+                       entry_only=start_entry_only(model, R), in_pair=pairs)
+
+
+def _demo_progress(model: GridModel, demos: Demonstrations, R: np.ndarray, terminal_on_completion: bool = False):
+    """The demonstrations as augmented cell states (N, T+1) and their learned progress
+    (a list of (L + 1,) arrays), Algorithm 3 with the regions ``R``."""
+    aug = _augment_cells(model, grid_cell_mdp(model), R, terminal_on_completion)
+    lifted = aug.lift_trajectories(_demo_cells(model, demos), demos.actions)
+    return lifted, [aug.progress[lab[: L + 1]] for lab, L in zip(lifted, demos.lengths)]
+
+
 def _region_info(model: GridModel, R: np.ndarray) -> dict:
-    return {"subgoal_regions": [np.flatnonzero(r).tolist() for r in R]}
+    return {"subgoal_regions": [np.flatnonzero(r).tolist() for r in region_cells(R)]}
 
 
 def direction_purity(tsc: TransitionStateClustering, demos: Demonstrations) -> dict:
@@ -387,8 +443,9 @@ def rl_problem(model: GridModel) -> LearningProblem:
 def _world_with_progress(model: GridModel, regions: np.ndarray):
     """The world (cell, true progress) times the learned progress j, and the agent's
     observation (cell, j) indexed ``j * n_cells + cell``."""
-    aug = augment_mdp(model.mdp, regions[:, model.cell],
-                      entry_only=start_entry_only(model, regions))
+    cells, pairs = _split_regions(regions)
+    aug = augment_mdp(model.mdp, cells[:, model.cell], entry_only=start_entry_only(model, regions),
+                      in_pair=None if pairs is None else pairs[:, model.cell])
     obs = aug.progress * model.n_cells + model.cell[aug.base_state]
     return aug, obs
 
@@ -451,10 +508,9 @@ def _augmented_irl(name: str, model: GridModel, demos: Demonstrations, cells,
     ends = AUGMENTED_ENDS if ends is None else check_choice("ends", ends, ("zero", "absorbing"))
     regions = _as_regions(model, cells)
     # The learner's model: cells times learned progress, ending at the last sub-goal.
-    caug = augment_mdp(_irl_model(grid_cell_mdp(model)), regions,
-                       terminal_on_completion=True, entry_only=start_entry_only(model, regions))
+    caug = _augment_cells(model, _irl_model(grid_cell_mdp(model)), regions, terminal_on_completion=True)
     aug_states, actions, n_cut = _cut_at_terminal(
-        caug.mdp, caug.lift_trajectories(_demo_cells(model, demos)), demos.actions)
+        caug.mdp, caug.lift_trajectories(_demo_cells(model, demos), demos.actions), demos.actions)
     build = {"progress": progress_features, "local": local_features}[features]
     est = _fit_maxent(caug.mdp, build(caug, one_hot_states(model.n_cells)), aug_states, actions, ends)
     world, obs = _world_with_progress(model, regions)
@@ -496,7 +552,7 @@ def tsc_endpoints_problem(model: GridModel, cells) -> LearningProblem:
     regions = _as_regions(model, cells)
     world, obs = _world_with_progress(model, regions)
     # Each region's centre: the mean (row, col) of its cells.
-    centre = [model.cells[r].astype(float).mean(axis=0) for r in regions]
+    centre = [model.cells[r].astype(float).mean(axis=0) for r in region_cells(regions)]
     mu = np.vstack(centre + [np.zeros(2)])  # row k unused
     f = model.cells[model.cell[world.base_state]].astype(float)
     j = world.progress

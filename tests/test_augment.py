@@ -9,8 +9,8 @@ import scipy.sparse as sp
 from gymnasium.utils.env_checker import check_env
 
 from hirl.augment import (AugmentedMDP, BoxRegion, ProgressWrapper, augment_mdp, encode_progress,
-                          grid_cell_mdp, progress_counts, progress_vectors, reachable_states,
-                          region_advance, region_membership)
+                          grid_cell_mdp, pair_advance, progress_counts, progress_vectors,
+                          reachable_states, region_advance, region_membership)
 from hirl.envs import GridWorldEnv
 from hirl.envs.gridworld import ACTIONS
 from hirl.mdp import TabularMDP, sample_trajectories
@@ -36,10 +36,10 @@ def _random_kernel(rng, S, A, density):
     return P / P.sum(axis=2, keepdims=True)
 
 
-def _dense_product(P, R, entry_only=False):
+def _dense_product(P, R, entry_only=False, pairs=None):
     """The product MDP's (W, A, W) kernel, written out from its definition: from
     (s, j) to s' the count becomes j + 1 iff s' lies in region j (and, for entry-only
-    regions, s does not)."""
+    regions, s does not), or the pair (s, a) lies in region j."""
     S, A, _ = P.shape
     k = R.shape[0]
     W = S * (k + 1)
@@ -49,6 +49,7 @@ def _dense_product(P, R, entry_only=False):
             for a in range(A):
                 for s2 in range(S):
                     hit = j < k and R[j, s2] and not (entry_only and R[j, s])
+                    hit = hit or (pairs is not None and j < k and pairs[j, s, a])
                     Pd[j * S + s, a, (j + 1 if hit else j) * S + s2] += P[s, a, s2]
     return Pd
 
@@ -333,3 +334,115 @@ def test_reachable_states_against_a_breadth_first_search():
     np.testing.assert_array_equal(reachable_states(mdp), expect)
     with pytest.raises(TypeError, match="TabularMDP"):
         reachable_states(P)
+
+
+def _pair_scan(R, pairs, states, actions):
+    """Algorithm 3 with (state, action) pairs, one step at a time from the definition:
+    the count after x_t advances iff x_t lies in region j or (x_{t-1}, a_{t-1}) does."""
+    j, out = 0, []
+    for t, s in enumerate(states):
+        k = R.shape[0]
+        if j < k and (R[j, s] or (t > 0 and pairs[j, states[t - 1], actions[t - 1]])):
+            j += 1
+        out.append(j)
+    return out
+
+
+def test_pair_regions_against_a_dense_loop_and_a_scan():
+    # Regions of (state, action) pairs: the product kernel against the loop written from
+    # the definition, the lifted trajectories against a literal scan, and every lifted
+    # step a transition the product MDP allows.
+    rng = np.random.default_rng(11)
+    S, A, k = 6, 3, 3
+    P = _random_kernel(rng, S, A, 0.6)
+    p0 = rng.random(S)
+    p0 /= p0.sum()
+    mdp = TabularMDP.create(P, p0, horizon=12, discount=1.0)
+    R = np.zeros((k, S), dtype=bool)
+    R[2, 5] = True                      # the last region is a state, entered
+    Q = np.zeros((k, S, A), dtype=bool)
+    Q[0, 1, 2] = Q[0, 3, 0] = True      # region 0: action 2 in state 1, or action 0 in 3
+    Q[1, 3, 0] = Q[1, 4, 1] = True      # region 1 shares a pair with region 0
+    aug = augment_mdp(mdp, R, in_pair=Q)
+    np.testing.assert_allclose(aug.mdp.dense(), _dense_product(P, R, pairs=Q), atol=1e-15)
+    # a pair is passed by taking its action: the start only counts through state regions
+    init = np.zeros(S * (k + 1))
+    init[:S] = p0
+    np.testing.assert_allclose(aug.mdp.initial, init)
+    st, ac, _ = sample_trajectories(mdp, np.full((S, A), 1 / A), 80, rng=6)
+    lifted = aug.lift_trajectories(st, ac)
+    assert len(np.unique(aug.progress[lifted[lifted >= 0]])) == k + 1   # every value reached
+    for i in range(st.shape[0]):
+        L = int((st[i] >= 0).sum())
+        assert aug.progress[lifted[i, :L]].tolist() == _pair_scan(R, Q, st[i, :L], ac[i])
+        rows = lifted[i, : L - 1] * A + ac[i, : L - 1]
+        assert np.all(np.asarray(aug.mdp.P[rows, lifted[i, 1:L]]).ravel() > 0)
+    # the advance table: Algorithm 3 on pairs, one step at a time, against the scan
+    adv = pair_advance(Q)
+    assert adv.shape == (k + 1, S, A)
+    no_states = np.zeros((k, S), dtype=bool)
+    for i in range(5):
+        L = int((st[i] >= 0).sum())
+        j, got = 0, [0]
+        for t in range(L - 1):
+            j = adv[j, st[i, t], ac[i, t]]
+            got.append(int(j))
+        assert got == _pair_scan(no_states, Q, st[i, :L], ac[i])
+
+
+def test_state_regions_give_the_same_mdp_bit_for_bit_with_empty_pairs():
+    # The generalisation must not move today's MDP: no pairs (None or all False) gives
+    # the same CSR arrays, initial distribution and terminals, exactly.
+    rng = np.random.default_rng(3)
+    S, A, k = 7, 4, 2
+    P = _random_kernel(rng, S, A, 0.5)
+    p0 = rng.random(S)
+    p0 /= p0.sum()
+    mdp = TabularMDP.create(P, p0, horizon=5, discount=0.9)
+    R = np.zeros((k, S), dtype=bool)
+    R[0, [0, 2]] = True
+    R[1, [2, 6]] = True
+    entry = np.array([True, False])
+    for term in (False, True):
+        old = augment_mdp(mdp, R, terminal_on_completion=term, entry_only=entry)
+        new = augment_mdp(mdp, R, terminal_on_completion=term, entry_only=entry,
+                          in_pair=np.zeros((k, S, A), dtype=bool))
+        for name in ("data", "indices", "indptr"):
+            a, b = getattr(old.mdp.P, name), getattr(new.mdp.P, name)
+            assert a.dtype == b.dtype and np.array_equal(a, b)
+        assert np.array_equal(old.mdp.initial, new.mdp.initial)
+        assert np.array_equal(old.mdp.terminal, new.mdp.terminal)
+        st, ac, _ = sample_trajectories(mdp, np.full((S, A), 1 / A), 20, rng=1)
+        assert np.array_equal(old.lift_trajectories(st), new.lift_trajectories(st, ac))
+    # In a deterministic world, entering region j's states is taking a pair that leads
+    # there: the two product kernels agree (the start aside, which pairs cannot count).
+    nxt = rng.integers(0, S, size=(S, A))
+    det = np.zeros((S, A, S))
+    det[np.arange(S)[:, None], np.arange(A)[None], nxt] = 1.0
+    dmdp = TabularMDP.create(det, np.eye(S)[1], horizon=5)    # start 1 lies in no region
+    by_states = augment_mdp(dmdp, R)
+    by_pairs = augment_mdp(dmdp, np.zeros_like(R), in_pair=R[:, nxt])
+    np.testing.assert_array_equal(by_states.mdp.dense(), by_pairs.mdp.dense())
+    np.testing.assert_array_equal(pair_advance(R[:, nxt]),
+                                  region_advance(R)[:, nxt])
+
+
+def test_pair_regions_reject_bad_input():
+    mdp = TabularMDP.create(_random_kernel(np.random.default_rng(0), 4, 2, 0.7), np.full(4, 0.25), horizon=3)
+    R = np.zeros((2, 4), dtype=bool)
+    with pytest.raises(ValueError, match="in_pair"):
+        augment_mdp(mdp, R, in_pair=np.zeros((2, 4, 3), dtype=bool))      # 3 actions, the MDP has 2
+    with pytest.raises(ValueError, match="in_pair"):
+        augment_mdp(mdp, R, in_pair=np.zeros((2, 4, 2), dtype=int))
+    with pytest.raises(ValueError, match="in_pair"):
+        pair_advance(np.zeros((2, 4), dtype=bool))
+    Q = np.zeros((2, 4, 2), dtype=bool)
+    Q[0, 1, 1] = True
+    aug = augment_mdp(mdp, R, in_pair=Q)
+    st = np.array([[0, 1, 2, -1]])
+    with pytest.raises(ValueError, match="need the actions"):
+        aug.lift_trajectories(st)
+    with pytest.raises(ValueError, match="actions must lie"):
+        aug.lift_trajectories(st, np.array([[0, 2, -1]]))
+    with pytest.raises(ValueError, match="actions must be an integer array"):
+        aug.lift_trajectories(st, np.array([[0, 1]]))

@@ -315,3 +315,79 @@ def test_compare_region_rules_fits_only_the_rules_that_can_be_chosen():
     assert np.isnan(oracle[col["advance_at_goals"]]) and oracle[col["demos_complete"]] == 1.0
     with pytest.raises(ValueError, match="fit_if_in_order"):
         compare_region_rules(["Maze"], fit_if_in_order=2.0)
+
+
+def test_a_cell_region_is_shortcut_at_a_dead_end_goal_and_a_cell_action_region_is_not():
+    # S between goal 1 (left end) and goal 0 (right end, a dead end). A region that holds
+    # goal 0 and the cell before it advances on that cell: the progress after it holds
+    # the way to the goal and the way back, and HIRL's planned policy turns back early
+    # (goal 0 never collected, so goal 1 pays nothing). The (cell, action) region
+    # "turn left at goal 0" is passed only by doing what the demonstrations did there:
+    # the planned path visits the goal and plans the optimum, with either way of
+    # valuing the end.
+    from hirl.envs.gridworld import ACTIONS
+    from hirl.experiments import planned_path, planned_success
+    env = GridWorldEnv(TWO_GOALS_BACK, noise=0.0, step_reward=-0.001)
+    model = env.tabular_model()
+    demos = grid_demonstrations(env, 3, epsilon=0.0, rng=0, model=model)
+    cell, A = model.cell_index, model.mdp.n_actions
+    left = int(np.flatnonzero((ACTIONS == (0, -1)).all(axis=1))[0])
+    V, _, _ = value_iteration(model.mdp, model.reward)
+    optimum = float(model.mdp.initial @ V[0])
+    early = np.zeros((2, model.n_cells), dtype=bool)
+    early[0, [cell((1, 4)), cell((1, 5))]] = True
+    early[1, cell((1, 1))] = True
+    turn = np.zeros((2, model.n_cells, A + 1), dtype=bool)
+    turn[0, cell((1, 5)), left] = True
+    turn[1, cell((1, 1)), A] = True          # the end: entering goal 1's cell
+    assert M.progress_at_goals(model, demos, early) == {"advance_at_goals": 0.0, "demos_complete": 1.0}
+    assert M.progress_at_goals(model, demos, turn) == {"advance_at_goals": 1.0, "demos_complete": 1.0}
+    assert M.goals_in_order(model, early, env.goals) and M.goals_in_order(model, turn, env.goals)
+    for ends in ("zero", "absorbing"):
+        short = M.hirl_problem(model, demos, early, ends=ends)
+        cells_short = short.observation[planned_path(short)] % model.n_cells
+        assert cell((1, 5)) not in cells_short and planned_success(short) < 0
+        ok = M.hirl_problem(model, demos, turn, ends=ends)
+        cells_ok = ok.observation[planned_path(ok)] % model.n_cells
+        assert model.cells[cells_ok].tolist() == [[1, 2], [1, 3], [1, 4], [1, 5], [1, 4], [1, 3], [1, 2], [1, 1]]
+        assert planned_success(ok) == pytest.approx(optimum, abs=1e-9)
+    # the world sees the same regions: K-RL pays for turning left at goal 0 (progress 0)
+    # and for entering (or staying in, against the wall) goal 1's cell (progress 1)
+    k_rl = M.k_rl_problem(model, turn)
+    w, a = np.nonzero(k_rl.reward > 0)
+    obs = k_rl.observation[w]
+    paid = {(int(c), int(j), int(b)) for c, j, b in zip(obs % model.n_cells, obs // model.n_cells, a)}
+    stay = [int(b) for b in range(A) if tuple(ACTIONS[b]) != (0, 1)]       # all but right
+    assert paid == {(cell((1, 5)), 0, left), (cell((1, 2)), 1, left)} | {(cell((1, 1)), 1, b) for b in stay}
+    with pytest.raises(ValueError, match=r"\(cell, action\) sub-goal regions"):
+        M.hirl_problem(model, demos, turn[:, :, :A])
+    with pytest.raises(ValueError, match=r"\(cell, action\) sub-goal regions"):
+        M.hirl_problem(model, demos, np.zeros((2, model.n_cells, A + 1), dtype=bool))
+
+
+def test_turn_actions_rule_holds_the_cell_and_the_action_of_each_turn():
+    # One sub-goal whose transitions stage 1 marked one step after the dead end (1, 5):
+    # the region is the pair (dead end, the action taken there), the end region a cell.
+    # (A pair is passed on the step after it, so the end cell must come later still.)
+    from types import SimpleNamespace
+    from hirl.envs.gridworld import ACTIONS
+    from hirl.segmentation import SubGoal
+    env = GridWorldEnv("#######\n#S...0#\n#######", noise=0.0, step_reward=-0.001)
+    model = env.tabular_model()
+    demos = grid_demonstrations(env, 3, epsilon=0.0, rng=0, model=model)
+    A = model.mdp.n_actions
+    left = int(np.flatnonzero((ACTIONS == (0, -1)).all(axis=1))[0])
+    # pretend the task goes on: two steps back after the goal
+    back = [np.vstack([f, f[-2:-1], f[-3:-2]]) for f in demos.features]
+    actions = demos.actions.copy()
+    actions[:, 4:6] = left
+    demos = SimpleNamespace(features=back, states=np.array([np.r_[s[:5], s[3], s[2]] for s in demos.states]),
+                            lengths=np.array([6, 6, 6]), actions=actions)
+    g = SubGoal(mean=np.array([1.0, 4.5]), covariance=np.eye(2) * 1e-4, time=0.9, z_alpha=2.45)
+    tsc = SimpleNamespace(window=2, subgoals_=[g], transitions_=[(i, 5) for i in range(3)],
+                          transition_subgoal_=np.zeros(3, dtype=int))
+    R = M.grid_subgoal_regions(model, demos, tsc, rule="turn actions")
+    assert R.shape == (2, model.n_cells, A + 1)
+    assert [tuple(map(int, p)) for p in np.argwhere(R[0])] == [(model.cell_index((1, 5)), left)]
+    assert [tuple(map(int, p)) for p in np.argwhere(R[1])] == [(model.cell_index((1, 3)), A)]
+    assert M.region_cells(R)[0].tolist() == (np.arange(model.n_cells) == model.cell_index((1, 5))).tolist()
