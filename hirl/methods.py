@@ -76,9 +76,10 @@ IRL_L2 = 0.1
 #: How the augmented IRL (HIRL, its [f; v] variant, the Oracle) treats the end of the
 #: learned sequence: "zero" (the end is worth 0) or "absorbing" (the end state's reward
 #: is learned and keeps paying, :mod:`hirl.irl`). Compared on development seeds in
-#: book/motion_planning.md: "absorbing" makes the Oracle's reward plan the optimum, but
-#: by the rule of choice fixed there (HIRL's planned success) "zero" stays.
-AUGMENTED_ENDS = "zero"
+#: book/motion_planning.md: "absorbing" makes the Oracle's reward plan the optimum; the
+#: rule of choice fixed there (HIRL's planned success over optimum) picks it together
+#: with the "turn actions" regions (:data:`REGION_RULES`), by a margin within the noise.
+AUGMENTED_ENDS = "absorbing"
 
 
 @dataclass(eq=False)
@@ -219,30 +220,32 @@ def turning_points(tsc: TransitionStateClustering, demos: Demonstrations) -> lis
     return out
 
 
-#: How a TSC sub-goal becomes a region of cells (compared on development seeds in
-#: book/motion_planning.md; the first is the default):
-#: ``"zalpha+turns"`` the z_alpha cells and the cells where its transitions turned
-#: (:func:`turning_points`); ``"zalpha+transitions"`` the z_alpha cells and the cells of
+#: How a TSC sub-goal becomes a region (compared on development seeds in
+#: book/motion_planning.md, where the rule of choice picked the first, the default):
+#: ``"turn actions"`` the (cell, action) pairs of the turning points, the paper's
+#: ``f(s, a)``: the cell where a demonstration turned and the action it took there, so
+#: that the region is passed by turning there, not by crossing the cell
+#: (:func:`hirl.augment.augment_mdp`, ``in_pair``); ``"zalpha+turns"`` the z_alpha
+#: cells and the cells where its transitions turned (:func:`turning_points`);
+#: ``"zalpha+transitions"`` the z_alpha cells and the cells of
 #: its transition states as marked by stage 1; ``"turns"`` / ``"transitions"`` those cells
 #: alone; ``"most turns"`` / ``"most transitions"`` the one cell where most of them
-#: stand (ties: the closest to the mean); ``"turn actions"`` the (cell, action) pairs
-#: of the turning points, the paper's ``f(s, a)``: the cell where a demonstration turned
-#: and the action it took there, so that the region is passed by turning there, not by
-#: crossing the cell (:func:`hirl.augment.augment_mdp`, ``in_pair``).
-REGION_RULES = ("zalpha+turns", "zalpha+transitions", "turns", "transitions", "most turns",
-                "most transitions", "turn actions")
+#: stand (ties: the closest to the mean).
+REGION_RULES = ("turn actions", "zalpha+turns", "zalpha+transitions", "turns", "transitions", "most turns",
+                "most transitions")
 
 
 def grid_subgoal_regions(model: GridModel, demos: Demonstrations, tsc: TransitionStateClustering,
-                         min_fraction: float = 0.5, rule: str = "zalpha+turns",
+                         min_fraction: float = 0.5, rule: str = REGION_RULES[0],
                          z_alpha: float | None = None) -> np.ndarray:
     """TSC's sub-goals as regions of cells, then the demonstrations' common end cell.
 
-    ``rule`` (:data:`REGION_RULES`) says which cells make sub-goal ``i``'s region: by
-    default those whose (row, col) lies in the ``z_alpha`` region of
-    ``tsc.subgoals_[i]`` (``z_alpha`` overrides the estimator's radius) and those where
-    the demonstrations turned at its transitions (so that the goal a demonstration
-    turned back at counts, as in :func:`hirl.continuous.subgoal_regions`). The end region
+    ``rule`` (:data:`REGION_RULES`) says what makes sub-goal ``i``'s region: by
+    default the (cell, action) pairs where the demonstrations turned at its transitions
+    (:func:`turning_points`); with ``"zalpha+turns"`` the cells whose (row, col) lies in
+    the ``z_alpha`` region of ``tsc.subgoals_[i]`` (``z_alpha`` overrides the
+    estimator's radius) and those where the demonstrations turned (so that the goal a
+    demonstration turned back at counts, as in :func:`hirl.continuous.subgoal_regions`). The end region
     is the cell where most demonstrations ended. Regions that most demonstrations do
     not pass in order are dropped (:func:`regions_in_demo_order`). Returns (k, n_cells)
     bool; for ``"turn actions"`` (k, n_cells, A + 1) bool, the (cell, action) pairs of
