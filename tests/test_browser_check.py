@@ -64,6 +64,8 @@ BAD = r"""# A page with every defect
 
 <div class="cell_output"><pre>Traceback (most recent call last):</pre></div>
 
+<div class="cell_output"><p>| claim | verdict | |---|---| | C1 | partly |</p></div>
+
 <a href="nowhere.html">a page that does not exist</a>
 and <a href="index.html#no-such-section">a section that does not exist</a>.
 """
@@ -105,6 +107,7 @@ def test_the_clean_page_passes_with_math_served_from_the_build(built):
     ("bad text in an output", "np.float64(0.5)"),
     ("bad text in an output", "nan"),
     ("bad text in an output", "Traceback"),
+    ("bad text in an output", "| claim | verdict |"),
     ("broken internal link", "nowhere.html"),
     ("broken internal link", "index.html#no-such-section"),
 ])

@@ -50,7 +50,9 @@ FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-
          "--host-resolver-rules=MAP * ~NOTFOUND", "--remote-debugging-pipe"]
 WIDTH, HEIGHT = 1280, 900
 #: What must not appear in an output: a numpy repr, a missing value, an error.
-BAD_OUTPUT = r"np\.(?:float|int|uint|bool|complex|str)\w*\(|np\.(?:True|False)_|\bnan\b|Traceback|<Figure size|PosixPath\("
+# ... and a Markdown table left as text (its |---| row, which smartquotes turn into dashes).
+BAD_OUTPUT = (r"np\.(?:float|int|uint|bool|complex|str)\w*\(|np\.(?:True|False)_|\bnan\b|Traceback|<Figure size|PosixPath\("
+              r"|\|\s*(?:-{3,}|\u2014|\u2013)\s*\|")
 #: Raw TeX: delimiters or environments that MathJax would have replaced.
 RAW_TEX = r"\\\(|\\\)|\\\[|\\\]|\$\$|\\begin\{|(?:^|[^\\\w$])\$[^$\s](?:[^$\n]{0,200}?[^$\s\\])?\$(?!\w)"
 
