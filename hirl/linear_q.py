@@ -1051,6 +1051,27 @@ class LinearQResult:
         """(n_seeds,) simulator steps each seed learned from."""
         return self.steps.sum(axis=1)
 
+    def training_successes(self) -> tuple[np.ndarray, np.ndarray]:
+        """Per seed, how often its *learning* episodes succeeded, and when it first did.
+
+        Returns ``(count, first_step)``: (n_seeds,) number of learning episodes that
+        ended in success, and (n_seeds,) the cumulative simulator steps at the end of
+        the first one (``inf`` for a seed that never succeeded). With a sparse success
+        reward this is the diagnosis of a seed that learns nothing: no update carries
+        value until the first success, however long it runs.
+        """
+        out = np.asarray(self.outcome)
+        steps = np.asarray(self.steps)
+        if out.ndim != 2 or out.shape != steps.shape:
+            raise ValueError(f"outcome and steps must be (n_seeds, episodes) arrays of one shape, "
+                             f"got {out.shape} and {steps.shape}")
+        won = out == 1
+        cum = np.cumsum(np.where(out >= 0, steps, 0), axis=1)  # episodes not run (-1) add no steps
+        first = np.full(out.shape[0], np.inf)
+        any_won = won.any(axis=1)
+        first[any_won] = cum[any_won, won[any_won].argmax(axis=1)]
+        return won.sum(axis=1), first
+
     def curve_at_steps(self, grid) -> np.ndarray:
         """(n_seeds, len(grid)) each seed's score at cumulative steps ``grid``: the last
         check at or before the grid point (NaN before the first check)."""

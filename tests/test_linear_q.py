@@ -636,3 +636,20 @@ def test_new_options_reject_bad_values():
         FourierFeatures([0, 1], [1, 1], 2)
     with pytest.raises(ValueError, match="lookup must be"):
         CellFeatures(DISC, lookup=np.zeros(3, dtype=int))
+
+
+def test_training_successes_counts_wins_and_the_step_of_the_first():
+    from hirl.linear_q import LinearQResult
+
+    # seed 0: time-out (10 steps), crash (5), success (7), success (3) -> 2 wins, first at 22;
+    # seed 1: never wins, its last episode not run (-1) -> 0 wins, inf;
+    # seed 2: wins at once -> 1 win, first at 4 (the unrun episode adds no steps)
+    outcome = np.array([[0, 2, 1, 1], [0, 0, 2, -1], [1, 0, 0, -1]], dtype=np.int8)
+    steps = np.array([[10, 5, 7, 3], [10, 10, 10, 0], [4, 9, 9, 0]])
+    res = LinearQResult(np.zeros((3, 1, 1, 1)), np.zeros((3, 1)), np.array([4]), steps, outcome)
+    count, first = res.training_successes()
+    np.testing.assert_array_equal(count, [2, 0, 1])
+    np.testing.assert_array_equal(first, [22.0, np.inf, 4.0])
+    bad = LinearQResult(np.zeros((3, 1, 1, 1)), np.zeros((3, 1)), np.array([4]), steps[:, :3], outcome)
+    with pytest.raises(ValueError, match="one shape"):
+        bad.training_successes()
