@@ -22,7 +22,9 @@ import numpy as np
 from .book import atomic_write_text, json_text, read_json, results_dir, run_stamp
 
 __all__ = ["verdict", "record_claim", "load_claims", "mark_untested", "fewer_demonstrations",
-           "faster_reward_convergence", "VERDICTS",
+           "faster_reward_convergence", "steps_to", "at_episode", "fewer_steps_to_80", "fewer_steps_to_60",
+           "success_after_1250_episodes", "success_after_2000_episodes", "highest_auc",
+           "acrobot_speed_and_demonstrations", "CLAIMS", "SCOPED_PAPER", "LEARNS_LEVEL", "VERDICTS",
            "NOT_TESTED", "INCONCLUSIVE"]
 
 VERDICTS = ("reproduced", "partly", "not reproduced", "inconclusive")
@@ -200,3 +202,318 @@ def faster_reward_convergence(rows: list[dict]) -> dict:
     pre = {"IRL and HIRL both learn the task in at least one domain (the domain is informative)": bool(inf_rows)}
     return {"parts": parts, "preconditions": pre, "measured": measured, "n_informative": len(inf_rows),
             "n_faster": len(faster), "best": best}
+
+
+# --- The rules of the parking and Acrobot claims ------------------------------------
+# Each rule below is a pure function from what a chapter measured to the keyword
+# arguments of record_claim (paper, measured, parts, preconditions), so that the rule a
+# chapter states in its prose is the one tested in tests/test_claims.py, and the paper's
+# words are written once, here, instead of in every chapter that checks the claim.
+
+#: What the paper says, as recorded for the scope a chapter checks (record_claim's
+#: ``paper``): CLAIMS's text without its domain prefix (the scope names the domain),
+#: and, where a rule checks a clause CLAIMS shortens away (C4's "IRL fails to reach the
+#: accuracy", C8's "at 100000 steps"), with that clause.
+SCOPED_PAPER = {
+    "C1": CLAIMS["C1"].split(": ", 1)[1],
+    "C2": CLAIMS["C2"].split(": ", 1)[1],
+    "C3": "after 1250 episodes HIRL 93% vs 60% for the baseline; policy learning 17%",
+    "C4": "after 2000 episodes HIRL 86% vs <10% for the baseline and policy learning; IRL fails to reach the accuracy",
+    "C8": "HIRL converges 2.5x faster to 60% success; policy learning beats HIRL at 100000 steps only after 25 demos (Fig. 7)",
+    "C14": "HIRL has the highest AUC of RL, IRL, TSC+Endpoints, HIRL (Table 1)",
+}
+
+#: "X learns": X's best mean check (the mean over seeds, at its best check) reaches this.
+LEARNS_LEVEL = 0.1
+_COMPETENT_FO = "the declared learner is competent (success-only FO final mean >= 0.8)"
+
+
+def _curves(name: str, curve, *, n_seeds: int | None = None) -> np.ndarray:
+    """A (seeds, checks) array of success rates in [0, 1], finite, at least one of each."""
+    from .validation import check_array
+
+    c = check_array(name, curve, ndim=2, low=0.0, high=1.0)
+    if c.shape[0] == 0 or c.shape[1] == 0:
+        raise ValueError(f"{name} must have at least one seed and one check, got shape {c.shape}")
+    if n_seeds is not None and c.shape[0] != n_seeds:
+        raise ValueError(f"{name} has {c.shape[0]} seeds, the other method {n_seeds}: the rule compares "
+                         "runs over the same seeds")
+    return c
+
+
+def _checks(name: str, checks, curve_name: str, curve: np.ndarray) -> np.ndarray:
+    """Per-seed check positions (steps or episodes) of ``curve``: same shape, non-decreasing."""
+    from .validation import check_array
+
+    x = check_array(name, checks, low=0.0)
+    if x.shape != curve.shape:
+        raise ValueError(f"{name} has shape {x.shape} but {curve_name} has shape {curve.shape}: "
+                         "each check needs its position")
+    if np.any(np.diff(x, axis=1) < 0):
+        raise ValueError(f"{name} must be non-decreasing along each seed's checks")
+    return x
+
+
+def _level(level) -> float:
+    from .validation import check_real
+
+    return check_real("level", level, low=0.0, high=1.0)
+
+
+def _successes(name: str, x) -> np.ndarray:
+    from .validation import check_array
+
+    a = check_array(name, x, ndim=1, low=0.0, high=1.0)
+    if a.size == 0:
+        raise ValueError(f"{name} must hold at least one seed's success rate")
+    return a
+
+
+def _flag(name: str, value) -> bool:
+    if not isinstance(value, (bool, np.bool_)):
+        raise TypeError(f"{name} must be a boolean, got {type(value).__name__} {value!r}")
+    return bool(value)
+
+
+def _learns(curve: np.ndarray) -> bool:
+    return float(curve.mean(axis=0).max()) >= LEARNS_LEVEL
+
+
+def steps_to(curve, check_steps, level: float) -> np.ndarray:
+    """Each seed's simulator steps before its first check reaching ``level``.
+
+    ``curve`` (seeds, checks) holds the greedy policy's success at each check and
+    ``check_steps`` (same shape) the steps each seed had taken at that check. A seed
+    whose curve never reaches ``level`` gets ``inf``. Returns a float array (seeds,).
+    """
+    c = _curves("curve", curve)
+    s = _checks("check_steps", check_steps, "curve", c)
+    level = _level(level)
+    out = np.full(c.shape[0], np.inf)
+    for i, row in enumerate(c):
+        hit = np.flatnonzero(row >= level)
+        if hit.size:
+            out[i] = s[i, hit[0]]
+    return out
+
+
+def at_episode(curve, check_episodes, episode) -> tuple[np.ndarray, np.ndarray]:
+    """Each seed's value at its first check at or after ``episode`` episodes.
+
+    A seed whose last check comes before ``episode`` gives its last check (the run
+    ended first). Returns ``(values, episodes)``, each (seeds,): the value read and
+    the episode count of the check it was read at.
+    """
+    from .validation import check_real
+
+    c = _curves("curve", curve)
+    e = _checks("check_episodes", check_episodes, "curve", c)
+    episode = check_real("episode", episode, low=0.0)
+    k = np.array([min(int(np.searchsorted(row, episode)), row.size - 1) for row in e])
+    rows = np.arange(k.size)
+    return c[rows, k], np.asarray(check_episodes)[rows, k]
+
+
+def _fmt_median(x: float) -> str:
+    return "never (median)" if np.isinf(x) else f"{x:.0f}"
+
+
+def _steps_rule(hirl_curve, hirl_steps, irl_curve, irl_steps, competent, level: float):
+    h = _curves("hirl_curve", hirl_curve)
+    i = _curves("irl_curve", irl_curve, n_seeds=h.shape[0])
+    s_h, s_i = steps_to(h, hirl_steps, level), steps_to(i, irl_steps, level)
+    pre = {_COMPETENT_FO: _flag("competent", competent),
+           f"HIRL learns (best mean check >= {LEARNS_LEVEL:g})": _learns(h),
+           f"IRL learns (best mean check >= {LEARNS_LEVEL:g})": _learns(i)}
+    m_h, m_i = float(np.median(s_h)), float(np.median(s_i))
+    pct = f"{level * 100:.0f}%"
+    measured = (f"median steps to {pct}: HIRL {_fmt_median(m_h)}, IRL {_fmt_median(m_i)}; "
+                f"HIRL reached it in {np.isfinite(s_h).sum()}/{h.shape[0]} seeds")
+    part_a = (f"HIRL reaches {pct} in at least half the seeds", bool(np.isfinite(s_h).mean() >= 0.5))
+    return m_h, m_i, pre, measured, part_a
+
+
+def fewer_steps_to_80(hirl_curve, hirl_steps, irl_curve, irl_steps, *, competent) -> dict:
+    """The rule of C1 (parking FO: "HIRL reaches 80% success in 32% fewer time-steps than IRL").
+
+    Inputs are per-seed success curves (seeds, checks) and the steps at each check
+    (:func:`steps_to`), for HIRL and IRL over the same seeds, and whether the declared
+    learner is competent. Parts: (a) HIRL reaches 80% in at least half the seeds;
+    (b) HIRL's median steps to 80% are finite and at most 0.68 of IRL's (an IRL that
+    never reaches it, median inf, counts as slower). Preconditions: the learner is
+    competent, HIRL learns and IRL learns (best mean check >= 0.1).
+    Returns the keyword arguments of :func:`record_claim` (paper, measured, parts,
+    preconditions).
+    """
+    m_h, m_i, pre, measured, part_a = _steps_rule(hirl_curve, hirl_steps, irl_curve, irl_steps, competent, 0.8)
+    parts = dict([part_a, ("HIRL's median steps to 80% <= 0.68 x IRL's",
+                           bool(np.isfinite(m_h) and m_h <= 0.68 * m_i))])
+    return {"paper": SCOPED_PAPER["C1"], "measured": measured, "parts": parts, "preconditions": pre}
+
+
+def fewer_steps_to_60(hirl_curve, hirl_steps, irl_curve, irl_steps, *, competent) -> dict:
+    """The rule of C2 (parking FO: "vs IRL, HIRL reaches 60% with about 3x fewer time-steps").
+
+    As :func:`fewer_steps_to_80` at 60%, with part (b): HIRL's median steps to 60%
+    are finite and IRL's median is at least 2x HIRL's (the paper's "about 3x" with
+    room for our coarser checks).
+    """
+    m_h, m_i, pre, measured, part_a = _steps_rule(hirl_curve, hirl_steps, irl_curve, irl_steps, competent, 0.6)
+    parts = dict([part_a, ("IRL's median steps to 60% >= 2 x HIRL's", bool(np.isfinite(m_h) and m_i >= 2 * m_h))])
+    return {"paper": SCOPED_PAPER["C2"], "measured": measured, "parts": parts, "preconditions": pre}
+
+
+def _better_svm(svm: dict) -> float:
+    """The better direct policy learner's mean success (the higher mean of the kernels)."""
+    if not isinstance(svm, dict) or not svm:
+        raise ValueError(f"svm must be a non-empty dict of kernel -> per-seed success rates, got {svm!r}")
+    return max(float(np.mean(_successes(f"svm[{k!r}]", v))) for k, v in svm.items())
+
+
+def success_after_1250_episodes(hirl_curve, hirl_episodes, irl_curve, irl_episodes, svm: dict, *,
+                                competent) -> dict:
+    """The rule of C3 (parking FO: "after 1250 episodes HIRL 93% vs 60%; policy learning 17%").
+
+    Each seed is read at its first check at or after 1250 episodes
+    (:func:`at_episode`; ``*_episodes`` are the episode counts at the checks).
+    ``svm`` maps a kernel to the SVM policy learner's per-seed success rates; the
+    better kernel (higher mean) is the one compared. Parts: (a) HIRL's mean success
+    >= 0.8; (b) HIRL > IRL (Welch one-sided p < 0.05); (c) the better SVM's mean
+    <= 0.3. Preconditions as :func:`fewer_steps_to_80`.
+    """
+    from .stats import format_ci, greater, mean_ci
+
+    h = _curves("hirl_curve", hirl_curve)
+    i = _curves("irl_curve", irl_curve, n_seeds=h.shape[0])
+    (h_v, h_e), (i_v, _) = at_episode(h, hirl_episodes, 1250), at_episode(i, irl_episodes, 1250)
+    best_svm = _better_svm(svm)
+    ok_b, p = greater(h_v, i_v)
+    measured = (f"at the first check after 1250 episodes (HIRL's seeds at {int(h_e.mean())} on average): HIRL "
+                f"{format_ci(mean_ci(h_v))}, IRL {format_ci(mean_ci(i_v))} (p = {p:.3g}); better SVM {best_svm:.3f}")
+    parts = {"HIRL mean >= 0.8": float(h_v.mean()) >= 0.8, "HIRL > IRL (p < 0.05)": ok_b,
+             "better SVM mean <= 0.3": best_svm <= 0.3}
+    pre = {_COMPETENT_FO: _flag("competent", competent),
+           f"HIRL learns (best mean check >= {LEARNS_LEVEL:g})": _learns(h),
+           f"IRL learns (best mean check >= {LEARNS_LEVEL:g})": _learns(i)}
+    return {"paper": SCOPED_PAPER["C3"], "measured": measured, "parts": parts, "preconditions": pre}
+
+
+def success_after_2000_episodes(hirl_curve, hirl_episodes, rl_curve, rl_episodes, irl_curve, svm: dict, *,
+                                competent) -> dict:
+    """The rule of C4 (parking PO: "after 2000 episodes HIRL 86% vs <10% for the baseline and
+    policy learning; IRL fails to reach the accuracy").
+
+    HIRL and RL are read at each seed's first check at or after 2000 episodes
+    (:func:`at_episode`); IRL's whole curve is used. Parts: (a) HIRL's mean success
+    >= 0.8; (b) RL's mean < 0.1; (c) the better SVM's mean < 0.1; (d) IRL's mean curve
+    (over seeds) never reaches 0.8. Preconditions: the learner is competent (on FO,
+    where competence is measured) and HIRL learns in PO (best mean check >= 0.1).
+    """
+    from .stats import format_ci, mean_ci
+
+    h = _curves("hirl_curve", hirl_curve)
+    r = _curves("rl_curve", rl_curve, n_seeds=h.shape[0])
+    i = _curves("irl_curve", irl_curve, n_seeds=h.shape[0])
+    (h_v, h_e), (r_v, _) = at_episode(h, hirl_episodes, 2000), at_episode(r, rl_episodes, 2000)
+    best_svm = _better_svm(svm)
+    irl_best = float(i.mean(axis=0).max())
+    measured = (f"at the first check after 2000 episodes (HIRL's seeds at {int(h_e.mean())} on average): HIRL "
+                f"{format_ci(mean_ci(h_v))}, RL {format_ci(mean_ci(r_v))}, better SVM {best_svm:.3f}; "
+                f"IRL's best mean check {irl_best:.3f}")
+    parts = {"HIRL mean >= 0.8": float(h_v.mean()) >= 0.8, "RL mean < 0.1": float(r_v.mean()) < 0.1,
+             "better SVM mean < 0.1": best_svm < 0.1, "IRL's mean curve never reaches 0.8": irl_best < 0.8}
+    pre = {_COMPETENT_FO: _flag("competent", competent),
+           f"HIRL learns in PO (best mean check >= {LEARNS_LEVEL:g})": _learns(h)}
+    return {"paper": SCOPED_PAPER["C4"], "measured": measured, "parts": parts, "preconditions": pre}
+
+
+def highest_auc(auc: dict, preconditions: dict) -> dict:
+    """The rule of C14 in one domain ("HIRL has the highest AUC", Table 1).
+
+    ``auc`` maps a method to its per-seed AUC (the sum of a run's check values) and
+    must hold "HIRL"; one part per other method, in ``auc``'s order: HIRL's AUC
+    exceeds that method's (Welch one-sided p < 0.05). ``preconditions`` (description
+    -> bool) are the chapter's, since what "HIRL learns" means depends on the domain.
+    """
+    from .stats import greater
+
+    if not isinstance(auc, dict) or "HIRL" not in auc or len(auc) < 2:
+        raise ValueError(f"auc must map 'HIRL' and at least one other method to per-seed AUCs, got keys "
+                         f"{list(auc) if isinstance(auc, dict) else auc!r}")
+    if not isinstance(preconditions, dict):
+        raise TypeError(f"preconditions must be a dict of description -> bool, got {type(preconditions).__name__}")
+    from .validation import check_array
+
+    a = {m: check_array(f"auc[{m!r}]", v, ndim=1, min_size=2) for m, v in auc.items()}
+    tests = {m: greater(a["HIRL"], a[m]) for m in a if m != "HIRL"}
+    measured = "; ".join(f"HIRL {np.mean(a['HIRL']):.2f} vs {m} {np.mean(a[m]):.2f} (p = {p:.3g})"
+                         for m, (_, p) in tests.items())
+    parts = {f"HIRL's AUC exceeds {m}'s (p < 0.05)": ok for m, (ok, _) in tests.items()}
+    pre = {k: _flag(f"preconditions[{k!r}]", v) for k, v in preconditions.items()}
+    return {"paper": SCOPED_PAPER["C14"], "measured": measured, "parts": parts, "preconditions": pre}
+
+
+def acrobot_speed_and_demonstrations(curves: dict, grid, fixed: dict, *, fixed_steps: int, step_budget: int,
+                                     competent, competence_level: float, level: float = 0.6,
+                                     demo_count: int = 25) -> dict:
+    """The rule of C8 (Acrobot: "HIRL converges 2.5x faster to 60% success; policy learning
+    beats HIRL at 100000 steps only after 25 demos").
+
+    ``curves`` maps a method (at least "HIRL" and "IRL"; every method is reported)
+    to its per-seed success on the step ``grid`` (seeds, len(grid)); ``fixed`` maps a
+    demonstration count to {"HIRL", "SVM (linear)", "SVM (RBF)"} -> per-seed success
+    at ``fixed_steps`` steps. Speed: on each method's mean curve over seeds, the first
+    grid budget with success >= ``level``; the part holds if HIRL's and IRL's are both
+    finite and IRL's is at least twice HIRL's. "Policy learning beats HIRL" at a count:
+    either SVM's success exceeds HIRL's (Welch one-sided p < 0.05). Parts: no SVM beats
+    HIRL at any count below ``demo_count``; an SVM does at ``demo_count`` (false if that
+    count was not run). Preconditions: the learner is competent (its success from the
+    true reward at ``step_budget`` steps >= ``competence_level``), and HIRL's and IRL's
+    mean curves reach ``level``.
+    """
+    from .experiments import episodes_to_reach
+    from .stats import greater
+    from .validation import check_array
+
+    level = _level(level)
+    g = check_array("grid", grid, ndim=1, min_size=1)
+    if not isinstance(curves, dict) or not {"HIRL", "IRL"} <= set(curves):
+        raise ValueError(f"curves must map at least 'HIRL' and 'IRL' to per-seed curves, got "
+                         f"{list(curves) if isinstance(curves, dict) else curves!r}")
+    reach = {}
+    for m, c in curves.items():
+        c = _curves(f"curves[{m!r}]", c)
+        if c.shape[1] != g.size:
+            raise ValueError(f"curves[{m!r}] has {c.shape[1]} checks but grid has {g.size}")
+        reach[m] = episodes_to_reach(c.mean(axis=0), g, level)
+    if not isinstance(fixed, dict) or not fixed:
+        raise ValueError("fixed must map at least one demonstration count to per-method successes")
+    svms = ("SVM (linear)", "SVM (RBF)")
+    ns = sorted(fixed)
+    for n in ns:
+        if not isinstance(fixed[n], dict) or not {"HIRL", *svms} <= set(fixed[n]):
+            raise ValueError(f"fixed[{n!r}] must map 'HIRL', 'SVM (linear)' and 'SVM (RBF)' to per-seed successes")
+    e_h, e_i = reach["HIRL"], reach["IRL"]
+    speed_ok = bool(np.isfinite(e_h) and np.isfinite(e_i) and e_i / e_h >= 2.0)
+    speed_txt = "; ".join(f"{m} {'never' if not np.isfinite(e) else f'{int(e):,}'}" for m, e in reach.items())
+    beats = {}
+    for n in ns:
+        h = _successes(f"fixed[{n!r}]['HIRL']", fixed[n]["HIRL"])
+        tests = {m: greater(_successes(f"fixed[{n!r}][{m!r}]", fixed[n][m]), h) for m in svms}
+        beats[n] = (any(ok for ok, _ in tests.values()), tests)
+    low_counts = [n for n in ns if n < demo_count]
+    demo_txt = "; ".join(f"{n} demos: HIRL {np.mean(fixed[n]['HIRL']):.2f}, SVM lin {np.mean(fixed[n]['SVM (linear)']):.2f} "
+                         f"(p = {beats[n][1]['SVM (linear)'][1]:.3g}), SVM RBF {np.mean(fixed[n]['SVM (RBF)']):.2f} "
+                         f"(p = {beats[n][1]['SVM (RBF)'][1]:.3g})" for n in ns)
+    pct = f"{level * 100:.0f}%"
+    parts = {f"HIRL reaches {pct} at least twice as fast as IRL (mean curves)": speed_ok,
+             f"no SVM beats HIRL with {', '.join(map(str, low_counts))} demonstrations (p < 0.05)":
+                 not any(beats[n][0] for n in low_counts),
+             f"an SVM beats HIRL with {demo_count} demonstrations (p < 0.05)":
+                 bool(beats[demo_count][0]) if demo_count in beats else False}
+    pre = {f"the learner's success from the true reward at {step_budget:,} steps >= {competence_level}":
+               _flag("competent", competent),
+           f"HIRL's mean curve reaches {pct} within {step_budget:,} steps": bool(np.isfinite(e_h)),
+           f"IRL's mean curve reaches {pct} within {step_budget:,} steps": bool(np.isfinite(e_i))}
+    measured = f"first mean-curve step budget at >= {pct} success: {speed_txt}. At {fixed_steps:,} steps: {demo_txt}"
+    return {"paper": SCOPED_PAPER["C8"], "measured": measured, "parts": parts, "preconditions": pre}

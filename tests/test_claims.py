@@ -57,3 +57,236 @@ def test_record_claim_names_bad_parts_and_preconditions(tmp_path, monkeypatch):
         record_claim("C7", "pose", "p", "m", {}, "ch")
     with pytest.raises(TypeError, match="preconditions"):
         record_claim("C7", "pose", "p", "m", {"a": True}, "ch", preconditions=[True])
+
+
+# --- the rules of C1-C4, C8 and C14 (hirl.claims) ------------------------------------
+
+from hirl.claims import (CLAIMS, SCOPED_PAPER, acrobot_speed_and_demonstrations, at_episode,  # noqa: E402
+                         fewer_steps_to_60, fewer_steps_to_80, highest_auc, steps_to,
+                         success_after_1250_episodes, success_after_2000_episodes)
+
+
+def test_steps_to_takes_the_first_check_reaching_the_level_and_inf_if_never():
+    curve = [[0.0, 0.5, 0.9, 0.7], [0.0, 0.8, 0.9, 1.0], [0.1, 0.2, 0.3, 0.79]]
+    steps = [[100, 200, 300, 400], [150, 250, 350, 450], [100, 200, 300, 400]]
+    out = steps_to(curve, steps, 0.8)
+    assert out.tolist() == [300.0, 250.0, np.inf]   # the level itself counts as reached (>=)
+    assert steps_to(curve, steps, 0.0).tolist() == [100.0, 150.0, 100.0]
+
+
+def test_at_episode_reads_the_first_check_at_or_after_and_the_last_check_past_the_end():
+    curve = [[0.1, 0.4, 0.9], [0.2, 0.6, 0.7]]
+    episodes = [[500, 1250, 1800], [600, 1200, 1300]]
+    values, at = at_episode(curve, episodes, 1250)
+    assert values.tolist() == [0.4, 0.7] and at.tolist() == [1250, 1300]
+    values, at = at_episode(curve, episodes, 10_000)       # beyond every check: the last one
+    assert values.tolist() == [0.9, 0.7] and at.tolist() == [1800, 1300]
+    values, at = at_episode(curve, episodes, 0)
+    assert values.tolist() == [0.1, 0.2] and at.tolist() == [500, 600]
+
+
+def test_steps_to_and_at_episode_refuse_bad_curves():
+    with pytest.raises(ValueError, match="rectangular"):
+        steps_to([[0.1, 0.9], [0.5]], [[1, 2], [1]], 0.8)
+    with pytest.raises(ValueError, match="NaN"):
+        steps_to([[0.1, np.nan]], [[1, 2]], 0.8)
+    with pytest.raises(ValueError, match="check_steps has shape"):
+        steps_to([[0.1, 0.9]], [[1, 2, 3]], 0.8)
+    with pytest.raises(ValueError, match="non-decreasing"):
+        at_episode([[0.1, 0.9]], [[20, 10]], 15)
+    with pytest.raises(ValueError, match="level"):
+        steps_to([[0.1, 0.9]], [[1, 2]], 1.5)
+    with pytest.raises(ValueError, match="episode"):
+        at_episode([[0.1, 0.9]], [[1, 2]], np.nan)
+    with pytest.raises(ValueError, match="<= 1"):
+        steps_to([[0.1, 2.0]], [[1, 2]], 0.8)       # a success rate above 1 is not one
+
+
+def _reaching(step_at: list, level=0.9, steps_total=10_000):
+    """Per-seed curves with two checks: 0 at step 1, then ``level`` at ``step_at[i]``
+    (inf = never: the curve stays at 0.3, learning but never reaching 0.6)."""
+    curve, steps = [], []
+    for s in step_at:
+        if np.isinf(s):
+            curve.append([0.0, 0.3]); steps.append([1, steps_total])
+        else:
+            curve.append([0.0, level]); steps.append([1, s])
+    return np.array(curve), np.array(steps)
+
+
+def test_c1_holds_at_068_of_irl_and_fails_at_070():
+    i_c, i_s = _reaching([1000] * 4)
+    for hirl_steps, ok in ((670, True), (680, True), (700, False)):
+        h_c, h_s = _reaching([hirl_steps] * 4)
+        r = fewer_steps_to_80(h_c, h_s, i_c, i_s, competent=True)
+        assert list(r["parts"].values()) == [True, ok], hirl_steps
+        assert all(r["preconditions"].values())
+    assert r["paper"] == SCOPED_PAPER["C1"] == CLAIMS["C1"].removeprefix("Parking FO: ")
+    assert r["measured"] == "median steps to 80%: HIRL 700, IRL 1000; HIRL reached it in 4/4 seeds"
+
+
+def test_c1_part_a_needs_half_the_seeds_and_a_half_that_never_reaches_makes_the_median_infinite():
+    i_c, i_s = _reaching([1000] * 4)
+    h_c, h_s = _reaching([100, np.inf, np.inf, np.inf])          # 1 of 4 seeds
+    r = fewer_steps_to_80(h_c, h_s, i_c, i_s, competent=True)
+    assert list(r["parts"].values()) == [False, False]
+    assert "HIRL never (median)" in r["measured"] and "1/4 seeds" in r["measured"]
+    h_c, h_s = _reaching([100, 100, np.inf, np.inf])             # exactly half: (a) holds, median inf
+    assert list(fewer_steps_to_80(h_c, h_s, i_c, i_s, competent=True)["parts"].values()) == [True, False]
+    h_c, h_s = _reaching([np.inf] * 4)                            # neither reaches: not "faster"
+    i_c, i_s = _reaching([np.inf] * 4)
+    assert list(fewer_steps_to_80(h_c, h_s, i_c, i_s, competent=True)["parts"].values()) == [False, False]
+
+
+def test_c1_an_irl_that_never_reaches_80_counts_as_slower_but_one_that_never_learns_is_inconclusive(
+        tmp_path, monkeypatch):
+    from hirl.claims import record_claim
+    monkeypatch.setenv("HIRL_RESULTS_DIR", str(tmp_path))
+    h_c, h_s = _reaching([500] * 4)
+    i_c, i_s = _reaching([np.inf] * 4)                 # IRL learns (0.3) but never parks 80%
+    r = fewer_steps_to_80(h_c, h_s, i_c, i_s, competent=True)
+    assert list(r["parts"].values()) == [True, True] and all(r["preconditions"].values())
+    i_c[:] = 0.0                                        # IRL never learns at all
+    r = fewer_steps_to_80(h_c, h_s, i_c, i_s, competent=True)
+    assert r["preconditions"]["IRL learns (best mean check >= 0.1)"] is False
+    e = record_claim("C1", "RC(FO)", **r, chapter="parking")
+    assert e["verdict"] == "inconclusive" and e["inconclusive_because"] == ["IRL learns (best mean check >= 0.1)"]
+    i_c[:, 1] = 0.1                                     # a best mean check of exactly 0.1 is learning
+    assert fewer_steps_to_80(h_c, h_s, i_c, i_s, competent=True)["preconditions"]["IRL learns (best mean check >= 0.1)"]
+    r = fewer_steps_to_80(h_c, h_s, i_c + 0.5, i_s, competent=False)
+    assert r["preconditions"]["the declared learner is competent (success-only FO final mean >= 0.8)"] is False
+
+
+def test_c2_holds_when_irl_needs_twice_hirls_steps_and_fails_below():
+    h_c, h_s = _reaching([500] * 3, level=0.6)
+    for irl_steps, ok in ((1000, True), (950, False)):
+        i_c, i_s = _reaching([irl_steps] * 3, level=0.6)
+        r = fewer_steps_to_60(h_c, h_s, i_c, i_s, competent=True)
+        assert list(r["parts"].values()) == [True, ok], irl_steps
+    assert r["measured"].startswith("median steps to 60%: HIRL 500, IRL 950")
+    assert r["paper"] == CLAIMS["C2"].removeprefix("Parking FO: ")
+
+
+def test_steps_rules_refuse_mismatched_seeds_and_a_non_boolean_competence():
+    h_c, h_s = _reaching([500] * 3)
+    i_c, i_s = _reaching([1000] * 4)
+    with pytest.raises(ValueError, match="same seeds"):
+        fewer_steps_to_80(h_c, h_s, i_c, i_s, competent=True)
+    with pytest.raises(TypeError, match="competent"):
+        fewer_steps_to_60(h_c, h_s, h_c, h_s, competent=0.9)
+
+
+def _at_1250(values, episodes=(500, 1000, 1300, 2000)):
+    """Curves whose check right after 1250 episodes (the third) holds ``values[i]``."""
+    v = np.asarray(values, dtype=float)
+    curve = np.column_stack([np.zeros_like(v), 0.5 * v, v, np.full_like(v, 0.99)])
+    return curve, np.tile(episodes, (v.size, 1))
+
+
+def test_c3_reads_the_check_after_1250_episodes_and_applies_each_threshold():
+    # means chosen to be exact in binary floating point, so the thresholds are met exactly
+    h_c, h_e = _at_1250([0.75, 0.85] * 4)
+    i_c, i_e = _at_1250([0.55, 0.65] * 4)
+    r = success_after_1250_episodes(h_c, h_e, i_c, i_e, {"linear": [0.25, 0.35] * 4, "rbf": [0.1, 0.2] * 4},
+                                    competent=True)
+    assert list(r["parts"].values()) == [True, True, True]   # HIRL 0.80 >= 0.8; SVM 0.30 <= 0.3
+    assert "HIRL's seeds at 1300 on average" in r["measured"] and "better SVM 0.300" in r["measured"]
+    r = success_after_1250_episodes(h_c, h_e, i_c, i_e, {"linear": [0.31] * 8, "rbf": [0.0] * 8},
+                                    competent=True)
+    assert list(r["parts"].values()) == [True, True, False]  # the better kernel (0.31) is compared
+    h_c, h_e = _at_1250([0.77, 0.79, 0.81])
+    r = success_after_1250_episodes(h_c, h_e, h_c, h_e, {"linear": [0.1, 0.1, 0.1]}, competent=True)
+    assert list(r["parts"].values()) == [False, False, True]  # 0.79 < 0.8, and HIRL = IRL is not ">"
+    assert r["paper"] == SCOPED_PAPER["C3"]
+
+
+def test_c3_refuses_bad_svm_results():
+    h_c, h_e = _at_1250([0.8, 0.9])
+    with pytest.raises(ValueError, match="svm"):
+        success_after_1250_episodes(h_c, h_e, h_c, h_e, {}, competent=True)
+    with pytest.raises(ValueError, match="NaN"):
+        success_after_1250_episodes(h_c, h_e, h_c, h_e, {"rbf": [0.1, np.nan]}, competent=True)
+
+
+def test_c4_fails_part_d_when_irls_mean_curve_reaches_08():
+    ep = (500, 1500, 2100, 3000)
+    h_c, h_e = _at_1250([0.85, 0.87], episodes=ep)
+    rl = np.full((2, 4), 0.05)
+    irl = np.array([[0.0, 0.7, 0.78, 0.79], [0.0, 0.7, 0.8, 0.79]])   # mean curve peaks at 0.79
+    svm = {"linear": [0.05, 0.05], "rbf": [0.0, 0.0]}
+    r = success_after_2000_episodes(h_c, h_e, rl, h_e, irl, svm, competent=True)
+    assert list(r["parts"].values()) == [True, True, True, True]
+    assert "IRL's best mean check 0.790" in r["measured"]
+    irl[0, 2] = 0.82                                                   # mean 0.81 at the third check
+    r = success_after_2000_episodes(h_c, h_e, rl, h_e, irl, svm, competent=True)
+    assert list(r["parts"].values()) == [True, True, True, False]
+    irl[:, 2] = 0.8                                                    # reaching 0.8 exactly is reaching it
+    r = success_after_2000_episodes(h_c, h_e, rl, h_e, irl, svm, competent=True)
+    assert list(r["parts"].values()) == [True, True, True, False]
+    r = success_after_2000_episodes(h_c, h_e, rl + 0.05, h_e, irl, {"linear": [0.1, 0.1]}, competent=True)
+    assert list(r["parts"].values()) == [True, False, False, False]   # RL 0.1 and SVM 0.1 are not < 0.1
+    assert list(r["preconditions"]) == ["the declared learner is competent (success-only FO final mean >= 0.8)",
+                                        "HIRL learns in PO (best mean check >= 0.1)"]
+    assert r["paper"].endswith("IRL fails to reach the accuracy")
+
+
+def test_c14_one_part_per_baseline_and_a_tie_is_not_a_win():
+    auc = {"HIRL": [10.0, 11.0, 12.0], "RL": [1.0, 2.0, 3.0], "IRL": [10.0, 11.0, 12.0]}
+    r = highest_auc(auc, {"HIRL learns": True})
+    assert r["parts"] == {"HIRL's AUC exceeds RL's (p < 0.05)": True, "HIRL's AUC exceeds IRL's (p < 0.05)": False}
+    assert r["measured"].startswith("HIRL 11.00 vs RL 2.00 (p = ")
+    assert r["preconditions"] == {"HIRL learns": True}
+    with pytest.raises(ValueError, match="'HIRL'"):
+        highest_auc({"RL": [1.0, 2.0]}, {})
+    with pytest.raises(TypeError, match="preconditions"):
+        highest_auc(auc, {"HIRL learns": "yes"})
+
+
+def _acrobot(hirl_at=2, irl_at=4, svm={5: 0.2, 10: 0.3, 25: 0.9}, n=4):
+    """Curves on a 10-point grid (1000 .. 10000 steps) that jump to 0.7 at index ``*_at``
+    (None = never), and fixed-budget successes: HIRL 0.5, each SVM ``svm[count]``."""
+    grid = np.arange(1000, 10_001, 1000)
+    curve = lambda at: np.tile(np.where(np.arange(10) >= (10 if at is None else at), 0.7, 0.2), (n, 1))  # noqa: E731
+    spread = 0.01 * np.arange(n)
+    fixed = {k: {"HIRL": 0.5 + spread, "SVM (linear)": v + spread, "SVM (RBF)": 0.0 * spread} for k, v in svm.items()}
+    return {"IRL": curve(irl_at), "HIRL": curve(hirl_at)}, grid, fixed
+
+
+def test_c8_speed_holds_at_twice_and_demonstrations_need_an_svm_win_only_at_25():
+    kw = dict(fixed_steps=100_000, step_budget=10_000, competent=True, competence_level=0.9)
+    r = acrobot_speed_and_demonstrations(*_acrobot(hirl_at=2, irl_at=5), **kw)   # 3000 vs 6000 steps
+    assert list(r["parts"].values()) == [True, True, True] and all(r["preconditions"].values())
+    assert list(r["parts"])[1] == "no SVM beats HIRL with 5, 10 demonstrations (p < 0.05)"
+    assert r["measured"].startswith("first mean-curve step budget at >= 60% success: IRL 6,000; HIRL 3,000. "
+                                    "At 100,000 steps: 5 demos: HIRL 0.52")
+    r = acrobot_speed_and_demonstrations(*_acrobot(hirl_at=2, irl_at=4), **kw)   # 3000 vs 5000: 1.67x
+    assert list(r["parts"].values())[0] is False
+    r = acrobot_speed_and_demonstrations(*_acrobot(svm={5: 0.2, 10: 0.9, 25: 0.9}), **kw)
+    assert list(r["parts"].values())[1:] == [False, True]          # an SVM wins already at 10
+    r = acrobot_speed_and_demonstrations(*_acrobot(svm={5: 0.2, 10: 0.3}), **kw)
+    assert list(r["parts"].values())[1:] == [True, False]          # 25 demonstrations were not run
+    r = acrobot_speed_and_demonstrations(*_acrobot(irl_at=None), **kw)
+    assert list(r["parts"].values())[0] is False
+    assert r["preconditions"]["IRL's mean curve reaches 60% within 10,000 steps"] is False
+    assert "IRL never" in r["measured"] and r["paper"] == SCOPED_PAPER["C8"]
+
+
+def test_c8_refuses_bad_input():
+    curves, grid, fixed = _acrobot()
+    kw = dict(fixed_steps=100_000, step_budget=10_000, competent=True, competence_level=0.9)
+    with pytest.raises(ValueError, match="'HIRL' and 'IRL'"):
+        acrobot_speed_and_demonstrations({"HIRL": curves["HIRL"]}, grid, fixed, **kw)
+    with pytest.raises(ValueError, match="grid has 9"):
+        acrobot_speed_and_demonstrations(curves, grid[:-1], fixed, **kw)
+    with pytest.raises(ValueError, match="SVM"):
+        acrobot_speed_and_demonstrations(curves, grid, {5: {"HIRL": [0.5, 0.6]}}, **kw)
+    fixed[5]["HIRL"] = np.array([0.5, np.nan, 0.5, 0.5])
+    with pytest.raises(ValueError, match="NaN"):
+        acrobot_speed_and_demonstrations(curves, grid, fixed, **kw)
+
+
+def test_record_claim_takes_the_paper_text_from_claims_by_default(tmp_path, monkeypatch):
+    from hirl.claims import record_claim
+    monkeypatch.setenv("HIRL_RESULTS_DIR", str(tmp_path))
+    e = record_claim("C9", "all", measured="m", parts={"a": True}, chapter="ch")
+    assert e["paper"] == CLAIMS["C9"]
