@@ -24,7 +24,8 @@ from .book import atomic_write_text, json_text, read_json, results_dir, run_stam
 __all__ = ["verdict", "record_claim", "load_claims", "mark_untested", "fewer_demonstrations",
            "faster_reward_convergence", "steps_to", "at_episode", "fewer_steps_to_80", "fewer_steps_to_60",
            "success_after_1250_episodes", "success_after_2000_episodes", "highest_auc",
-           "acrobot_speed_and_demonstrations", "CLAIMS", "SCOPED_PAPER", "LEARNS_LEVEL", "VERDICTS",
+           "acrobot_speed_and_demonstrations", "policy_learning_and_noise",
+           "segmentation_helps_small_gaps", "CLAIMS", "SCOPED_PAPER", "LEARNS_LEVEL", "VERDICTS",
            "NOT_TESTED", "INCONCLUSIVE"]
 
 VERDICTS = ("reproduced", "partly", "not reproduced", "inconclusive")
@@ -219,6 +220,9 @@ SCOPED_PAPER = {
     "C2": CLAIMS["C2"].split(": ", 1)[1],
     "C3": "after 1250 episodes HIRL 93% vs 60% for the baseline; policy learning 17%",
     "C4": "after 2000 episodes HIRL 86% vs <10% for the baseline and policy learning; IRL fails to reach the accuracy",
+    "C5": "with no process noise policy learning is perfect with 5 demos; with a little noise "
+          "it drops; it needs 40 demos to match HIRL after 250 episodes",
+    "C6": CLAIMS["C6"].split(": ", 1)[1],
     "C8": "HIRL converges 2.5x faster to 60% success; policy learning beats HIRL at 100000 steps only after 25 demos (Fig. 7)",
     "C14": "HIRL has the highest AUC of RL, IRL, TSC+Endpoints, HIRL (Table 1)",
 }
@@ -517,3 +521,92 @@ def acrobot_speed_and_demonstrations(curves: dict, grid, fixed: dict, *, fixed_s
            f"IRL's mean curve reaches {pct} within {step_budget:,} steps": bool(np.isfinite(e_i))}
     measured = f"first mean-curve step budget at >= {pct} success: {speed_txt}. At {fixed_steps:,} steps: {demo_txt}"
     return {"paper": SCOPED_PAPER["C8"], "measured": measured, "parts": parts, "preconditions": pre}
+
+
+_HIRL_LEARNS_DEFAULT = f"HIRL learns (best mean check >= {LEARNS_LEVEL:g}, default condition)"
+
+
+def _kernels(name: str, svm) -> np.ndarray:
+    """The better SVM of {"linear": ..., "rbf": ...}: the higher mean, the linear one on a tie."""
+    if not isinstance(svm, dict) or set(svm) != {"linear", "rbf"}:
+        raise ValueError(f"{name} must map 'linear' and 'rbf' to per-seed success rates, got "
+                         f"{list(svm) if isinstance(svm, dict) else svm!r}")
+    lin, rbf = _successes(f"{name}['linear']", svm["linear"]), _successes(f"{name}['rbf']", svm["rbf"])
+    return lin if lin.mean() >= rbf.mean() else rbf
+
+
+def policy_learning_and_noise(svm_by_noise: dict, hirl_early, svm_by_demos: dict, *, early: int,
+                              hirl_learns) -> dict:
+    """The rule of C5 (parking: "with no process noise policy learning is perfect with 5 demos;
+    with a little noise it drops; it needs 40 demos to match HIRL after 250 episodes").
+
+    ``svm_by_noise`` maps a process-noise level (0.0 among them) and ``svm_by_demos``
+    a demonstration count to {"linear", "rbf"} -> the SVMs' per-seed success;
+    "policy learning" is the better kernel (higher mean, linear on a tie) at each
+    setting. ``hirl_early`` is HIRL's per-seed success after ``early`` episodes with
+    the default demonstrations. Parts: (a) without noise policy learning's mean
+    success >= 0.95; (b) at the smallest positive noise it loses at least 0.1 (Welch
+    one-sided test of no-noise minus 0.1 > noisy, p < 0.05); (c) with 40 demonstrations
+    policy learning is not significantly below HIRL, while with every smaller count it
+    is (p < 0.05); false if 40 demonstrations were not run. Precondition: HIRL learns
+    in the default condition (``hirl_learns``, the chapter's measurement).
+    """
+    from .stats import format_ci, greater, mean_ci
+
+    if not isinstance(svm_by_noise, dict) or 0.0 not in svm_by_noise or not any(z > 0 for z in svm_by_noise):
+        raise ValueError("svm_by_noise must hold noise 0.0 and at least one positive noise level, got "
+                         f"{list(svm_by_noise) if isinstance(svm_by_noise, dict) else svm_by_noise!r}")
+    if not isinstance(svm_by_demos, dict) or not svm_by_demos:
+        raise ValueError("svm_by_demos must map at least one demonstration count to the SVMs' successes")
+    h = _successes("hirl_early", hirl_early)
+    z1 = min(z for z in svm_by_noise if z > 0)
+    before, after = _kernels("svm_by_noise[0.0]", svm_by_noise[0.0]), _kernels(f"svm_by_noise[{z1}]", svm_by_noise[z1])
+    ok_drop, p_drop = greater(before - 0.1, after)
+    counts = sorted(svm_by_demos)
+    svm_n = {n: _kernels(f"svm_by_demos[{n}]", svm_by_demos[n]) for n in counts}
+    ok_40 = not greater(h, svm_n[40])[0] if 40 in svm_n else False
+    below = {n: greater(h, svm_n[n]) for n in counts if n < 40}
+    both = lambda d: f"linear {np.mean(d['linear']):.3f}, RBF {np.mean(d['rbf']):.3f}"  # noqa: E731
+    measured = (f"policy learning {format_ci(mean_ci(before))} without noise ({both(svm_by_noise[0.0])}), "
+                f"{format_ci(mean_ci(after))} at noise {z1} ({both(svm_by_noise[z1])}; drop of 0.1 or more: "
+                f"p = {p_drop:.3g}); "
+                f"HIRL after {early} episodes {format_ci(mean_ci(h))}; policy learning with "
+                + ", ".join(f"{n} demos {np.mean(svm_n[n]):.3f}" for n in counts))
+    parts = {"without noise policy learning succeeds >= 0.95": float(before.mean()) >= 0.95,
+             f"a little noise ({z1}) costs policy learning >= 0.1 (p < 0.05)": ok_drop,
+             "policy learning matches HIRL only with 40 demonstrations":
+                 ok_40 and all(ok for ok, _ in below.values())}
+    pre = {_HIRL_LEARNS_DEFAULT: _flag("hirl_learns", hirl_learns)}
+    return {"paper": SCOPED_PAPER["C5"], "measured": measured, "parts": parts, "preconditions": pre}
+
+
+def segmentation_helps_small_gaps(by_gap: dict, *, hirl_learns, competent) -> dict:
+    """The rule of C6 (parking: "segmentation helps most when the obstacle gap is small").
+
+    ``by_gap`` maps a gap between the parked cars [m] to {"HIRL", "RL"} -> per-seed
+    success at the end of the budget; at least two gaps. Parts: (a) at the smallest gap
+    HIRL beats RL (Welch one-sided p < 0.05); (b) HIRL's advantage (difference of mean
+    success) is larger at the smallest gap than at the largest. Preconditions: HIRL
+    learns in the default condition, and the learner learns the task from the true
+    reward at this budget (``competent``: the success-only learner's mean >= 0.8).
+    """
+    from .stats import greater
+
+    if not isinstance(by_gap, dict) or len(by_gap) < 2:
+        raise ValueError(f"by_gap must map at least two gaps to HIRL's and RL's successes, got {by_gap!r}")
+    gaps = sorted(by_gap)
+    runs = {}
+    for g in gaps:
+        if not isinstance(by_gap[g], dict) or not {"HIRL", "RL"} <= set(by_gap[g]):
+            raise ValueError(f"by_gap[{g}] must map 'HIRL' and 'RL' to per-seed successes")
+        runs[g] = {m: _successes(f"by_gap[{g}][{m!r}]", by_gap[g][m]) for m in ("HIRL", "RL")}
+    g_lo, g_hi = gaps[0], gaps[-1]
+    adv = {g: float(runs[g]["HIRL"].mean() - runs[g]["RL"].mean()) for g in gaps}
+    ok, p = greater(runs[g_lo]["HIRL"], runs[g_lo]["RL"])
+    measured = ("HIRL minus RL mean success at " + ", ".join(f"gap {g} m: {adv[g]:+.3f}" for g in gaps)
+                + f"; HIRL > RL at {g_lo} m: p = {p:.3g}")
+    parts = {"HIRL beats RL at the smallest gap (p < 0.05)": ok,
+             "HIRL's advantage is larger at the smallest gap than at the largest": adv[g_lo] > adv[g_hi]}
+    pre = {_HIRL_LEARNS_DEFAULT: _flag("hirl_learns", hirl_learns),
+           "the learner learns from the true reward at this budget (mean >= 0.8)": _flag("competent", competent)}
+    return {"paper": SCOPED_PAPER["C6"], "measured": measured, "parts": parts, "preconditions": pre}

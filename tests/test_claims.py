@@ -290,3 +290,52 @@ def test_record_claim_takes_the_paper_text_from_claims_by_default(tmp_path, monk
     monkeypatch.setenv("HIRL_RESULTS_DIR", str(tmp_path))
     e = record_claim("C9", "all", measured="m", parts={"a": True}, chapter="ch")
     assert e["paper"] == CLAIMS["C9"]
+
+
+def _svms(lin, rbf, n=6):
+    spread = 0.01 * np.linspace(-1, 1, n)
+    return {"linear": lin + spread, "rbf": rbf + spread}
+
+
+def test_c5_each_part_on_both_sides():
+    from hirl.claims import policy_learning_and_noise
+    hirl = 0.9 + 0.01 * np.linspace(-1, 1, 6)
+    noise = {0.0: _svms(0.96, 0.5), 0.05: _svms(0.7, 0.6), 0.1: _svms(0.99, 0.99)}   # 0.05 is "a little"
+    demos = {5: _svms(0.5, 0.6), 20: _svms(0.7, 0.1), 40: _svms(0.9, 0.3)}
+    r = policy_learning_and_noise(noise, hirl, demos, early=250, hirl_learns=True)
+    assert list(r["parts"].values()) == [True, True, True]
+    assert "a little noise (0.05) costs" in list(r["parts"])[1]
+    assert "with 5 demos 0.600, 20 demos 0.700, 40 demos 0.900" in r["measured"]   # the better kernel
+    assert r["preconditions"] == {"HIRL learns (best mean check >= 0.1, default condition)": True}
+    noise[0.0] = _svms(0.94, 0.5)                        # not "perfect"
+    noise[0.05] = _svms(0.86, 0.6)                       # loses only 0.08
+    demos[20] = _svms(0.9, 0.1)                          # matches HIRL already with 20
+    r = policy_learning_and_noise(noise, hirl, demos, early=250, hirl_learns=True)
+    assert list(r["parts"].values()) == [False, False, False]
+    del demos[40]                                        # 40 not run: (c) cannot hold
+    demos[20] = _svms(0.7, 0.1)
+    assert list(policy_learning_and_noise(noise, hirl, demos, early=250, hirl_learns=True)["parts"].values())[2] is False
+    with pytest.raises(ValueError, match="noise 0.0"):
+        policy_learning_and_noise({0.05: _svms(0.5, 0.5)}, hirl, demos, early=250, hirl_learns=True)
+    with pytest.raises(ValueError, match="'linear' and 'rbf'"):
+        policy_learning_and_noise({0.0: {"linear": [0.5, 0.6]}, 0.1: _svms(0.5, 0.5)}, hirl, demos, early=250,
+                                  hirl_learns=True)
+
+
+def test_c6_needs_a_significant_win_at_the_smallest_gap_and_a_larger_advantage_there():
+    from hirl.claims import segmentation_helps_small_gaps
+    s = 0.01 * np.linspace(-1, 1, 6)
+    by_gap = {1.0: {"HIRL": 0.9 + s, "RL": 0.8 + s}, 0.6: {"HIRL": 0.8 + s, "RL": 0.4 + s}}
+    r = segmentation_helps_small_gaps(by_gap, hirl_learns=True, competent=True)
+    assert list(r["parts"].values()) == [True, True]
+    assert r["measured"].startswith("HIRL minus RL mean success at gap 0.6 m: +0.400, gap 1.0 m: +0.100")
+    by_gap[1.0]["RL"] = 0.4 + s                          # advantage 0.5 at the widest gap > 0.4
+    assert list(segmentation_helps_small_gaps(by_gap, hirl_learns=True, competent=True)["parts"].values()) == [True, False]
+    by_gap[0.6]["RL"] = 0.8 + s                          # no win at the smallest gap
+    assert list(segmentation_helps_small_gaps(by_gap, hirl_learns=True, competent=True)["parts"].values()) == [False, False]
+    r = segmentation_helps_small_gaps(by_gap, hirl_learns=True, competent=False)
+    assert r["preconditions"]["the learner learns from the true reward at this budget (mean >= 0.8)"] is False
+    with pytest.raises(ValueError, match="at least two gaps"):
+        segmentation_helps_small_gaps({0.6: by_gap[0.6]}, hirl_learns=True, competent=True)
+    with pytest.raises(ValueError, match="'HIRL' and 'RL'"):
+        segmentation_helps_small_gaps({0.6: {"HIRL": s + 0.5}, 1.0: by_gap[1.0]}, hirl_learns=True, competent=True)
