@@ -20,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from .book import atomic_write_text, json_text, read_json, results_dir, run_stamp
+from .validation import check_array, check_real
 
 __all__ = ["verdict", "record_claim", "load_claims", "mark_untested", "fewer_demonstrations",
            "faster_reward_convergence", "steps_to", "at_episode", "fewer_steps_to_80", "fewer_steps_to_60",
@@ -214,7 +215,10 @@ def faster_reward_convergence(rows: list[dict]) -> dict:
 #: What the paper says, as recorded for the scope a chapter checks (record_claim's
 #: ``paper``): CLAIMS's text without its domain prefix (the scope names the domain),
 #: and, where a rule checks a clause CLAIMS shortens away (C4's "IRL fails to reach the
-#: accuracy", C8's "at 100000 steps"), with that clause.
+#: accuracy", C8's "at 100000 steps"), with that clause; C14 in its per-domain form. The
+#: texts are those the chapters recorded before the rules moved here, so that the claims
+#: ledger stays as it was (C3 says "policy learning" where CLAIMS says "direct policy
+#: learning").
 SCOPED_PAPER = {
     "C1": CLAIMS["C1"].split(": ", 1)[1],
     "C2": CLAIMS["C2"].split(": ", 1)[1],
@@ -234,8 +238,6 @@ _COMPETENT_FO = "the declared learner is competent (success-only FO final mean >
 
 def _curves(name: str, curve, *, n_seeds: int | None = None) -> np.ndarray:
     """A (seeds, checks) array of success rates in [0, 1], finite, at least one of each."""
-    from .validation import check_array
-
     c = check_array(name, curve, ndim=2, low=0.0, high=1.0)
     if c.shape[0] == 0 or c.shape[1] == 0:
         raise ValueError(f"{name} must have at least one seed and one check, got shape {c.shape}")
@@ -247,8 +249,6 @@ def _curves(name: str, curve, *, n_seeds: int | None = None) -> np.ndarray:
 
 def _checks(name: str, checks, curve_name: str, curve: np.ndarray) -> np.ndarray:
     """Per-seed check positions (steps or episodes) of ``curve``: same shape, non-decreasing."""
-    from .validation import check_array
-
     x = check_array(name, checks, low=0.0)
     if x.shape != curve.shape:
         raise ValueError(f"{name} has shape {x.shape} but {curve_name} has shape {curve.shape}: "
@@ -259,14 +259,10 @@ def _checks(name: str, checks, curve_name: str, curve: np.ndarray) -> np.ndarray
 
 
 def _level(level) -> float:
-    from .validation import check_real
-
     return check_real("level", level, low=0.0, high=1.0)
 
 
 def _successes(name: str, x) -> np.ndarray:
-    from .validation import check_array
-
     a = check_array(name, x, ndim=1, low=0.0, high=1.0)
     if a.size == 0:
         raise ValueError(f"{name} must hold at least one seed's success rate")
@@ -308,8 +304,6 @@ def at_episode(curve, check_episodes, episode) -> tuple[np.ndarray, np.ndarray]:
     ended first). Returns ``(values, episodes)``, each (seeds,): the value read and
     the episode count of the check it was read at.
     """
-    from .validation import check_real
-
     c = _curves("curve", curve)
     e = _checks("check_episodes", check_episodes, "curve", c)
     episode = check_real("episode", episode, low=0.0)
@@ -446,8 +440,6 @@ def highest_auc(auc: dict, preconditions: dict) -> dict:
                          f"{list(auc) if isinstance(auc, dict) else auc!r}")
     if not isinstance(preconditions, dict):
         raise TypeError(f"preconditions must be a dict of description -> bool, got {type(preconditions).__name__}")
-    from .validation import check_array
-
     a = {m: check_array(f"auc[{m!r}]", v, ndim=1, min_size=2) for m, v in auc.items()}
     tests = {m: greater(a["HIRL"], a[m]) for m in a if m != "HIRL"}
     measured = "; ".join(f"HIRL {np.mean(a['HIRL']):.2f} vs {m} {np.mean(a[m]):.2f} (p = {p:.3g})"
@@ -477,8 +469,6 @@ def acrobot_speed_and_demonstrations(curves: dict, grid, fixed: dict, *, fixed_s
     """
     from .experiments import episodes_to_reach
     from .stats import greater
-    from .validation import check_array
-
     level = _level(level)
     g = check_array("grid", grid, ndim=1, min_size=1)
     if not isinstance(curves, dict) or not {"HIRL", "IRL"} <= set(curves):
