@@ -70,6 +70,7 @@ from .mdp import TabularMDP
 from .rl import q_learning
 from .runner import map_tasks
 from .segmentation import TransitionStateClustering
+from .streams import sub_seed
 
 __all__ = [
     "CONTINUOUS_METHODS", "ContinuousSetup", "ContinuousProblem", "demo_cells",
@@ -623,10 +624,6 @@ def run_problem(problem: ContinuousProblem, setup: ContinuousSetup, seed: int, s
     return res.curve[0], res.eval_episodes, res.steps[0]
 
 
-def _sub_seed(seed: int, stream: int) -> int:
-    return int(np.random.SeedSequence([int(seed), int(stream)]).generate_state(1)[0])
-
-
 def planned_success(problem: ContinuousProblem, setup: ContinuousSetup, discount: float, eval_episodes: int,
                     eval_seed: int, *, outcomes: bool = False):
     """Real-simulator success of the optimal policy of the problem's reward on its model.
@@ -659,7 +656,7 @@ def coarsest_planning_grid(make_setup, candidate_bins, dev_seeds, *, discount: f
 
     For each candidate ``bins`` (coarsest first) and development replication ``d``, the
     model of ``make_setup(bins)`` is estimated with the replication's model seed
-    (``_sub_seed(d, 0)``, as the experiments draw it) and the optimal policy of the
+    (``sub_seed(d, 0)``, as the experiments draw it) and the optimal policy of the
     task's own reward on it is scored in the simulator (:func:`planned_success` on
     ``eval_episodes`` episodes of the replication's evaluation seed). A rule that looks
     only at the true reward. The chosen grid is the first whose mean over ``dev_seeds``
@@ -684,8 +681,8 @@ def coarsest_planning_grid(make_setup, candidate_bins, dev_seeds, *, discount: f
         s = make_setup(bins)
         plans = [planned_success(rl_problem(estimate_model(s.domain, s.discretizer,
                                                            samples_per_cell=s.samples_per_cell,
-                                                           seed=_sub_seed(d, 0))),
-                                 s, discount, int(eval_episodes), _sub_seed(d, 2)) for d in seeds]
+                                                           seed=sub_seed(d, 0))),
+                                 s, discount, int(eval_episodes), sub_seed(d, 2)) for d in seeds]
         rows.append([str(bins), int(s.discretizer.n_cells), float(np.mean(plans)), float(np.min(plans))])
         if chosen is None and np.mean(plans) >= min_success:
             chosen = bins
@@ -698,9 +695,9 @@ def coarsest_planning_grid(make_setup, candidate_bins, dev_seeds, *, discount: f
 
 def _continuous_seed(setup: ContinuousSetup, methods, seed: int, n_demos: int, settings: QLearningSettings,
                      eval_episodes: int, plan: bool = False, distance=None):
-    demos = setup.demonstrate(n_demos, _sub_seed(seed, 1))
+    demos = setup.demonstrate(n_demos, sub_seed(seed, 1))
     model = estimate_model(setup.domain, setup.discretizer, samples_per_cell=setup.samples_per_cell,
-                           seed=_sub_seed(seed, 0))
+                           seed=sub_seed(seed, 0))
     states, actions = demo_cells(model, setup.domain, demos)
     # the IRL horizon must hold every demonstration (noisy demonstrations can be long)
     g, H = settings.discount, max(setup.irl_horizon, max(len(d.actions) for d in demos))
@@ -730,10 +727,10 @@ def _continuous_seed(setup: ContinuousSetup, methods, seed: int, n_demos: int, s
         elif m in ("SVM (linear)", "SVM (RBF)"):
             prob = svm_problem(demos, setup.featurize, "linear" if m == "SVM (linear)" else "rbf",
                                random_state=seed)
-        curves[m], checks, st = run_problem(prob, setup, seed, settings, eval_episodes, _sub_seed(seed, 2))
+        curves[m], checks, st = run_problem(prob, setup, seed, settings, eval_episodes, sub_seed(seed, 2))
         info[m] = dict(prob.info)
         if plan and prob.mdp is not None:
-            info[m]["planned"] = planned_success(prob, setup, settings.discount, eval_episodes, _sub_seed(seed, 2))
+            info[m]["planned"] = planned_success(prob, setup, settings.discount, eval_episodes, sub_seed(seed, 2))
         if st is not None:
             info[m]["mean_model_steps"] = float(st.mean())
             info[m]["model_steps"] = int(st.sum())
@@ -999,13 +996,13 @@ def reward_returns(setup: ContinuousSetup, problem: ContinuousProblem, model: Es
 
 def _simulated_seed(setup: ContinuousSetup, domain, learner: SimulatedLearner, methods, seed: int, n_demos: int,
                     distance, svm_kwargs, return_episodes=0):
-    demos = setup.demonstrate(n_demos, _sub_seed(seed, 1))
+    demos = setup.demonstrate(n_demos, sub_seed(seed, 1))
     model = estimate_model(setup.domain, setup.discretizer, samples_per_cell=setup.samples_per_cell,
-                           seed=_sub_seed(seed, 0))
+                           seed=sub_seed(seed, 0))
     states, actions = demo_cells(model, setup.domain, demos)
     g, H = learner.discount, max(setup.irl_horizon, max(len(d.actions) for d in demos))
-    ev_seed = _sub_seed(seed, 2)
-    learn_seed = [_sub_seed(seed, 3) % (2**62)]
+    ev_seed = sub_seed(seed, 2)
+    learn_seed = [sub_seed(seed, 3) % (2**62)]
     out = {}
     demo_info = {"lengths": [len(d.actions) for d in demos], "success": [bool(d.success) for d in demos]}
     if {"TSC+Endpoints", "HIRL"} & set(methods):

@@ -1,9 +1,22 @@
-"""Independent random streams for compiled loops: one splitmix64 state per run.
+"""Independent random streams: the package's one seed derivation, and splitmix64 loops.
 
-Every batched learner and simulator of the package gives each seed (or car)
-its own stream, seeded from ``numpy.random.SeedSequence``, so that a run's
-numbers depend only on its own seed and not on what runs beside it, and the
-same seeds give the same numbers bit for bit.
+Every seed the package derives from another comes from here, and from one rule:
+the words of ``numpy.random.SeedSequence([seed, *key])``.
+
+- :func:`episode_seeds` ``(seed, n)``: the first ``n`` 32-bit words of
+  ``SeedSequence(seed)``, one environment reset seed per episode;
+- :func:`sub_seed` ``(seed, *key)``: the first 32-bit word of
+  ``SeedSequence([seed, *key])``, one independent seed per purpose (the
+  demonstrations, the model, the evaluation of a replication);
+- :func:`seed_streams` ``(seeds, *key)``: the first 64-bit word, one splitmix64
+  state per run for the compiled loops (:func:`next_uniform`).
+
+So ``sub_seed(seed) == episode_seeds(seed, 1)[0]``, and a word never depends on
+how many were asked for: the first ``m`` episode seeds are the same for every
+``n >= m``, which makes 5 demonstrations a prefix of 25. Every batched learner
+and simulator gives each seed (or car) its own stream, so that a run's numbers
+depend only on its own seed and not on what runs beside it, and the same seeds
+give the same numbers bit for bit.
 """
 
 from __future__ import annotations
@@ -11,17 +24,56 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from .validation import check_int, check_seeds
+from .validation import check_int, check_seed, check_seeds
 
-__all__ = ["seed_streams", "next_uniform", "epsilon_greedy"]
+__all__ = ["episode_seeds", "sub_seed", "seed_streams", "next_uniform", "epsilon_greedy"]
+
+
+def _words(seed: int, key: list, n: int, dtype) -> np.ndarray:
+    # SeedSequence(s) and SeedSequence([s]) hash the same entropy, so a bare seed
+    # is the empty key; words are drawn by index from the hashed pool, which is
+    # what makes the first m words independent of n (the prefix property).
+    return np.random.SeedSequence([int(seed), *key] if key else int(seed)).generate_state(n, dtype)
+
+
+def _check_key(key) -> list[int]:
+    return [check_int(f"key[{i}]", k, low=0) for i, k in enumerate(key)]
+
+
+def episode_seeds(seed: int, n: int) -> list[int]:
+    """``n`` environment reset seeds for the episodes of one run: Python ints in [0, 2**32).
+
+    The first ``n`` 32-bit words of ``numpy.random.SeedSequence(seed)``
+    (argument order as ``SeedSequence``: the seed first). The first ``m`` do not
+    depend on ``n``, so 5 demonstrations are the first 5 of 25; different
+    ``seed`` give independent episodes. Python ints, because gymnasium's
+    ``reset(seed=...)`` takes only those.
+    """
+    seed, n = check_seed("seed", seed), check_int("the number of episodes n", n, low=0)
+    return [int(w) for w in _words(seed, [], n, np.uint32)]
+
+
+def sub_seed(seed: int, *key) -> int:
+    """An independent seed in [0, 2**32) for the purpose ``key`` of the run ``seed``.
+
+    The first 32-bit word of ``numpy.random.SeedSequence([seed, *key])``: e.g.
+    ``sub_seed(s, 1)`` draws replication ``s``'s demonstrations and
+    ``sub_seed(s, 2)`` its evaluation episodes, so neither depends on the other.
+    ``key`` entries are non-negative integers; with no key this is
+    ``episode_seeds(seed, 1)[0]``. ``SeedSequence`` pads its entropy with zeros,
+    so trailing zeros of a key are invisible: ``sub_seed(s, 0) == sub_seed(s)``
+    (and ``seed_streams([s], 0) == seed_streams([s])``); give a new purpose a
+    non-zero key.
+    """
+    seed = check_seed("seed", seed)
+    return int(_words(seed, _check_key(key), 1, np.uint32)[0])
 
 
 def seed_streams(seeds, *key) -> np.ndarray:
-    """One uint64 state per seed, from ``SeedSequence([seed, *key])``."""
+    """One uint64 splitmix64 state per seed: the first 64-bit word of ``SeedSequence([seed, *key])``."""
     seeds = check_seeds("seeds", seeds, allow_empty=True)
-    key = [check_int(f"key[{i}]", k, low=0) for i, k in enumerate(key)]
-    return np.array([np.random.SeedSequence([int(s), *key] if key else int(s)).generate_state(1, np.uint64)[0]
-                     for s in seeds], dtype=np.uint64)
+    key = _check_key(key)
+    return np.array([_words(s, key, 1, np.uint64)[0] for s in seeds], dtype=np.uint64)
 
 
 @nb.njit(cache=True, inline="always")

@@ -10,6 +10,7 @@ from hirl.continuous import acrobot_setup
 from hirl.envs.acrobot import AcrobotSimulator, features, swing_up_action, tip_height
 from hirl.experiments import QLearningSettings
 from hirl.segmentation import SubGoal
+from hirl.streams import sub_seed
 
 BINS = (4, 4, 2, 2)  # 64 cells: small enough for fast tests
 
@@ -301,8 +302,8 @@ def _written_out_plans(bins, seeds, discount, episodes):
 
     s = acrobot_setup(bins=bins, samples_per_cell=2)
     return [C.planned_success(C.rl_problem(estimate_model(s.domain, s.discretizer, samples_per_cell=2,
-                                                            seed=C._sub_seed(d, 0))), s, discount, episodes,
-                               C._sub_seed(d, 2)) for d in seeds]
+                                                            seed=sub_seed(d, 0))), s, discount, episodes,
+                               sub_seed(d, 2)) for d in seeds]
 
 
 def test_coarsest_planning_grid_follows_its_rule():
