@@ -23,7 +23,7 @@ in front of the rear car (the front car's corner is what a parallel park
 clips). Every decision is a function of the current state, so the controller
 corrects the random steering perturbations as they happen. It runs under
 exactly the environment's noise: demonstration ``i`` is the ``ParkingEnv``
-episode reset with seed ``episode_seeds(seed, n)[i]`` and driven by the
+episode reset with seed ``episode_seeds(seed, n)[i]`` (:mod:`hirl.streams`) and driven by the
 controller, and :func:`demonstrate` returns its states, actions and outcome.
 Success rate (1000 episodes each, paper's noise 0.1): 99.7% at the default gap
 0.6 m, 100% for gaps 0.65-1.0 m; below 0.6 m the one-manoeuvre back-in fails.
@@ -41,6 +41,8 @@ import numba as nb
 import numpy as np
 
 from .rl import check_learner_settings
+from .demonstrations import Demonstration
+from .streams import episode_seeds
 from .validation import check_int, check_real, check_seed, check_seeds
 from .envs.parking import (
     CAR_LENGTH,
@@ -64,7 +66,7 @@ from .envs.parking import (
 )
 
 __all__ = ["goal_centre", "distance_reward", "distance_problem", "parking_features", "learner_features", "planned_successes",
-           "PARKING_METHODS", "DEFAULT_METHODS", "LEARNERS", "Demonstration", "demonstrate", "episode_seeds",
+           "PARKING_METHODS", "DEFAULT_METHODS", "LEARNERS", "demonstrate",
            "demonstrator_actions", "parking_discretizer", "ParkingCondition", "run_parking_condition",
            "run_parking_sweep", "svm_success", "PHASES"]
 
@@ -229,39 +231,6 @@ def _rollout(states, streams, mems, p, max_steps, out_states, out_actions, lengt
         lengths[i] = t
 
 
-@dataclass
-class Demonstration:
-    """One demonstrated episode.
-
-    Attributes
-    ----------
-    states : (T+1, 10) full states (car x, y, theta, v, then the parked cars).
-    actions : (T,) actions in [0, 9).
-    parked : whether the episode ended parked (reward 1).
-    crashed : whether it ended in a collision.
-    seed : the ``ParkingEnv.reset`` seed that reproduces the episode.
-    """
-
-    states: np.ndarray
-    actions: np.ndarray
-    parked: bool
-    crashed: bool
-    seed: int
-
-    @property
-    def success(self) -> bool:
-        """Alias of ``parked`` (the name :mod:`hirl.continuous` reads)."""
-        return self.parked
-
-    @property
-    def observations(self) -> np.ndarray:
-        """(T+1, 4) car states (x, y, theta, v)."""
-        return self.states[:, :4]
-
-    def __len__(self) -> int:
-        return len(self.actions)
-
-
 def _initial_memory(s, p):
     mem = np.zeros(5)
     mem[_M_YP] = ROOM_YMIN + TARGET_DEPTH
@@ -296,16 +265,10 @@ def demonstrate(n: int, seed: int = 0, *, gap: float = GAP, noise: float = NOISE
     seeds = episode_seeds(seed, tries)
     demos = _run(config, seeds)
     if successful_only:
-        demos = [d for d in demos if d.parked]
+        demos = [d for d in demos if d.success]
         if len(demos) < n:
             raise RuntimeError(f"only {len(demos)} of {tries} demonstrations parked; wanted {n}")
     return demos[:n]
-
-
-def episode_seeds(seed: int, n: int) -> np.ndarray:
-    """The environment reset seeds of :func:`demonstrate`: (n,) int64."""
-    seed, n = check_seed("seed", seed), check_int("n", n, low=0)
-    return np.random.SeedSequence(int(seed)).generate_state(n, dtype=np.uint32).astype(np.int64)
 
 
 def _run(config: ParkingConfig, seeds) -> list[Demonstration]:
@@ -328,7 +291,7 @@ def _run(config: ParkingConfig, seeds) -> list[Demonstration]:
     _rollout(starts, streams, mems, p, T, out_states, out_actions, lengths, status)
     return [
         Demonstration(out_states[i, : lengths[i] + 1].copy(), out_actions[i, : lengths[i]].copy(),
-                      bool(status[i] == 1), bool(status[i] == 2), int(seeds[i]))
+                      success=bool(status[i] == 1), crashed=bool(status[i] == 2), seed=int(seeds[i]))
         for i in range(m)
     ]
 

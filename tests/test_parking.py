@@ -27,7 +27,8 @@ from hirl.envs.parking import (
     rectangles_intersect,
     step_batch,
 )
-from hirl.parking import demonstrate, episode_seeds
+from hirl.parking import demonstrate
+from hirl.streams import episode_seeds
 
 OFF = CAR_LENGTH / 2 - REAR_OVERHANG  # rear axle -> body centre
 
@@ -326,7 +327,7 @@ def test_render_and_scene_drawing():
 
 def test_demonstrator_parks_on_held_out_seeds():
     demos = demonstrate(300, seed=2024)
-    rate = np.mean([d.parked for d in demos])
+    rate = np.mean([d.success for d in demos])
     assert rate >= 0.97  # measured 0.997 over 1000 seeds; under the paper's noise 0.1
     d = demos[0]
     assert d.states.shape == (len(d) + 1, 10) and d.actions.dtype.kind == "i"
@@ -344,7 +345,7 @@ def test_demonstrations_replay_in_the_environment():
         for t, a in enumerate(d.actions):
             _, r, term, _, info = env.step(int(a))
             np.testing.assert_array_equal(env.state, d.states[t + 1])
-        assert term and (r == 1.0) == d.parked == d.success
+        assert term and (r == 1.0) == d.success and d.crashed == (r == 0.0)
     # a longer request extends a shorter one
     more = demonstrate(6, seed=5, noise=0.2, init_sigma=0.03)
     assert [m.seed for m in more[:3]] == [d.seed for d in demos]

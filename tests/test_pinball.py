@@ -300,9 +300,10 @@ def test_epsilon_exploring_demonstrations():
 import copy  # noqa: E402
 
 from hirl.envs.pinball import (  # noqa: E402
-    BINS, PinballDemonstration, PinballSimulator, features,
+    BINS, PinballSimulator, features,
     transitions_at_collisions,
 )
+from hirl.demonstrations import Demonstration  # noqa: E402
 from hirl.continuous import pinball_discretizer, pinball_setup  # noqa: E402
 
 
@@ -400,7 +401,7 @@ def test_demonstrations_record_collisions_as_the_env_reports_them():
     env = PinballEnv()
     from hirl.envs.acrobot import episode_seeds
     for d, s in zip(demos, episode_seeds(2, 3)):
-        assert isinstance(d, PinballDemonstration)
+        assert isinstance(d, Demonstration) and not d.crashed and d.seed is None
         assert d.collisions.shape == d.actions.shape and d.collisions.dtype == bool
         # replay the executed actions: the env reports the same collisions
         env.reset(seed=s)
@@ -414,7 +415,7 @@ def test_transitions_at_collisions_known_answer():
     T = 10
     coll = np.zeros(T, dtype=bool)
     coll[3] = True  # collision time 4
-    d = PinballDemonstration(np.zeros((T + 1, 4)), np.zeros(T, dtype=np.int64), True, coll)
+    d = Demonstration(np.zeros((T + 1, 4)), np.zeros(T, dtype=np.int64), True, collisions=coll)
     hit, chance = transitions_at_collisions([(0, 2), (0, 4), (0, 6), (0, 7), (0, 9)], [d], tolerance=2)
     assert list(hit) == [True, True, True, False, False]
     # states 1..9 near time 4 (+-2): 2, 3, 4, 5, 6 -> 5 of 9
@@ -445,12 +446,11 @@ def test_bad_inputs_raise_clear_errors():
         sim.from_coordinates(np.zeros(4))
     with pytest.raises(ValueError, match="velocity_box"):
         pinball_discretizer(velocity_box=3.0)
-    d = PinballDemonstration(np.zeros((3, 4)), np.zeros(2, dtype=np.int64), True, np.zeros(2, dtype=bool))
+    d = Demonstration(np.zeros((3, 4)), np.zeros(2, dtype=np.int64), True, collisions=np.zeros(2, dtype=bool))
     with pytest.raises(ValueError, match="outside the demonstrations"):
         transitions_at_collisions([(0, 5)], [d])
     with pytest.raises(ValueError, match="tolerance"):
         transitions_at_collisions([], [d], tolerance=-1)
-    from hirl.envs.acrobot import Demonstration
     with pytest.raises(ValueError, match="no collision record"):
         transitions_at_collisions([], [Demonstration(np.zeros((3, 4)), np.zeros(2, dtype=np.int64), True)])
 

@@ -23,20 +23,19 @@ The tabular representation the chapter's models and rewards are built on
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numba as nb
 import numpy as np
 from gymnasium.envs.classic_control.acrobot import AcrobotEnv as _GymAcrobotEnv
 from gymnasium.utils import seeding
 
+from ..demonstrations import Demonstration
 from ..streams import next_uniform, seed_streams
 
 __all__ = [
     "AcrobotEnv",
     "AcrobotSimulator",
     "BatchedAcrobot",
-    "Demonstration",
     "step_batch",
     "domain_step",
     "domain_coordinates",
@@ -520,26 +519,6 @@ def swing_up_action(states) -> np.ndarray:
     """
     s = np.asarray(states, dtype=np.float64)
     return np.where(s[..., 2] > 0.0, 0, 2).astype(np.int64)
-
-
-@dataclass(frozen=True, eq=False)
-class Demonstration:
-    """One demonstrated episode.
-
-    Attributes
-    ----------
-    states : (T + 1, d) float64 states s_0 .. s_T (raw environment states).
-    actions : (T,) int64 actions a_0 .. a_{T-1} passed to the environment (after the
-        demonstrator's own epsilon-exploration, before the environment's noise).
-    success : whether the episode ended by reaching the goal.
-    """
-
-    states: np.ndarray
-    actions: np.ndarray
-    success: bool
-
-    def __len__(self) -> int:
-        return len(self.actions)
 
 
 def episode_seeds(n: int, seed: int) -> list[int]:

@@ -6,7 +6,7 @@
 - :func:`draw_table`: the table on a matplotlib Axes, for figures.
 - :class:`PinballPlanner` and :func:`demonstrations`: a demonstrator that
   follows a shortest-path distance field to the target; its demonstrations
-  (:class:`PinballDemonstration`) keep the env's collision flags, and
+  (:class:`hirl.demonstrations.Demonstration`) keep the env's collision flags, and
   :func:`transitions_at_collisions` tests segmentations against them.
 - :class:`PinballSimulator` and :func:`features`: the batch-domain protocol of
   :mod:`hirl.discretize`. The tabular representation of the Pinball chapter
@@ -26,7 +26,8 @@ import numpy as np
 import pymunk
 from gymnasium import spaces
 
-from .acrobot import Demonstration, check_epsilon, episode_seeds
+from ..demonstrations import Demonstration
+from .acrobot import check_epsilon, episode_seeds
 from ..validation import check_reset_options
 
 __all__ = [
@@ -34,13 +35,11 @@ __all__ = [
     "PinballEnv",
     "PinballPlanner",
     "PinballSimulator",
-    "PinballDemonstration",
     "transitions_at_collisions",
     "features",
     "BINS",
     "VELOCITY_BOX",
     "free_space",
-    "Demonstration",
     "read_config",
     "parse_config",
     "triangulate",
@@ -701,24 +700,8 @@ class PinballPlanner:
         return int(np.argmin(((v - want) ** 2).sum(axis=1)))
 
 
-@dataclass(frozen=True, eq=False)
-class PinballDemonstration(Demonstration):
-    """A demonstration with its collisions.
-
-    ``collisions`` : (T,) bool, ``collisions[t]`` is ``info["collision"]`` of step
-    ``t`` (the move from ``states[t]`` to ``states[t + 1]``).
-    """
-
-    collisions: np.ndarray = None
-
-    @property
-    def collision_times(self) -> np.ndarray:
-        """Indices ``t + 1`` of the first state after each colliding step ``t``."""
-        return np.flatnonzero(np.asarray(self.collisions, dtype=bool)) + 1
-
-
 def demonstrations(n: int, seed: int = 0, noise: float = NOISE, max_steps: int = MAX_STEPS,
-                   config=None, policy=None, epsilon: float = 0.0) -> list[PinballDemonstration]:
+                   config=None, policy=None, epsilon: float = 0.0) -> list[Demonstration]:
     """``n`` noisy demonstrations by ``policy`` (default :class:`PinballPlanner`).
 
     Episode ``i`` runs :class:`PinballEnv` reset with ``episode_seeds(n, seed)[i]``
@@ -748,8 +731,8 @@ def demonstrations(n: int, seed: int = 0, noise: float = NOISE, max_steps: int =
             A.append(a)
             C.append(bool(info["collision"]))
             done = success or truncated
-        out.append(PinballDemonstration(np.array(S), np.array(A, dtype=np.int64), bool(success),
-                                        np.array(C, dtype=bool)))
+        out.append(Demonstration(np.array(S), np.array(A, dtype=np.int64), bool(success),
+                                 collisions=np.array(C, dtype=bool)))
     return out
 
 
@@ -768,9 +751,9 @@ def transitions_at_collisions(transitions, demos, tolerance: int = 2):
     """Which TSC transitions fall at a collision, and the rate expected by chance.
 
     ``transitions`` : (demonstration index, state index t) pairs (TSC's
-    ``transitions_``); ``demos`` : :class:`PinballDemonstration` list. A transition
+    ``transitions_``); ``demos`` : :class:`~hirl.demonstrations.Demonstration` list. A transition
     at ``t`` *coincides* with a collision if a collision time ``c`` (first state
-    after a colliding step, :attr:`PinballDemonstration.collision_times`) has
+    after a colliding step, :attr:`~hirl.demonstrations.Demonstration.collision_times`) has
     ``|t - c| <= tolerance``. Returns ``(hit, chance)``: ``hit`` (n_transitions,)
     bool; ``chance`` the fraction of the times a transition can take (states 1 .. T-1
     of every demonstration, TSC never marks the first or last) that lie within
