@@ -9,8 +9,9 @@ from gymnasium.utils.env_checker import check_env
 import hirl.envs  # noqa: F401  (registers hirl/Acrobot-v0)
 from hirl.envs.acrobot import (
     MAX_STEPS, NOISE, SUBGOAL_HEIGHTS, TORQUES, AcrobotEnv, BatchedAcrobot, demonstrations,
-    episode_seeds, evaluate, observation, step_batch, swing_up_action, tip_height,
+    evaluate, observation, step_batch, swing_up_action, tip_height,
 )
+from hirl.streams import episode_seeds
 
 # The compiled copy may differ from numpy's sin/cos in the last bit; one step
 # of error stays at rounding level.
@@ -217,7 +218,7 @@ def test_demonstrations_swing_up_on_held_out_seeds():
 def test_demonstration_replays_in_the_single_env():
     d = demonstrations(2, seed=7)[1]
     env = AcrobotEnv()
-    _, info = env.reset(seed=episode_seeds(2, 7)[1])
+    _, info = env.reset(seed=episode_seeds(7, 2)[1])
     states = [info["state"]]
     for a in d.actions:
         _, _, te, _, info = env.step(int(a))
@@ -232,6 +233,8 @@ def test_epsilon_exploring_demonstrations():
     assert 1 in np.concatenate([d.actions for d in demos])  # random actions were taken
     with pytest.raises(ValueError, match="epsilon must lie in"):
         demonstrations(2, epsilon=1.5)
+    with pytest.raises(ValueError, match="number of demonstrations n must be"):
+        demonstrations(0)
 
 
 # --- the batch-domain simulator ---------------------------------------------------

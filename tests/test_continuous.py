@@ -156,7 +156,8 @@ def test_hirl_problem_lifts_demonstrations_through_their_own_subgoals(setup, mod
     R = np.zeros((3, model.n_cells), dtype=bool)
     for i, t in enumerate(picks):
         R[i, st[0, t]] = True
-    prob = C.hirl_problem(model, st, ac, R, 0.99, 200)
+    # the IRL horizon must hold the longest demonstration (their lengths vary with the noise)
+    prob = C.hirl_problem(model, st, ac, R, 0.99, max(200, max(len(d) for d in demos)))
     k = R.shape[0] + 1  # the success state is the last region
     assert prob.info["k"] == k and prob.eval_observation.shape == (k + 1, model.n_cells)
     assert prob.reward.shape == (model.mdp.n_states * (k + 1), 3)

@@ -293,6 +293,8 @@ def test_epsilon_exploring_demonstrations():
     assert np.mean([d.success for d in demos]) >= 0.9  # measured: 1.0 on 200
     with pytest.raises(ValueError, match="epsilon must lie in"):
         demonstrations(2, epsilon=-0.1)
+    with pytest.raises(ValueError, match="number of demonstrations n must be"):
+        demonstrations(0)
 
 
 # --- the batch simulator (hirl.discretize protocol) and the collision bookkeeping ----------
@@ -399,8 +401,8 @@ def test_model_estimation_and_setup_run_on_the_simulator():
 def test_demonstrations_record_collisions_as_the_env_reports_them():
     demos = demonstrations(2, seed=3, epsilon=0.3)
     env = PinballEnv()
-    from hirl.envs.acrobot import episode_seeds
-    for d, s in zip(demos, episode_seeds(2, 3)):
+    from hirl.streams import episode_seeds
+    for d, s in zip(demos, episode_seeds(3, 2)):
         assert isinstance(d, Demonstration) and not d.crashed and d.seed is None
         assert d.collisions.shape == d.actions.shape and d.collisions.dtype == bool
         # replay the executed actions: the env reports the same collisions

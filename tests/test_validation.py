@@ -342,15 +342,17 @@ def test_parking_vector_env_refuses_to_step_before_reset():
         ParkingVectorEnv(2).step(np.zeros(2, dtype=int))
 
 
-@pytest.mark.parametrize("call", ["parking_demo", "episode_seeds", "sub_seed", "acrobot_seeds", "acrobot_eval"])
+@pytest.mark.parametrize("call", ["parking_demo", "episode_seeds", "sub_seed", "acrobot_demo", "pinball_demo",
+                                  "acrobot_eval"])
 def test_episode_seeds_name_a_negative_seed(call):
     from hirl import parking, streams
-    from hirl.envs import acrobot
+    from hirl.envs import acrobot, pinball
 
     f = {"parking_demo": lambda: parking.demonstrate(2, seed=-1),
          "episode_seeds": lambda: streams.episode_seeds(-1, 3),
          "sub_seed": lambda: streams.sub_seed(-1, 1),
-         "acrobot_seeds": lambda: acrobot.episode_seeds(3, -1),
+         "acrobot_demo": lambda: acrobot.demonstrations(3, seed=-1),
+         "pinball_demo": lambda: pinball.demonstrations(3, seed=-1),
          "acrobot_eval": lambda: acrobot.evaluate(lambda o: 0, 1, seed=-1)}[call]
     with pytest.raises(ValueError, match="seed must be a non-negative integer, got -1"):
         f()

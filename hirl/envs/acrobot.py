@@ -30,7 +30,8 @@ from gymnasium.envs.classic_control.acrobot import AcrobotEnv as _GymAcrobotEnv
 from gymnasium.utils import seeding
 
 from ..demonstrations import Demonstration
-from ..streams import next_uniform, seed_streams
+from ..streams import episode_seeds, next_uniform, seed_streams
+from ..validation import check_int
 
 __all__ = [
     "AcrobotEnv",
@@ -46,7 +47,6 @@ __all__ = [
     "observation",
     "swing_up_action",
     "demonstrations",
-    "episode_seeds",
     "evaluate",
     "render_rgb",
     "check_epsilon",
@@ -521,16 +521,6 @@ def swing_up_action(states) -> np.ndarray:
     return np.where(s[..., 2] > 0.0, 0, 2).astype(np.int64)
 
 
-def episode_seeds(n: int, seed: int) -> list[int]:
-    """``n`` independent per-episode seeds; the first ``m`` do not depend on ``n``."""
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise ValueError(f"the number of episodes must be a positive integer, got {n!r}")
-    from ..validation import check_seed
-
-    seed = check_seed("seed", seed)
-    return [int(c.generate_state(1)[0]) for c in np.random.SeedSequence(seed).spawn(int(n))]
-
-
 def check_epsilon(epsilon) -> float:
     """``epsilon`` as a float after checking it is a random-action rate in [0, 1]."""
     if isinstance(epsilon, bool) or not isinstance(epsilon, (int, float, np.number)) \
@@ -544,7 +534,7 @@ def demonstrations(n: int, seed: int = 0, noise: float = NOISE, max_steps: int =
     """``n`` noisy demonstrations by ``policy`` (default :func:`swing_up_action`).
 
     Episode ``i`` runs :class:`AcrobotEnv` dynamics from the seed
-    ``episode_seeds(n, seed)[i]``, so the first five of 25 demonstrations are the
+    ``episode_seeds(seed, n)[i]`` (:mod:`hirl.streams`), so the first five of 25 demonstrations are the
     five of ``demonstrations(5, seed)``. States are raw (theta1, theta2,
     dtheta1, dtheta2); ``policy`` maps (B, 4) states to (B,) actions. With
     probability ``epsilon`` the demonstrator's action is replaced by a uniformly
@@ -552,8 +542,9 @@ def demonstrations(n: int, seed: int = 0, noise: float = NOISE, max_steps: int =
     epsilon = 0.3 still on); ``actions`` records what was executed. Failed
     episodes are kept, with ``success`` False.
     """
+    n = check_int("the number of demonstrations n", n, low=1)
     epsilon = check_epsilon(epsilon)
-    seeds = episode_seeds(n, seed)
+    seeds = episode_seeds(seed, n)
     env = BatchedAcrobot(n, noise=noise, max_steps=max_steps)
     S = [env.reset(seed=seeds)]
     explore = [np.random.default_rng([s, 1]) for s in seeds]  # apart from the env's own draws

@@ -27,8 +27,9 @@ import pymunk
 from gymnasium import spaces
 
 from ..demonstrations import Demonstration
-from .acrobot import check_epsilon, episode_seeds
-from ..validation import check_reset_options
+from ..streams import episode_seeds
+from .acrobot import check_epsilon
+from ..validation import check_int, check_reset_options
 
 __all__ = [
     "PinballConfig",
@@ -704,7 +705,7 @@ def demonstrations(n: int, seed: int = 0, noise: float = NOISE, max_steps: int =
                    config=None, policy=None, epsilon: float = 0.0) -> list[Demonstration]:
     """``n`` noisy demonstrations by ``policy`` (default :class:`PinballPlanner`).
 
-    Episode ``i`` runs :class:`PinballEnv` reset with ``episode_seeds(n, seed)[i]``
+    Episode ``i`` runs :class:`PinballEnv` reset with ``episode_seeds(seed, n)[i]`` (:mod:`hirl.streams`)
     (the first ``m`` demonstrations do not depend on ``n``). ``states`` are the
     (T + 1, 4) observations, ``actions`` the demonstrator's actions before the
     environment's action noise, ``collisions`` the (T,) ``info["collision"]``
@@ -712,12 +713,13 @@ def demonstrations(n: int, seed: int = 0, noise: float = NOISE, max_steps: int =
     itself acts at random (the authors' experts kept epsilon = 0.3). Failed
     episodes are kept, with ``success`` False.
     """
+    n = check_int("the number of demonstrations n", n, low=1)
     epsilon = check_epsilon(epsilon)
     env = PinballEnv(config=config, noise=noise, max_steps=max_steps)
     if policy is None:
         policy = _planner(env.config)
     out = []
-    for s in episode_seeds(n, seed):
+    for s in episode_seeds(seed, n):
         obs, _ = env.reset(seed=s)
         explore = np.random.default_rng([s, 1])  # apart from the env's own draws
         S, A, C = [obs], [], []
