@@ -10,6 +10,7 @@ from hirl.continuous import acrobot_setup
 from hirl.envs.acrobot import AcrobotSimulator, features, swing_up_action, tip_height
 from hirl.experiments import QLearningSettings
 from hirl.segmentation import SubGoal
+from hirl.streams import sub_seed
 
 BINS = (4, 4, 2, 2)  # 64 cells: small enough for fast tests
 
@@ -155,7 +156,8 @@ def test_hirl_problem_lifts_demonstrations_through_their_own_subgoals(setup, mod
     R = np.zeros((3, model.n_cells), dtype=bool)
     for i, t in enumerate(picks):
         R[i, st[0, t]] = True
-    prob = C.hirl_problem(model, st, ac, R, 0.99, 200)
+    # the IRL horizon must hold the longest demonstration (their lengths vary with the noise)
+    prob = C.hirl_problem(model, st, ac, R, 0.99, max(200, max(len(d) for d in demos)))
     k = R.shape[0] + 1  # the success state is the last region
     assert prob.info["k"] == k and prob.eval_observation.shape == (k + 1, model.n_cells)
     assert prob.reward.shape == (model.mdp.n_states * (k + 1), 3)
@@ -301,8 +303,8 @@ def _written_out_plans(bins, seeds, discount, episodes):
 
     s = acrobot_setup(bins=bins, samples_per_cell=2)
     return [C.planned_success(C.rl_problem(estimate_model(s.domain, s.discretizer, samples_per_cell=2,
-                                                            seed=C._sub_seed(d, 0))), s, discount, episodes,
-                               C._sub_seed(d, 2)) for d in seeds]
+                                                            seed=sub_seed(d, 0))), s, discount, episodes,
+                               sub_seed(d, 2)) for d in seeds]
 
 
 def test_coarsest_planning_grid_follows_its_rule():
