@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from .book import atomic_write_text, json_text, read_json, results_dir, run_stamp
-from .validation import check_array, check_real
+from .validation import check_array, check_int, check_real
 
 __all__ = ["verdict", "record_claim", "load_claims", "mark_untested", "fewer_demonstrations",
            "faster_reward_convergence", "steps_to", "at_episode", "fewer_steps_to_80", "fewer_steps_to_60",
@@ -425,13 +425,15 @@ def success_after_2000_episodes(hirl_curve, hirl_episodes, rl_curve, rl_episodes
     return {"paper": SCOPED_PAPER["C4"], "measured": measured, "parts": parts, "preconditions": pre}
 
 
-def highest_auc(auc: dict, preconditions: dict) -> dict:
+def highest_auc(auc: dict, preconditions: dict, digits: int = 2) -> dict:
     """The rule of C14 in one domain ("HIRL has the highest AUC", Table 1).
 
     ``auc`` maps a method to its per-seed AUC (the sum of a run's check values) and
     must hold "HIRL"; one part per other method, in ``auc``'s order: HIRL's AUC
     exceeds that method's (Welch one-sided p < 0.05). ``preconditions`` (description
     -> bool) are the chapter's, since what "HIRL learns" means depends on the domain.
+    ``digits``: decimals of the mean AUCs in the measured text (the grid chapters' AUCs
+    are sums of returns in the hundreds, the continuous ones sums of success rates).
     """
     from .stats import greater
 
@@ -440,9 +442,10 @@ def highest_auc(auc: dict, preconditions: dict) -> dict:
                          f"{list(auc) if isinstance(auc, dict) else auc!r}")
     if not isinstance(preconditions, dict):
         raise TypeError(f"preconditions must be a dict of description -> bool, got {type(preconditions).__name__}")
+    d = check_int("digits", digits, low=0)
     a = {m: check_array(f"auc[{m!r}]", v, ndim=1, min_size=2) for m, v in auc.items()}
     tests = {m: greater(a["HIRL"], a[m]) for m in a if m != "HIRL"}
-    measured = "; ".join(f"HIRL {np.mean(a['HIRL']):.2f} vs {m} {np.mean(a[m]):.2f} (p = {p:.3g})"
+    measured = "; ".join(f"HIRL {np.mean(a['HIRL']):.{d}f} vs {m} {np.mean(a[m]):.{d}f} (p = {p:.3g})"
                          for m, (_, p) in tests.items())
     parts = {f"HIRL's AUC exceeds {m}'s (p < 0.05)": ok for m, (ok, _) in tests.items()}
     pre = {k: _flag(f"preconditions[{k!r}]", v) for k, v in preconditions.items()}

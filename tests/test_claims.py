@@ -339,3 +339,13 @@ def test_c6_needs_a_significant_win_at_the_smallest_gap_and_a_larger_advantage_t
         segmentation_helps_small_gaps({0.6: by_gap[0.6]}, hirl_learns=True, competent=True)
     with pytest.raises(ValueError, match="'HIRL' and 'RL'"):
         segmentation_helps_small_gaps({0.6: {"HIRL": s + 0.5}, 1.0: by_gap[1.0]}, hirl_learns=True, competent=True)
+
+
+def test_highest_auc_digits_set_the_measured_text_only():
+    auc = {"HIRL": [10.0, 12.0, 11.0], "RL": [1.0, 2.0, 3.0]}
+    one, two = highest_auc(auc, {}, digits=1), highest_auc(auc, {})
+    assert one["measured"].startswith("HIRL 11.0 vs RL 2.0 (p = ")
+    assert two["measured"].startswith("HIRL 11.00 vs RL 2.00 (p = ")
+    assert one["parts"] == two["parts"]
+    with pytest.raises(ValueError, match="digits"):
+        highest_auc(auc, {}, digits=-1)
