@@ -229,6 +229,15 @@ def _best_mean(curves: np.ndarray) -> float:
     return float(np.nanmax(mean)) if np.isfinite(mean).any() else float("nan")
 
 
+def _why_no_curves(path: Path) -> str:
+    """Why a domain has no per-seed curves on an episode axis, for the C9 table."""
+    if path.exists() and "check_steps" in read_json(path) and "eval_episodes" not in read_json(path):
+        # parking checks its learners at common step counts; their episode counts differ
+        # per method and seed, so the file holds no episode axis this rule could count on
+        return "per-seed curves on a step axis only (checks at common step counts); this rule counts episodes"
+    return "no per-seed curves (chapter not run, or written before curves were stored)"
+
+
 def reward_convergence(results: Path, columns: dict | None = None, n_boot: int = 2000,
                        seed: int = BOOTSTRAP_SEED) -> list[dict]:
     """Claim C9: how many times faster HIRL's reward is learned than MaxEnt IRL's, per domain.
@@ -263,7 +272,7 @@ def reward_convergence(results: Path, columns: dict | None = None, n_boot: int =
         rows.append(row)
         data = read_seed_curves(results, prefix)
         if data is None:
-            row["note"] = "no per-seed curves (chapter not run, or written before curves were stored)"
+            row["note"] = _why_no_curves(Path(results) / f"{prefix}_seeds.json")
             continue
         if not {"IRL", "HIRL"} <= set(data["curves"]):
             row["note"] = "no IRL and HIRL curves"

@@ -278,3 +278,11 @@ def test_pipeline_breaks_at_the_first_failing_link(results):
         ("competence", "tabular Q"), ("final_success", "HIRL")}
     hirl = next(r for r in rows if r["method"] == "HIRL" and r["link"] == "planned_success")
     assert (hirl["mean"], hirl["ci_low"], hirl["ci_high"]) == (0.05, 0.0, 0.1)
+
+
+def test_a_domain_with_curves_on_a_step_axis_says_so(results):
+    from hirl.book import write_json
+    write_json("s_seeds.json", {"domain": "S", "check_steps": CHECKS * 100,
+                                "curves": {"IRL": _step_curves(60, CHECKS), "HIRL": _step_curves(10, CHECKS)}})
+    (row,) = S.reward_convergence(results, {"S": "s"})
+    assert not row["informative"] and row["note"].startswith("per-seed curves on a step axis only")
