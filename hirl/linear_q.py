@@ -1057,8 +1057,8 @@ class LinearQResult:
         Returns ``(count, first_step)``: (n_seeds,) number of learning episodes that
         ended in success, and (n_seeds,) the cumulative simulator steps at the end of
         the first one (``inf`` for a seed that never succeeded). With a sparse success
-        reward this is the diagnosis of a seed that learns nothing: no update carries
-        value until the first success, however long it runs.
+        reward no update carries value before the first success, so this separates a
+        seed that never found the goal from one that found it and still failed.
         """
         out = np.asarray(self.outcome)
         steps = np.asarray(self.steps)

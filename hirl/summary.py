@@ -231,7 +231,8 @@ def _best_mean(curves: np.ndarray) -> float:
 
 def _why_no_curves(path: Path) -> str:
     """Why a domain has no per-seed curves on an episode axis, for the C9 table."""
-    if path.exists() and "check_steps" in read_json(path) and "eval_episodes" not in read_json(path):
+    data = read_json(path) if path.exists() else {}
+    if "check_steps" in data and "eval_episodes" not in data:
         # parking checks its learners at common step counts; their episode counts differ
         # per method and seed, so the file holds no episode axis this rule could count on
         return "per-seed curves on a step axis only (checks at common step counts); this rule counts episodes"
