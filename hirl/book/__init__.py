@@ -16,6 +16,10 @@ Readers that combine several files (the summary, the preface) call
 :func:`check_current` on each: it refuses a file that is not from its
 chapter's latest complete run, naming the stale files, so that results of a
 chapter that failed half-way cannot be mixed with those of an earlier run.
+
+The submodules ``hirl.book.<chapter>`` hold what one chapter builds (its figures and
+tables, each a tested function), so that a chapter carries the argument and the
+parameters, and the package the code.
 """
 
 from __future__ import annotations
@@ -39,7 +43,7 @@ MANIFEST = "manifest.json"
 #: packages whose versions a result's provenance records
 _VERSIONED = ("numpy", "scipy", "numba", "scikit-learn", "gymnasium", "pymunk", "papermill", "hirl")
 
-_REPO = Path(__file__).resolve().parent.parent
+_REPO = Path(__file__).resolve().parents[2]
 
 
 def results_dir() -> Path:
