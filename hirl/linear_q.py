@@ -720,8 +720,8 @@ def _qval(Wb, idx, val, m, a):
 
 @nb.njit(cache=True)
 def _learn(step, coords, feat, params, ip, fp, iwork, fwork, starts, e1, target_steps, ep_next, cum, W, qbuf,
-           streams, use_cells, advance, reward, r_succ, r_fail, epsilon, alpha, gamma, lam, trace_tol, z, zpos,
-           T, low, width, bins, periodic, strides, coord_dim, max_active, steps_out, outcome_out):
+           streams, use_cells, advance, reward, r_succ, r_fail, epsilon, alpha0, rate_n0, gamma, lam, trace_tol, z,
+           zpos, T, low, width, bins, periodic, strides, coord_dim, max_active, steps_out, outcome_out):
     # Seed i runs whole episodes from ep_next[i] while ep_next[i] < e1 and (target_steps < 0 or
     # its cumulative steps cum[i] < target_steps). lam > 0: Watkins Q(lambda) with accumulating
     # traces z (flat over (P, F, A), zero outside the zpos[:nz] list of live entries).
@@ -741,6 +741,9 @@ def _learn(step, coords, feat, params, ip, fp, iwork, fwork, starts, e1, target_
         Wflat = W[i].reshape(P * F * A)
         while ep_next[i] < e1 and (target_steps < 0 or cum[i] < target_steps):
             e = ep_next[i]
+            alpha = alpha0
+            if rate_n0 > 0.0:  # Boyan's decay, rlpy's "boyan" mode: by the episode's number e + 1
+                alpha = alpha0 * (rate_n0 + 1.0) / (rate_n0 + (e + 1.0) ** 1.1)
             for d in range(D):
                 s[d] = starts[i, e, d]
             coords(s, params, x)
@@ -1090,7 +1093,8 @@ def linear_q_learning(domain: CompiledDomain, features, *, seeds, episodes: int 
                       learning_rate: float = 0.1, discount: float = 0.9, eval_every: int = 100,
                       eval_episodes: int = 100, eval_seed: int = 12345, evaluator=None, q_init: float = 0.0,
                       trace_decay: float = 0.0, trace_tol: float = 1e-6, steps: int | None = None,
-                      eval_every_steps: int | None = None, progress: bool = False) -> LinearQResult:
+                      eval_every_steps: int | None = None, rate_decay: float | None = None,
+                      progress: bool = False) -> LinearQResult:
     """Epsilon-greedy linear (semi-gradient) Q-learning stepping the real simulator, one car per seed.
 
     Parameters
@@ -1119,6 +1123,11 @@ def linear_q_learning(domain: CompiledDomain, features, *, seeds, episodes: int 
         runs whole episodes until its cumulative steps reach ``steps`` (the last
         episode completes), scored every ``eval_every_steps`` steps (default
         ``steps // 20``) and at the end; ``eval_every`` is then unused.
+    rate_decay : None (default): the rate is ``learning_rate`` throughout. A number
+        ``N0 > 0``: the authors' decayed rate (rlpy's "boyan" mode; their code used
+        ``N0 = 100``), ``learning_rate (N0 + 1) / (N0 + e^1.1)`` in a seed's ``e``-th
+        learning episode (1, 2, ...), so the greedy policy settles instead of moving
+        with every late update.
     progress : show a progress bar over the checks.
     """
     _check_domain_features(domain, features)
@@ -1144,6 +1153,11 @@ def linear_q_learning(domain: CompiledDomain, features, *, seeds, episodes: int 
         raise ValueError(f"trace_decay (lambda) must lie in [0, 1], got {trace_decay!r}")
     if trace_tol < 0:
         raise ValueError(f"trace_tol must be >= 0, got {trace_tol!r}")
+    if rate_decay is not None and (isinstance(rate_decay, bool)
+                                   or not isinstance(rate_decay, (int, float, np.integer, np.floating))
+                                   or not np.isfinite(rate_decay) or rate_decay <= 0):
+        raise ValueError(f"rate_decay (Boyan's N0) must be None or a finite number > 0, got {rate_decay!r}")
+    n0 = -1.0 if rate_decay is None else float(rate_decay)
     if (reward is not None or advance is not None) and discretizer is None:
         raise ValueError("reward and advance are indexed by cell: pass the discretizer")
     if discretizer is not None:
@@ -1189,7 +1203,7 @@ def linear_q_learning(domain: CompiledDomain, features, *, seeds, episodes: int 
     def learn(e1, target):
         _learn(domain.step, domain.coordinates, features.kernel, domain.params, features.ip, features.fp, iw, fw,
                starts, e1, target, ep_next, cum, W, qbuf, streams, use_cells, adv, R, float(success_reward),
-               float(failure_reward), float(epsilon), float(learning_rate), float(discount), lam,
+               float(failure_reward), float(epsilon), float(learning_rate), n0, float(discount), lam,
                float(trace_tol), z, zpos, int(domain.max_steps), *grid, int(domain.coord_dim),
                int(features.max_active), steps_ep, outcome)
 

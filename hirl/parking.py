@@ -506,7 +506,8 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
                           eval_episodes: int = 100, eval_seed: int = 2016, model=None,
                           keep_q: bool = True, learner: str = "tabular", n_tilings: int = 8,
                           steps: int | None = None, eval_every_steps: int | None = None,
-                          trace_decay: float = 0.0, q_init: float = 0.0) -> ParkingCondition:
+                          trace_decay: float = 0.0, q_init: float = 0.0,
+                          rate_decay: float | None = None) -> ParkingCondition:
     """Every method of the parking chapter on one task setting, in the real simulator.
 
     Methods: "Success" (1 on parking, nothing else: the true reward, the competence
@@ -524,8 +525,9 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
     arguments of :func:`parking_discretizer`. The sub-goals are found by TSC on the
     body-centre (x, y, theta) of the demonstrations and hold for every speed, so the PO
     learner is not handed the speed it must not see. ``keep_q=False`` drops the final Q
-    tables / weights. ``trace_decay`` (Watkins's lambda) and ``q_init`` (initial Q) are the
-    linear learners' (:func:`hirl.linear_q.linear_q_learning`).
+    tables / weights. ``trace_decay`` (Watkins's lambda), ``q_init`` (initial Q) and
+    ``rate_decay`` (Boyan's N0 of a decayed rate, None: constant) are the linear learners'
+    (:func:`hirl.linear_q.linear_q_learning`).
     """
     import time
 
@@ -563,8 +565,10 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
         raise ValueError("a steps budget needs a linear learner ('tiles' or 'rbf')")
     trace_decay = check_real("trace_decay", trace_decay, low=0.0, high=1.0)
     q_init = check_real("q_init", q_init)
-    if learner == "tabular" and (trace_decay != 0.0 or q_init != 0.0):
-        raise ValueError("trace_decay and q_init are options of the linear learners ('tiles' or 'rbf')")
+    if rate_decay is not None:
+        rate_decay = check_real("rate_decay", rate_decay, low=0.0, low_open=True)
+    if learner == "tabular" and (trace_decay != 0.0 or q_init != 0.0 or rate_decay is not None):
+        raise ValueError("trace_decay, q_init and rate_decay are options of the linear learners ('tiles' or 'rbf')")
     seeds = np.atleast_1d(np.asarray(list(seeds) if not isinstance(seeds, np.ndarray) else seeds))
     if seeds.size == 0 or seeds.dtype.kind not in "iu":
         raise ValueError("seeds must be a non-empty sequence of integers")
@@ -647,7 +651,7 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
                 runs[o, m] = linear_q_learning(dom, feats, discretizer=disc, episodes=episodes,
                                                eval_every=eval_every, steps=steps,
                                                eval_every_steps=eval_every_steps, trace_decay=trace_decay,
-                                               q_init=q_init, **common)
+                                               q_init=q_init, rate_decay=rate_decay, **common)
                 if not keep_q:
                     runs[o, m].weights = None
     svm = {}

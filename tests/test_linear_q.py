@@ -217,6 +217,29 @@ def test_semi_gradient_update_by_hand():
     assert res.curve[0, 0] == 1.0  # the only action reaches the end: the evaluator scores success
 
 
+def test_boyan_rate_decay_by_hand():
+    """The same two episodes as above with the authors' decayed rate: episode e moves by
+    alpha (N0 + 1) / (N0 + e^1.1); a small N0 makes the second episode's rate visibly smaller."""
+    f = RBFFeatures([0.0], [2.0], [2], cutoff=None)
+    phi = lambda x: (lambda g: g / g.sum())(np.exp(-0.5 * ((x - np.array([0.0, 2.0])) / 2.0) ** 2))  # noqa: E731
+    p0, p1 = phi(0.5), phi(1.5)
+    alpha, gamma, n0 = 0.1, 0.9, 2.0
+    a1, a2 = alpha * (n0 + 1) / (n0 + 1.0), alpha * (n0 + 1) / (n0 + 2.0 ** 1.1)
+    res = linear_q_learning(_track(10), f, seeds=[0], episodes=2, learning_rate=alpha, discount=gamma,
+                            epsilon=0.0, eval_every=2, eval_episodes=1, rate_decay=n0)
+    w = np.zeros(2)
+    w = w + a1 * (1.0 - w @ p1) * p1
+    w = w + a2 * (gamma * (w @ p1) - w @ p0) * p0
+    w = w + a2 * (1.0 - w @ p1) * p1
+    np.testing.assert_allclose(res.weights[0, 0, :, 0], w, rtol=1e-14)
+    const = linear_q_learning(_track(10), f, seeds=[0], episodes=2, learning_rate=alpha, discount=gamma,
+                              epsilon=0.0, eval_every=2, eval_episodes=1)
+    assert not np.allclose(const.weights, res.weights)  # the decay is not a no-op
+    for bad in (0.0, -1.0, np.nan, True, "100"):
+        with pytest.raises(ValueError, match="rate_decay"):
+            linear_q_learning(_track(10), f, seeds=[0], episodes=2, rate_decay=bad)
+
+
 def test_time_limit_bootstraps_and_q_init_is_the_initial_value():
     f = RBFFeatures([0.0], [2.0], [2], cutoff=None)
     phi0 = f.transform([[0.5]])[0]
