@@ -78,6 +78,7 @@ __all__ = [
     "rl_problem", "distance_problem", "irl_problem", "tile_base_features", "tsc_endpoints_problem", "hirl_problem",
     "svm_problem",
     "cell_clone_policy", "rollout_policy", "run_problem", "planned_success", "run_continuous_experiment", "IRL_L2", "SVM_C_GRID",
+    "RewardInputs", "REWARD_METHODS", "SEGMENTED_METHODS", "build_reward",
     "acrobot_domain", "SIMULATED_METHODS", "SimulatedLearner", "SimulatedExperiment", "run_simulated_experiment",
     "learner_tables", "reward_returns", "on_step_grid", "checked_steps", "compiled_domain",
     "coarsest_planning_grid", "acrobot_discretizer", "acrobot_setup", "pinball_discretizer", "pinball_setup",
@@ -693,6 +694,74 @@ def coarsest_planning_grid(make_setup, candidate_bins, dev_seeds, *, discount: f
     return cands[int(np.argmax([r[2] for r in rows]))], rows, False
 
 
+# --- the methods' rewards, one registry ------------------------------------------------
+
+@dataclass(frozen=True, eq=False)
+class RewardInputs:
+    """What a method's reward is built from, in one replication.
+
+    setup, model : the domain and its estimated model; states, actions : the
+    demonstrations as model cells (:func:`demo_cells`); discount, horizon : of MaxEnt
+    (and of the absorbing ends); regions (k, C), centres : the learned sub-goal regions
+    and their TSC centres (:func:`learned_regions`), needed by :data:`SEGMENTED_METHODS`
+    only; distance : states -> distance to the goal, the ``RL`` baseline's
+    (:func:`distance_problem`; None: ``RL`` is the success reward).
+    """
+
+    setup: ContinuousSetup
+    model: EstimatedModel
+    states: Any
+    actions: Any
+    discount: float
+    horizon: int
+    regions: Any = None
+    centres: Any = None
+    distance: Callable | None = None
+
+
+def _success(x: RewardInputs, method: str = "RL (success)") -> ContinuousProblem:
+    prob = rl_problem(x.model)
+    prob.method = method
+    return prob
+
+
+def _oracle(x: RewardInputs) -> ContinuousProblem:
+    if x.setup.known_regions is None:
+        raise ValueError(f"{x.setup.name} has no known segmentation for the Oracle")
+    return hirl_problem(x.model, x.states, x.actions, x.setup.known_regions(x.setup.centre_states()), x.discount,
+                        x.horizon, name="Oracle")
+
+
+#: method -> its reward on the model (:class:`ContinuousProblem`) from :class:`RewardInputs`:
+#: the one place where a method's name becomes its reward, for every continuous experiment.
+REWARD_METHODS = {
+    "RL": lambda x: _success(x, "RL") if x.distance is None else distance_problem(x.model, x.setup, x.distance),
+    "RL (success)": _success,
+    "IRL": lambda x: irl_problem(x.model, x.states, x.actions, x.discount, x.horizon),
+    "TSC+Endpoints": lambda x: tsc_endpoints_problem(x.model, x.regions, x.centres, x.setup.centre_features(),
+                                                     discount=x.discount),
+    "HIRL": lambda x: hirl_problem(x.model, x.states, x.actions, x.regions, x.discount, x.horizon),
+    "HIRL [f; v]": lambda x: hirl_problem(x.model, x.states, x.actions, x.regions, x.discount, x.horizon,
+                                          features="progress"),
+    "Oracle": _oracle,
+}
+#: the methods that need the learned segmentation (``regions`` and ``centres``)
+SEGMENTED_METHODS = frozenset({"TSC+Endpoints", "HIRL", "HIRL [f; v]"})
+
+
+def build_reward(method: str, inputs: RewardInputs) -> ContinuousProblem:
+    """The reward problem of ``method`` (a key of :data:`REWARD_METHODS`) in one replication."""
+    if method not in REWARD_METHODS:
+        raise ValueError(f"unknown reward method {method!r}; choose from {sorted(REWARD_METHODS)}")
+    if method in SEGMENTED_METHODS and (inputs.regions is None or inputs.centres is None):
+        raise ValueError(f"{method} needs the learned sub-goal regions and centres")
+    return REWARD_METHODS[method](inputs)
+
+
+def _svm_kernel(method: str) -> str:
+    return "linear" if method == "SVM (linear)" else "rbf"
+
+
 def _continuous_seed(setup: ContinuousSetup, methods, seed: int, n_demos: int, settings: QLearningSettings,
                      eval_episodes: int, plan: bool = False, distance=None):
     demos = setup.demonstrate(n_demos, sub_seed(seed, 1))
@@ -701,32 +770,17 @@ def _continuous_seed(setup: ContinuousSetup, methods, seed: int, n_demos: int, s
     states, actions = demo_cells(model, setup.domain, demos)
     # the IRL horizon must hold every demonstration (noisy demonstrations can be long)
     g, H = settings.discount, max(setup.irl_horizon, max(len(d.actions) for d in demos))
-    need_tsc = {"TSC+Endpoints", "HIRL", "HIRL [f; v]"} & set(methods)
+    need_tsc = SEGMENTED_METHODS & set(methods)
+    regions = centres = None
     if need_tsc:
         tsc, regions, centres = learned_regions(setup, demos, random_state=seed)
+    inputs = RewardInputs(setup, model, states, actions, g, H, regions, centres, distance)
     curves, info, steps = {}, {}, {}
     for m in methods:
-        if m == "RL" and distance is not None:
-            prob = distance_problem(model, setup, distance)
-        elif m in ("RL", "RL (success)"):
-            prob = rl_problem(model)
-            prob.method = m
-        elif m == "IRL":
-            prob = irl_problem(model, states, actions, g, H)
-        elif m == "TSC+Endpoints":
-            prob = tsc_endpoints_problem(model, regions, centres, setup.centre_features(), discount=g)
-        elif m == "HIRL":
-            prob = hirl_problem(model, states, actions, regions, g, H)
-        elif m == "HIRL [f; v]":
-            prob = hirl_problem(model, states, actions, regions, g, H, features="progress")
-        elif m == "Oracle":
-            if setup.known_regions is None:
-                raise ValueError(f"{setup.name} has no known segmentation for the Oracle")
-            prob = hirl_problem(model, states, actions, setup.known_regions(setup.centre_states()), g, H,
-                                name="Oracle")
-        elif m in ("SVM (linear)", "SVM (RBF)"):
-            prob = svm_problem(demos, setup.featurize, "linear" if m == "SVM (linear)" else "rbf",
-                               random_state=seed)
+        if m.startswith("SVM"):
+            prob = svm_problem(demos, setup.featurize, _svm_kernel(m), random_state=seed)
+        else:
+            prob = build_reward(m, inputs)
         curves[m], checks, st = run_problem(prob, setup, seed, settings, eval_episodes, sub_seed(seed, 2))
         info[m] = dict(prob.info)
         if plan and prob.mdp is not None:
@@ -1005,34 +1059,21 @@ def _simulated_seed(setup: ContinuousSetup, domain, learner: SimulatedLearner, m
     learn_seed = [sub_seed(seed, 3) % (2**62)]
     out = {}
     demo_info = {"lengths": [len(d.actions) for d in demos], "success": [bool(d.success) for d in demos]}
-    if {"TSC+Endpoints", "HIRL"} & set(methods):
+    regions = centres = None
+    if SEGMENTED_METHODS & set(methods):
         tsc, regions, centres = learned_regions(setup, demos, random_state=seed)
         demo_info["n_subgoals"] = len(tsc.subgoals_)
+    inputs = RewardInputs(setup, model, states, actions, g, H, regions, centres, distance)
     for m in methods:
         info = {}
         if m.startswith("SVM"):
-            kernel = "linear" if m == "SVM (linear)" else "rbf"
+            kernel = _svm_kernel(m)
             prob = svm_problem(demos, setup.featurize, kernel, random_state=seed,
                                **dict((svm_kwargs or {}).get(kernel, {})))
             v = float(rollout_policy(setup.domain, prob.policy, episodes=learner.eval_episodes, seed=ev_seed).mean())
             out[m] = {"curve": None, "steps": None, "final": v, "info": dict(prob.info)}
             continue
-        if m == "RL (success)":
-            prob = rl_problem(model)
-            prob.method = m
-        elif m == "RL":
-            prob = distance_problem(model, setup, distance)
-        elif m == "IRL":
-            prob = irl_problem(model, states, actions, g, H)
-        elif m == "TSC+Endpoints":
-            prob = tsc_endpoints_problem(model, regions, centres, setup.centre_features())
-        elif m == "HIRL":
-            prob = hirl_problem(model, states, actions, regions, g, H)
-        elif m == "Oracle":
-            if setup.known_regions is None:
-                raise ValueError(f"{setup.name} has no known segmentation for the Oracle")
-            prob = hirl_problem(model, states, actions, setup.known_regions(setup.centre_states()), g, H,
-                                name="Oracle")
+        prob = build_reward(m, inputs)
         info.update(prob.info)
         info["planned"] = planned_success(prob, setup, g, learner.eval_episodes, ev_seed)
         if m == "RL (success)":  # the success reward pays 1 once: the largest return is 1
@@ -1100,6 +1141,8 @@ def run_simulated_experiment(setup: ContinuousSetup, learner: SimulatedLearner, 
         raise ValueError(f"methods must be a non-empty list from {SIMULATED_METHODS}; unknown: {unknown}")
     if not isinstance(learner, SimulatedLearner):
         raise TypeError(f"learner must be a SimulatedLearner, got {type(learner).__name__}")
+    if "RL" in methods and distance is None:
+        raise ValueError("RL is the paper's distance-to-goal reward here: pass distance (states -> distance)")
     for name, v in (("n_seeds", n_seeds), ("n_demos", n_demos)):
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
             raise ValueError(f"{name} must be a positive integer, got {v!r}")

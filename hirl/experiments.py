@@ -188,9 +188,9 @@ def _rules_regions(domain: str, rules, seed: int, n_demos: int, demo_epsilon: fl
     out = {}
     for rule in rules:
         if rule == "true goals":
-            R = M._cell_regions(model, [model.cell_index(g) for g in env.goals])
+            R = M.single_cell_regions(model, [model.cell_index(g) for g in env.goals])
         elif rule == "snapped":
-            R = M._cell_regions(model, M.grid_subgoal_cells(model, demos, centres))
+            R = M.single_cell_regions(model, M.grid_subgoal_cells(model, demos, centres))
         else:
             R = M.grid_subgoal_regions(model, demos, tsc, rule=rule)
         out[rule] = {"regions": R, "ok": bool(M.goals_in_order(model, R, env.goals)),
@@ -299,7 +299,7 @@ def _grid_seed(domain: str, methods, seed: int, n_demos: int, settings: QLearnin
     model = env.tabular_model()
     demos = grid_demonstrations(env, n_demos, epsilon=demo_epsilon,
                                 rng=np.random.SeedSequence([seed, 1]), model=model)
-    need_tsc = {"TSC+Endpoints", "HIRL", "HIRL [f; v]", "K-RL"} & set(methods)
+    need_tsc = M.SEGMENTED_METHODS & set(methods)
     cells = None
     seg = {}
     if need_tsc:
@@ -307,32 +307,14 @@ def _grid_seed(domain: str, methods, seed: int, n_demos: int, settings: QLearnin
         if subgoals == "regions":
             cells = M.grid_subgoal_regions(model, demos, tsc)
         else:   # the authors' rule, an ablation: each centre snapped to one cell
-            cells = M._cell_regions(model, M.grid_subgoal_cells(model, demos, centres))
+            cells = M.single_cell_regions(model, M.grid_subgoal_cells(model, demos, centres))
         seg = {"goals_in_order": M.goals_in_order(model, cells, env.goals),
                "region_sizes": [int(r.sum()) for r in M.region_cells(cells)],
                "n_tsc_subgoals": len(tsc.subgoals_)}
+    inputs = M.GridInputs(model, demos, cells, env.goals, window, seed)
     curves, info = {}, {}
     for m in methods:
-        if m == "RL":
-            prob = M.rl_problem(model)
-        elif m == "IRL":
-            prob = M.irl_problem(model, demos)
-        elif m == "TSC+Endpoints":
-            prob = M.tsc_endpoints_problem(model, cells)
-        elif m == "HIRL":
-            prob = M.hirl_problem(model, demos, cells)
-        elif m == "HIRL [f; v]":
-            prob = M.hirl_problem(model, demos, cells, features="progress")
-        elif m == "Sliding window":
-            prob = M.sliding_window_problem(model, window)
-        elif m == "K-RL":
-            prob = M.k_rl_problem(model, cells)
-        elif m == "Oracle":
-            prob = M.oracle_problem(model, demos, env.goals)
-        elif m == "SVM (linear)":
-            prob = M.svm_policy(model, demos, "linear", random_state=seed)
-        elif m == "SVM (RBF)":
-            prob = M.svm_policy(model, demos, "rbf", random_state=seed)
+        prob = M.build_problem(m, inputs)
         curves[m], checks = run_method(prob, seed, settings)
         info[m] = {k: v for k, v in prob.info.items() if k != "theta"}
         if "subgoal_regions" in info[m]:

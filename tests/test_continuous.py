@@ -368,3 +368,36 @@ def test_reward_returns_sum_the_learners_pay_along_a_written_out_rollout():
     assert out["learned_at_start"] == at_start / steps
     with pytest.raises(ValueError, match="weights must have shape"):
         C.reward_returns(s, prob, model, f, np.zeros((2, f.n_features, 3)), 0.9, episodes=3, seed=7)
+
+
+def test_reward_registry_builds_what_the_builders_build(setup, model, demos):
+    """Each registered method is its builder with the replication's inputs (same reward, bit
+    for bit), RL switches to the distance reward when given one, and a method that needs the
+    segmentation refuses to build without it."""
+    st, ac = C.demo_cells(model, setup.domain, demos)
+    H = max(200, max(len(d) for d in demos))
+    F = setup.centre_features()
+    R = np.zeros((1, model.n_cells), dtype=bool)
+    R[0, 3] = True
+    mu = np.stack([F[3], F[10]])
+    dist = lambda S: np.abs(tip_height(S) - 1.0)  # noqa: E731
+    x = C.RewardInputs(setup, model, st, ac, 0.99, H, R, mu, None)
+    direct = {
+        "RL": C.rl_problem(model),
+        "RL (success)": C.rl_problem(model),
+        "IRL": C.irl_problem(model, st, ac, 0.99, H),
+        "TSC+Endpoints": C.tsc_endpoints_problem(model, R, mu, F, discount=0.99),
+        "HIRL": C.hirl_problem(model, st, ac, R, 0.99, H),
+    }
+    for m, want in direct.items():
+        got = C.build_reward(m, x)
+        np.testing.assert_array_equal(got.reward, want.reward)
+        assert got.method == m
+    d = C.build_reward("RL", C.RewardInputs(setup, model, st, ac, 0.99, H, distance=dist))
+    np.testing.assert_array_equal(d.reward, C.distance_problem(model, setup, dist).reward)
+    assert not np.array_equal(d.reward, direct["RL"].reward)
+    with pytest.raises(ValueError, match="needs the learned sub-goal regions"):
+        C.build_reward("HIRL", C.RewardInputs(setup, model, st, ac, 0.99, H))
+    with pytest.raises(ValueError, match="unknown reward method"):
+        C.build_reward("SVM (linear)", x)
+    assert C.SEGMENTED_METHODS <= set(C.REWARD_METHODS)

@@ -6,6 +6,7 @@ import pytest
 from hirl import methods as M
 from hirl.demonstrations import grid_demonstrations
 from hirl.envs import GridWorldEnv
+from hirl.envs.gridworlds import make_domain
 from hirl.experiments import QLearningSettings, run_grid_experiment, run_method
 from hirl.mdp import value_iteration
 
@@ -286,7 +287,7 @@ def test_progress_at_goals_known_answers(corridor):
     # The demonstrations walk (1,1) -> (1,5) straight; goal 0 is (1,3), goal 1 (1,5).
     env, model, demos = corridor
     cell = model.cell_index
-    true = M._cell_regions(model, [cell(g) for g in env.goals])
+    true = M.single_cell_regions(model, [cell(g) for g in env.goals])
     assert M.progress_at_goals(model, demos, true) == {"advance_at_goals": 1.0, "demos_complete": 1.0}
     # A region holding goal 0 and the cell before it is entered one step early: the
     # sequence still completes, but the progress never advances at the goal.
@@ -295,7 +296,7 @@ def test_progress_at_goals_known_answers(corridor):
     early[1, cell((1, 5))] = True
     assert M.progress_at_goals(model, demos, early) == {"advance_at_goals": 0.0, "demos_complete": 1.0}
     # Regions out of the demonstrations' order: (1,4) then (1,3) is never completed.
-    wrong = M._cell_regions(model, [cell((1, 4)), cell((1, 3)), cell((1, 5))])
+    wrong = M.single_cell_regions(model, [cell((1, 4)), cell((1, 3)), cell((1, 5))])
     assert M.progress_at_goals(model, demos, wrong) == {"advance_at_goals": 0.0, "demos_complete": 0.0}
 
 
@@ -391,3 +392,32 @@ def test_turn_actions_rule_holds_the_cell_and_the_action_of_each_turn():
     assert [tuple(map(int, p)) for p in np.argwhere(R[0])] == [(model.cell_index((1, 5)), left)]
     assert [tuple(map(int, p)) for p in np.argwhere(R[1])] == [(model.cell_index((1, 3)), A)]
     assert M.region_cells(R)[0].tolist() == (np.arange(model.n_cells) == model.cell_index((1, 5))).tolist()
+
+
+def test_grid_registry_builds_what_the_builders_build():
+    """Every registered grid method is its builder with the replication's inputs (same
+    reward and transitions, bit for bit); the names are METHODS; segmentation is required
+    where it is used."""
+    env = make_domain("2D-MP-1")
+    model = env.tabular_model()
+    demos = grid_demonstrations(env, 3, epsilon=0.3, rng=np.random.SeedSequence([4, 1]), model=model)
+    tsc, _ = M.learned_subgoals(demos, random_state=4)
+    cells = M.grid_subgoal_regions(model, demos, tsc)
+    x = M.GridInputs(model, demos, cells, env.goals, 2, 4)
+    direct = {
+        "RL": M.rl_problem(model), "IRL": M.irl_problem(model, demos),
+        "TSC+Endpoints": M.tsc_endpoints_problem(model, cells), "HIRL": M.hirl_problem(model, demos, cells),
+        "HIRL [f; v]": M.hirl_problem(model, demos, cells, features="progress"),
+        "Sliding window": M.sliding_window_problem(model, 2), "K-RL": M.k_rl_problem(model, cells),
+        "Oracle": M.oracle_problem(model, demos, env.goals),
+    }
+    assert list(M.GRID_METHODS) == M.METHODS
+    for m, want in direct.items():
+        got = M.build_problem(m, x)
+        assert got.method == want.method == m
+        np.testing.assert_array_equal(got.reward, want.reward)
+        np.testing.assert_array_equal(got.mdp.P.toarray(), want.mdp.P.toarray())
+    with pytest.raises(ValueError, match="needs the sub-goal regions"):
+        M.build_problem("HIRL", M.GridInputs(model, demos))
+    with pytest.raises(ValueError, match="unknown method"):
+        M.build_problem("HIRL++", x)
