@@ -11,6 +11,7 @@ Only for MDPs small enough to list every trajectory.
 - :func:`cliff_corridor`: a corridor with an absorbing success at its end and an
   absorbing failure (a cliff) beside every cell, for the offset question of
   REPRODUCTION.md section 7.
+- :func:`cliff_walker`: the corridor's demonstrator, mostly walking right.
 - :func:`gradient_check`: the likelihood's analytic gradient against central finite
   differences.
 - :func:`room_problem`: a room with a known reward (radial features, a step cost) to
@@ -27,7 +28,7 @@ import numpy as np
 from .mdp import TabularMDP
 
 __all__ = ["random_mdp", "deterministic_mdp", "enumerate_trajectories", "brute_force_maxent",
-           "as_arrays", "causal_by_hand", "cliff_corridor", "gradient_check", "ROOM", "room_problem",
+           "as_arrays", "causal_by_hand", "cliff_corridor", "cliff_walker", "gradient_check", "ROOM", "room_problem",
            "icy_world", "peer_visitation", "PEER_TERMINAL_REWARD"]
 
 
@@ -154,6 +155,14 @@ def cliff_corridor(n_cells: int = 6, slip: float = 0.1, horizon: int | None = 30
     p0 = np.zeros(S)
     p0[0] = 1.0
     return TabularMDP.create(P, p0, horizon=horizon, discount=discount, terminal=term), success, failure
+
+
+def cliff_walker(n_states: int, epsilon: float) -> np.ndarray:
+    """The corridor's demonstrator (n_states, 3): "right" but for a uniformly random action
+    with probability ``epsilon``, so "left" and "jump" each have ``epsilon / 3``."""
+    if not 0.0 <= epsilon <= 1.0:
+        raise ValueError(f"epsilon must lie in [0, 1], got {epsilon!r}")
+    return np.tile([epsilon / 3, 1 - 2 * epsilon / 3, epsilon / 3], (n_states, 1))
 
 
 def gradient_check(mdp, features, states, actions, theta, *, h: float = 1e-6, **kwargs):

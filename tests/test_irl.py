@@ -9,7 +9,7 @@ from hirl.augment import augment_mdp
 from hirl.irl import (MaxEntIRL, cell_features, expected_state_visitation, fold_absorbing, local_features,
                       log_likelihood, logsumexp_rows, one_hot_states, per_progress, plain_features,
                       planned_outcomes, progress_features, soft_policy, soft_values)
-from hirl.maxent_checks import (as_arrays, brute_force_maxent, causal_by_hand, cliff_corridor,
+from hirl.maxent_checks import (as_arrays, brute_force_maxent, causal_by_hand, cliff_corridor, cliff_walker,
                                 deterministic_mdp, enumerate_trajectories, gradient_check, icy_world,
                                 peer_visitation, random_mdp, room_problem)
 from hirl.mdp import TabularMDP, expected_return, sample_trajectories, value_iteration
@@ -131,8 +131,7 @@ def test_feature_matching_holds_at_the_optimum():
 
 def _cliff_demos(n=20, eps=0.1, seed=0):
     mdp, succ, fail = cliff_corridor()
-    expert = np.tile([eps / 3, 1 - 2 * eps / 3, eps / 3], (mdp.n_states, 1))  # mostly "right"
-    st, ac, _ = sample_trajectories(mdp, expert, n, rng=seed)
+    st, ac, _ = sample_trajectories(mdp, cliff_walker(mdp.n_states, eps), n, rng=seed)
     return mdp, succ, fail, st, ac
 
 
