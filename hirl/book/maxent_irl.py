@@ -12,8 +12,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..augment import augment_mdp, grid_cell_mdp
-from ..envs import GridWorldEnv
 from ..figures import draw_grid_values
 from ..irl import (MaxEntIRL, expected_state_visitation, local_features, one_hot_states, per_progress,
                    plain_features, planned_outcomes, progress_features, soft_policy)
@@ -22,7 +20,7 @@ from ..maxent_checks import (brute_force_maxent, cliff_corridor, cliff_walker, d
 from ..mdp import TabularMDP, expected_return, sample_trajectories, value_iteration
 from ..stats import mean_ci
 from ..validation import check_int, check_real, check_seed
-from .augmentation import TWO_GOAL_MAP
+from .augmentation import TWO_GOAL_MAP, goal_augmentation, two_goal_world
 
 __all__ = ["GRADIENT_OBJECTIVES", "gradient_points", "plot_gradient_points", "deterministic_enumeration",
            "brute_force_table", "plot_brute_force_example", "peer_comparison", "plot_peer_comparison",
@@ -299,17 +297,9 @@ def segment_features_table(n_seeds: int, *, n_demos: int, expert_epsilon: float,
     """
     n_seeds, first_seed = _check_seeds(n_seeds, first_seed)
     check_real("expert_epsilon", expert_epsilon, low=0.0, high=1.0)
-    env = GridWorldEnv(map_text, noise=noise, step_reward=step_reward)
-    model = env.tabular_model()
-    world = model.mdp
-    k = len(env.goals)
-    V_opt, _, pi_opt = value_iteration(world, model.reward)
-    v_opt = float(world.initial @ V_opt[0])
-    base = grid_cell_mdp(model)                       # (x, y): no terminal state
-    in_region = np.zeros((k, base.n_states), dtype=bool)
-    for i, g in enumerate(env.goals):
-        in_region[i, model.cell_index(g)] = True
-    aug = augment_mdp(base, in_region, terminal_on_completion=True)
+    tg = two_goal_world(noise, step_reward, map_text)
+    env, model, world, pi_opt, v_opt = tg["env"], tg["model"], tg["world"], tg["pi_opt"], tg["v_opt"]
+    base, aug = goal_augmentation(tg)                 # base: (x, y), no terminal state
     expert = (1 - expert_epsilon) * np.eye(4)[pi_opt] + expert_epsilon / 4
     f_cells = one_hot_states(base.n_states)
     names = ["IRL on (x, y)"] + list(SEGMENT_FEATURES)
