@@ -121,12 +121,12 @@ def progress_rollout(tg: dict, first_seed: int = 0) -> dict:
     regions = [BoxRegion.around(g, 0.5) for g in env.goals]   # the goal cells, in (row, col)
     wrapped = ProgressWrapper(GridWorldEnv(tg["map_text"], noise=tg["noise"], step_reward=tg["step_reward"]),
                               regions)
-    obs, info = wrapped.reset(seed=check_seed("first_seed", first_seed))
+    obs, _ = wrapped.reset(seed=check_seed("first_seed", first_seed))
     cells_seen, progress_seen = [obs[:2]], [obs[2:]]
     for t in range(tg["world"].horizon):
         j = int(obs[2:].sum())
         a = int(pi_opt[t][j * model.n_cells + model.cell_index(obs[:2])])
-        obs, r, terminated, truncated, info = wrapped.step(a)
+        obs, _, terminated, truncated, _ = wrapped.step(a)
         cells_seen.append(obs[:2])
         progress_seen.append(obs[2:])
         if terminated or truncated:

@@ -5,7 +5,7 @@ peer ``irl-maxent``, finite differences, the small MDPs) are :mod:`hirl.maxent_c
 shared with ``tests/test_irl.py``. This module composes both into what the chapter shows:
 one function per check or table, returning data (a table as ``header`` and ``rows``, ready
 for :func:`hirl.book.write_csv`), and a ``plot_*`` function per figure that draws onto
-given axes. Every function is a pure function of its arguments (seeds included).
+given axes. Every data function gives the same data for the same arguments (seeds included).
 """
 
 from __future__ import annotations
@@ -306,7 +306,7 @@ def segment_features_table(n_seeds: int, *, n_demos: int, expert_epsilon: float,
     returns = {name: [] for name in names}
     fitted = {}
     for seed in range(first_seed, first_seed + n_seeds):
-        st_w, ac_w, L_w = sample_trajectories(world, expert, n_demos, rng=seed)
+        st_w, ac_w, _ = sample_trajectories(world, expert, n_demos, rng=seed)
         cells = np.where(st_w >= 0, model.cell[np.maximum(st_w, 0)], -1)   # what a camera sees
         est = MaxEntIRL(l2=l2).fit(base, f_cells, cells, ac_w)
         _, _, pi = value_iteration(base, est.reward_)
