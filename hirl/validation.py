@@ -22,8 +22,8 @@ import numbers
 
 import numpy as np
 
-__all__ = ["WrongTypeError", "check_int", "check_real", "check_seed", "check_seeds", "check_array", "check_choice",
-           "check_rng", "check_reset_options", "check_reset_called"]
+__all__ = ["WrongTypeError", "check_int", "check_real", "check_seed", "check_seeds", "check_seed_block", "check_array",
+           "check_choice", "check_rng", "check_reset_options", "check_reset_called"]
 
 
 class WrongTypeError(TypeError, ValueError):
@@ -98,6 +98,12 @@ def check_seed(name: str, value) -> int:
     if v > 2**63 - 1:  # SeedSequence takes more, but our seed arrays are int64
         raise ValueError(f"{name} must be below 2**63, got {v}")
     return v
+
+
+def check_seed_block(n_seeds, first_seed) -> tuple[int, int]:
+    """``(n_seeds, first_seed)`` of a block of consecutive seeds: at least one seed (every
+    interval and example of a table comes from them), and a valid first seed."""
+    return check_int("n_seeds", n_seeds, low=1), check_seed("first_seed", first_seed)
 
 
 def check_seeds(name: str, seeds, *, allow_empty: bool = False) -> np.ndarray:

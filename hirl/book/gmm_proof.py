@@ -20,15 +20,10 @@ from sklearn.mixture import GaussianMixture
 from ..segmentation import gaussian_conditional, least_squares_dynamics
 from ..stats import mean_ci
 from ..synthetic import switched_linear_system
-from ..validation import check_array, check_int, check_seed
+from ..validation import check_array, check_int, check_seed, check_seed_block
 
 __all__ = ["simulate_linear", "both_estimates", "conditional_vs_least_squares", "convergence_table",
            "plot_convergence", "homogeneous", "local_models", "local_models_table", "plot_local_models"]
-
-
-def _check_seeds(n_seeds, first_seed) -> tuple[int, int]:
-    # every statistic of the chapter is over at least one simulation
-    return check_int("n_seeds", n_seeds, low=1), check_seed("first_seed", first_seed)
 
 
 def simulate_linear(A, b, T: int, seed: int) -> np.ndarray:
@@ -60,7 +55,7 @@ def both_estimates(x: np.ndarray):
 def conditional_vs_least_squares(A, b, T: int, n_seeds: int, first_seed: int = 0) -> list[float]:
     """Part 1: per simulation of ``T`` steps, the largest difference between an entry of the
     Gaussian conditional map ``(K, c)`` and the least-squares fit (the identity says 0)."""
-    n_seeds, first_seed = _check_seeds(n_seeds, first_seed)
+    n_seeds, first_seed = check_seed_block(n_seeds, first_seed)
     gap = []
     for s in range(first_seed, first_seed + n_seeds):
         K, c, K_ls, c_ls = both_estimates(simulate_linear(A, b, T, s))
@@ -75,7 +70,7 @@ def convergence_table(A, b, sizes, n_seeds: int, first_seed: int = 0) -> dict:
     Returns ``error`` (n_seeds, len(sizes)), ``ci`` (its mean and 95% interval over the seeds,
     per size) and ``header``/``rows``, one row per size in the order given.
     """
-    n_seeds, first_seed = _check_seeds(n_seeds, first_seed)
+    n_seeds, first_seed = check_seed_block(n_seeds, first_seed)
     sizes = [check_int(f"sizes[{j}]", n, low=2) for j, n in enumerate(sizes)]
     if not sizes:
         raise ValueError("sizes must list at least one number of pairs, got none")
@@ -164,7 +159,7 @@ def local_models_table(A_true, centres, n_seeds: int, first_seed: int = 0, **set
     oracle's error, each simulation's components of the regime averaged first) and ``ratios``
     (mixture over oracle error, per regime).
     """
-    n_seeds, first_seed = _check_seeds(n_seeds, first_seed)
+    n_seeds, first_seed = check_seed_block(n_seeds, first_seed)
     rows = []
     for s in range(first_seed, first_seed + n_seeds):
         rows += local_models(s, A_true, centres, **settings)[0]

@@ -19,7 +19,7 @@ from ..maxent_checks import (brute_force_maxent, cliff_corridor, cliff_walker, d
                              icy_world, peer_visitation, random_mdp, room_problem)
 from ..mdp import TabularMDP, expected_return, sample_trajectories, value_iteration
 from ..stats import mean_ci
-from ..validation import check_int, check_real, check_seed
+from ..validation import check_int, check_real, check_seed, check_seed_block
 from .augmentation import TWO_GOAL_MAP, goal_augmentation, two_goal_world
 
 __all__ = ["GRADIENT_OBJECTIVES", "gradient_points", "plot_gradient_points", "deterministic_enumeration",
@@ -31,11 +31,6 @@ __all__ = ["GRADIENT_OBJECTIVES", "gradient_points", "plot_gradient_points", "de
 #: (variant, objective) pairs whose gradient Check 1 tests: the book's default, Ziebart's
 #: dual, and the exact trajectory model.
 GRADIENT_OBJECTIVES = (("causal", "likelihood"), ("causal", "feature_matching"), ("trajectory", "likelihood"))
-
-
-def _check_seeds(n_seeds, first_seed) -> tuple[int, int]:
-    # every table needs at least one seed: its intervals and its example come from them
-    return check_int("n_seeds", n_seeds, low=1), check_seed("first_seed", first_seed)
 
 
 def gradient_points(first_seed: int = 0, h: float = 1e-6) -> dict:
@@ -96,7 +91,7 @@ def brute_force_table(n_seeds: int, first_seed: int = 0) -> dict:
     ``trajectory_error``, ``gaps_2008``, ``gaps_causal``, the first seed's ``example``
     (enumeration, 2008, causal; each (3,)) and its ``shape`` (states, actions, horizon).
     """
-    n_seeds, first_seed = _check_seeds(n_seeds, first_seed)
+    n_seeds, first_seed = check_seed_block(n_seeds, first_seed)
     rows, gaps_2008, gaps_causal, traj_err = [], [], [], []
     for seed in range(first_seed, first_seed + n_seeds):
         m_, rng_ = random_mdp(S=3, A=2, horizon=4, terminal=(), seed=seed)
@@ -171,7 +166,7 @@ def recovery_table(noise: float, demonstrations, n_seeds: int, first_seed: int =
     and ``header``/``rows``, one row per number of demonstrations, in the order given, with the
     mean and 95% interval of both.
     """
-    n_seeds, first_seed = _check_seeds(n_seeds, first_seed)
+    n_seeds, first_seed = check_seed_block(n_seeds, first_seed)
     if len(demonstrations) == 0:
         raise ValueError("demonstrations must list at least one number of demonstrations, got none")
     demonstrations = [check_int(f"demonstrations[{i}]", N, low=1) for i, N in enumerate(demonstrations)]
@@ -229,7 +224,7 @@ def offset_table(offsets, n_seeds: int, *, n_cells: int, slip: float, demos: int
     success; ``demo_success``, each set's fraction of successful demonstrations; ``mdp`` and
     ``success`` (the corridor and its success state, whose index is the number of cells).
     """
-    n_seeds, first_seed = _check_seeds(n_seeds, first_seed)
+    n_seeds, first_seed = check_seed_block(n_seeds, first_seed)
     offsets = [check_real(f"offsets[{i}]", c) for i, c in enumerate(offsets)]
     if not offsets or len(set(offsets)) != len(offsets):
         # a shift is named by its index in the glue keys and by its value in the table
@@ -295,7 +290,7 @@ def segment_features_table(n_seeds: int, *, n_demos: int, expert_epsilon: float,
     ``header``/``rows`` (one row per name: mean and 95% interval, and the optimum ``v_opt``),
     ``fitted`` (name -> the first seed's fitted reward), ``env``, ``model``, ``aug``.
     """
-    n_seeds, first_seed = _check_seeds(n_seeds, first_seed)
+    n_seeds, first_seed = check_seed_block(n_seeds, first_seed)
     check_real("expert_epsilon", expert_epsilon, low=0.0, high=1.0)
     tg = two_goal_world(noise, step_reward, map_text)
     env, model, world, pi_opt, v_opt = tg["env"], tg["model"], tg["world"], tg["pi_opt"], tg["v_opt"]
