@@ -1,0 +1,421 @@
+"""The tables, figures and verdicts of the 2D motion planning chapter (``book/motion_planning.md``).
+
+The chapter runs the paper's first experiment (Sec. VI-B, Fig. 2) on 2D-MP-1 and our
+2D-MP-2 through :func:`hirl.experiments.run_grid_experiment`, and diagnoses the
+segmentation -> reward link on development seeds. Each function here composes those
+runs (and the methods of :mod:`hirl.methods`) into one table, figure or verdict of the
+chapter; each ``plot_*`` function draws one figure onto axes it is given. A table comes
+as its rows (what the chapter writes to ``_build/results``), the named numbers the prose
+quotes (``values``: glue name -> number or text) and, where the chapter shows it, the
+frame it displays.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+import pandas as pd
+
+from .. import methods as M
+from ..claims import highest_auc
+from ..demonstrations import grid_demonstrations
+from ..envs.gridworlds import make_domain
+from ..experiments import (ExperimentResult, planned_path, planned_rows, planned_success, run_grid_experiment,
+                           snapping_rows, subgoal_rows)
+from ..figures import draw_grid_map, draw_grid_values, plot_mean_ci
+from ..rl import q_learning
+from ..stats import format_ci, greater, mean_ci
+
+__all__ = ["DOMAINS", "RULE_DOMAINS", "DIAGNOSIS_PANELS", "SUBGOALS_HEADER", "Tables", "prefix", "key",
+           "region_diagnosis", "plot_region_diagnosis", "rule_of_choice", "region_rule_values",
+           "region_rules_frame", "domain_example", "plot_domain_example", "subgoal_tables", "planned_tables",
+           "snapping_table", "plot_learning_curves", "metrics_frame", "pipeline_links", "c10_evidence",
+           "c14_evidence", "c15_evidence", "max_ratio"]
+
+#: the chapter's two held-out domains
+DOMAINS = ["2D-MP-1", "2D-MP-2"]
+#: the domains on which the region rule is chosen (development seeds)
+RULE_DOMAINS = ["2D-MP-1", "2D-MP-2", "Two-Rooms"]
+#: the diagnosis figure's panels, (region rule, value of the sequence's end), left to right:
+#: last session's rule, the turning points, the turning points with absorbing ends
+DIAGNOSIS_PANELS = [("zalpha+transitions", "zero"), ("zalpha+turns", "zero"), ("zalpha+turns", "absorbing")]
+SUBGOALS_HEADER = ["seed", "goals_in_order", "n_regions", "region_sizes"]
+
+
+class Tables(NamedTuple):
+    """Per-domain rows as written (``rows``: domain -> rows), the numbers the prose quotes
+    (``values``) and the frame the chapter shows (``frame``)."""
+    rows: dict
+    values: dict
+    frame: pd.DataFrame
+
+
+def prefix(domain: str) -> str:
+    """The results files' prefix of a domain: ``"2D-MP-1"`` -> ``"2dmp1"``."""
+    return domain.lower().replace("-", "")
+
+
+def key(domain: str) -> str:
+    """The glue names' form of a domain: ``"2D-MP-1"`` -> ``"2DMP1"``."""
+    return domain.replace("-", "")
+
+
+# --- from regions to reward: the diagnosis on a development seed (figure) --------------
+
+def region_diagnosis(n_demos: int, demo_epsilon: float, seed: int = 0, domain: str = "2D-MP-1",
+                     panels=DIAGNOSIS_PANELS) -> dict:
+    """Where the segmentation -> reward link breaks, on one development seed.
+
+    One TSC fit of ``n_demos`` demonstrations (random-action rate ``demo_epsilon``); for
+    each (rule, ends) of ``panels``: the learned regions
+    (:func:`hirl.methods.grid_subgoal_regions`), HIRL's learning problem, and the most
+    likely episode of the policy planned on its reward (:func:`hirl.experiments.planned_path`),
+    as cells and learned progress values. ``table`` holds, per panel, the planned success,
+    the number of regions ``k``, the progress value where the planned episode ends, whether
+    it ends in a terminal state, its steps, and whether the regions contain every goal in
+    order; ``values`` the numbers the chapter quotes (``diag_planned_<rule>`` ...).
+    """
+    env = make_domain(domain)
+    model = env.tabular_model()
+    demos = grid_demonstrations(env, n_demos, epsilon=demo_epsilon, rng=np.random.SeedSequence([seed, 1]),
+                                model=model)
+    tsc, _ = M.learned_subgoals(demos, random_state=seed)
+    out, table = [], {}
+    for rule, ends in panels:
+        R = M.grid_subgoal_regions(model, demos, tsc, rule=rule)
+        prob = M.hirl_problem(model, demos, R, ends=ends)
+        path = planned_path(prob)
+        # an augmented state is progress * n_cells + cell
+        cells = model.cells[prob.observation[path] % model.n_cells]
+        level = prob.observation[path] // model.n_cells
+        out.append({"rule": rule, "ends": ends, "regions": R, "cells": cells, "level": level})
+        table[rule if ends == "zero" else f"{rule} {ends}"] = {
+            "planned": planned_success(prob), "k": len(R), "final_level": int(level[-1]),
+            "ends": bool(prob.mdp.terminal[path[-1]]), "steps": len(path) - 1,
+            "contains": bool(M.goals_in_order(model, R, env.goals))}
+    values = {}
+    for name, d in table.items():
+        k = name.replace("+", "_").replace(" ", "_")
+        values[f"diag_planned_{k}"] = d["planned"]
+        values[f"diag_level_{k}"] = d["final_level"]
+        values[f"diag_k_{k}"] = d["k"]
+    return {"env": env, "model": model, "panels": out, "table": table, "values": values}
+
+
+def plot_region_diagnosis(axes, diagnosis: dict) -> None:
+    """One panel a (rule, ends): the map, the learned regions shaded one colour each in
+    order, the planned episode, labelled with the learned progress value where it advances."""
+    env, model = diagnosis["env"], diagnosis["model"]
+    for ax, p in zip(axes, diagnosis["panels"]):
+        rc, level = p["cells"], p["level"]
+        draw_grid_map(ax, env, paths=[rc], title=f"rule {p['rule']!r}, ends {p['ends']!r}")
+        for i, r in enumerate(p["regions"]):
+            cells_i = model.cells[r]
+            ax.scatter(cells_i[:, 1], cells_i[:, 0], s=150, marker="s", alpha=0.22, color=f"C{i + 1}",
+                       linewidths=0)
+        for t in np.flatnonzero(np.diff(level)) + 1:    # where the learned progress advanced
+            ax.text(rc[t, 1] - 0.3, rc[t, 0] + 0.35, f"j={level[t]}", fontsize=8, color="navy")
+
+
+# --- the region rule and the end's value, chosen on development seeds (table) -----------
+
+def rule_of_choice(rule_rows, in_order_at: float) -> dict:
+    """The rule of choice, fixed before the held-out runs: among the learned rules
+    (not ``"true goals"``) whose regions contain every goal in order in at least
+    ``in_order_at`` of the seeds on every domain, the (rule, ends) with the highest mean,
+    over the domains, of HIRL's planned success divided by the task's optimum.
+
+    ``rule_rows``: :func:`hirl.experiments.compare_region_rules`'s rows. Returns ``score``
+    ((rule, ends) -> that mean, minus infinity if not eligible), ``chosen``, ``second``
+    (the runner-up) and ``values``: what the chapter quotes, including whether the
+    package's default (``REGION_RULES[0]``, ``AUGMENTED_ENDS``) is the chosen pair.
+    """
+    from ..experiments import RULES_HEADER
+
+    df = pd.DataFrame(rule_rows, columns=RULES_HEADER)
+    score = {}
+    for (rule, ends), g in df[df.rule != "true goals"].groupby(["rule", "ends"]):
+        eligible = bool((g["goals_in_order"] >= in_order_at).all())
+        score[rule, ends] = float((g["planned"] / g["optimum"]).mean()) if eligible else -np.inf
+    if not score:
+        raise ValueError("rule_of_choice needs rows of at least one learned rule (not only 'true goals')")
+    chosen = max(score, key=score.get)
+    second = max((p for p in score if p != chosen), key=score.get)
+    values = {"runner_up": f"{second[0]!r} with ends {second[1]!r}",
+              "chosen_margin": score[chosen] - score[second],
+              "chosen_rule": f"{chosen[0]!r} with ends {chosen[1]!r}",
+              "chosen_score": score[chosen],
+              "chosen_is_default": "is" if chosen == (M.REGION_RULES[0], M.AUGMENTED_ENDS) else "is NOT"}
+    return {"score": score, "chosen": chosen, "second": second, "values": values}
+
+
+def region_rule_values(rule_rows, domains=RULE_DOMAINS) -> dict:
+    """The development numbers the chapter quotes from the rule comparison, per domain
+    (``dev_<what>_<domain>``): goals in order, planned success, advances at goals,
+    demonstrations complete, skips and region sizes of the rules it discusses; and
+    ``n_rules_fitted``, the number of rules that got IRL fits."""
+    from ..experiments import RULES_HEADER
+
+    df = pd.DataFrame(rule_rows, columns=RULES_HEADER)
+
+    def pick(d, rule, ends):
+        return df[(df.domain == d) & (df.rule == rule) & (df.ends == ends)].iloc[0]
+
+    values = {}
+    for d in domains:
+        k = key(d)
+        for rule in ("zalpha+turns", "zalpha+transitions"):
+            values[f"dev_ok_{k}_{rule.replace('+', '_')}"] = float(pick(d, rule, "zero").goals_in_order)
+        values[f"dev_oracle_zero_{k}"] = float(pick(d, "true goals", "zero").planned)
+        values[f"dev_oracle_abs_{k}"] = float(pick(d, "true goals", "absorbing").planned)
+        values[f"dev_most_abs_{k}"] = float(pick(d, "most turns", "absorbing").planned)
+        values[f"dev_big_abs_{k}"] = float(pick(d, "zalpha+turns", "absorbing").planned)
+        values[f"dev_most_ok_{k}"] = float(pick(d, "most turns", "zero").goals_in_order)
+        values[f"dev_opt_{k}"] = float(pick(d, "true goals", "zero").optimum)
+        big = pick(d, "zalpha+turns", "absorbing")
+        values[f"dev_adv_big_{k}"] = float(big.advance_at_goals)
+        values[f"dev_complete_big_{k}"] = float(big.demos_complete)
+        values[f"dev_skips_big_{k}"] = float(big.path_skips)
+        values[f"dev_adv_most_{k}"] = float(pick(d, "most turns", "absorbing").advance_at_goals)
+        tight = pick(d, "turns", "absorbing")
+        values[f"dev_turns_ok_{k}"] = float(tight.goals_in_order)
+        values[f"dev_turns_adv_{k}"] = float(tight.advance_at_goals)
+        values[f"dev_turns_abs_{k}"] = float(tight.planned)
+        values[f"dev_turns_cells_{k}"] = float(tight.median_region_cells)
+        values[f"dev_adv_oracle_{k}"] = float(pick(d, "true goals", "absorbing").advance_at_goals)
+        pairs = pick(d, "turn actions", "absorbing")
+        values[f"dev_pairs_adv_{k}"] = float(pairs.advance_at_goals)
+        values[f"dev_pairs_abs_{k}"] = float(pairs.planned)
+        values[f"dev_pairs_skips_{k}"] = float(pairs.path_skips)
+        values[f"dev_pairs_ok_{k}"] = float(pairs.goals_in_order)
+    values["n_rules_fitted"] = df.dropna(subset=["planned"]).rule.nunique()
+    return values
+
+
+def region_rules_frame(rule_rows) -> pd.DataFrame:
+    """The rule comparison as shown: planned success as "mean [low, high]", and "not
+    fitted" where a rule the choice cannot pick got no IRL fit (instead of NaN)."""
+    from ..experiments import RULES_HEADER
+
+    df = pd.DataFrame(rule_rows, columns=RULES_HEADER)
+    return (df.assign(planned=[f"{a:.2f} [{b:.2f}, {c:.2f}]" if np.isfinite(a) else "not fitted" for a, b, c in
+                               zip(df.planned, df.planned_ci_low, df.planned_ci_high)])
+            .drop(columns=["planned_ci_low", "planned_ci_high", "n_seeds", "optimum"])
+            .astype(object).where(lambda t: t.notna(), "not fitted")
+            .rename(columns={"goals_in_order": "goals in order", "median_region_cells": "median cells",
+                             "path_stalls": "stalls", "path_skips": "skips", "advance_at_goals": "advances at goals",
+                             "demos_complete": "demos complete"})
+            .set_index(["domain", "rule", "ends"]))
+
+
+# --- the domain, the demonstrations and the learned sub-goals (Fig. 2) -----------------
+
+def domain_example(n_demos: int, demo_epsilon: float, seed: int, episodes: int, domain: str = "2D-MP-1") -> dict:
+    """Fig. 2 of the paper for the first replication: its demonstrations, TSC's learned
+    regions (the chapter's default rule), and the Q-functions at the end of ``episodes``
+    episodes of Q-learning, RL on (x, y) (``q_rl``, (n_cells, 4)) and HIRL on
+    (x, y, progress) (``q_hirl``, (levels * n_cells, 4)). ``values``: the number of
+    regions (``n_subgoals_seed0``) and the demonstrations' mean length with its interval."""
+    env = make_domain(domain)
+    model = env.tabular_model()
+    demos = grid_demonstrations(env, n_demos, epsilon=demo_epsilon, rng=np.random.SeedSequence([seed, 1]),
+                                model=model)
+    tsc, _ = M.learned_subgoals(demos, random_state=seed)
+    regions = M.grid_subgoal_regions(model, demos, tsc)
+    rl = M.rl_problem(model)
+    hirl = M.hirl_problem(model, demos, regions)
+    q_rl = q_learning(rl.mdp, rl.reward, seeds=[seed], episodes=episodes, observation=rl.observation,
+                      eval_every=episodes).Q[0]
+    q_h = q_learning(hirl.mdp, hirl.reward, seeds=[seed], episodes=episodes,
+                     observation=hirl.observation, eval_every=episodes).Q[0]
+    return {"env": env, "model": model, "demos": demos, "regions": regions, "q_rl": q_rl, "q_hirl": q_h,
+            "values": {"n_subgoals_seed0": len(regions), "demo_len": format_ci(mean_ci(demos.lengths), 1)}}
+
+
+def plot_domain_example(axes, example: dict) -> None:
+    """Four panels: the map with the demonstrations and the learned regions (shaded,
+    numbered at their mean cells), then max_a Q with the greedy arrows for RL and for
+    HIRL at progress values 0 and 1."""
+    env, model, demos = example["env"], example["model"], example["demos"]
+    cells = M.region_cells(example["regions"])
+    draw_grid_map(axes[0], env, paths=[f for f in demos.features],
+                  subgoals=[model.cells[r].mean(axis=0) for r in cells],
+                  title="demonstrations and learned sub-goals")
+    for i, r in enumerate(cells):       # each region's cells, shaded in its colour
+        rc = model.cells[r]
+        axes[0].scatter(rc[:, 1], rc[:, 0], s=60, marker="s", alpha=0.25, color=f"C{i}", linewidths=0)
+    q_rl, q_h, n = example["q_rl"], example["q_hirl"], model.n_cells
+    draw_grid_values(axes[1], env.free, model.cells, q_rl.max(axis=1), arrows=q_rl.argmax(axis=1),
+                     goals=env.goals, start=env.start)
+    axes[1].set_title("RL on (x, y): max$_a$ Q")
+    for j, ax in zip((0, 1), axes[2:]):
+        q = q_h[j * n:(j + 1) * n]      # progress value j's block of the augmented states
+        draw_grid_values(ax, env.free, model.cells, q.max(axis=1), arrows=q.argmax(axis=1),
+                         goals=env.goals, start=env.start)
+        ax.set_title(f"HIRL, progress {j}: max$_a$ Q")
+
+
+# --- the held-out tables ---------------------------------------------------------------
+
+def subgoal_tables(results: dict) -> Tables:
+    """Per domain and seed (:func:`hirl.experiments.subgoal_rows`): whether the learned
+    regions contain every true goal in order, how many regions, their sizes. Values per
+    domain: the fraction and number of seeds in order (``goals_frac_<prefix>``,
+    ``goals_n_<prefix>``) and the median region size, end cell excluded (``region_median_<prefix>``)."""
+    rows, values, frames = {}, {}, {}
+    for domain, res in results.items():
+        r = subgoal_rows(res)
+        k = prefix(domain)
+        ok = np.array([x[1] for x in r], dtype=float)
+        values[f"goals_frac_{k}"] = float(ok.mean())
+        values[f"goals_n_{k}"] = int(ok.sum())
+        sizes = np.concatenate([x[3][:-1] for x in r if len(x[3]) > 1] or [np.array([0])])
+        values[f"region_median_{k}"] = float(np.median(sizes))
+        rows[domain] = r
+        frames[domain] = pd.DataFrame(r, columns=["seed", "goals in order", "regions", "sizes [cells]"])
+    frame = pd.concat(frames, names=["domain"]).droplevel(1).set_index("seed", append=True)
+    return Tables(rows, values, frame)
+
+
+def planned_tables(results: dict, methods=M.METHODS) -> Tables:
+    """Per domain (:func:`hirl.experiments.planned_rows`): each method's planned success
+    (the optimal policy of its reward, scored by the true reward) beside the Max of its
+    learning curves, the true reward's row first. Values: ``planned_<method>_<key>`` for
+    HIRL, the Oracle, IRL and TSC+Endpoints."""
+    rows = {domain: planned_rows(res, methods) for domain, res in results.items()}
+    by_method = {d: {r[0]: r for r in rs} for d, rs in rows.items()}
+    frame = pd.DataFrame({
+        (d, col): {r: (f"{v[1]:.2f} [{v[2]:.2f}, {v[3]:.2f}]" if col == "planned" else
+                       ("" if not np.isfinite(v[5]) else f"{v[5]:.2f} [{v[6]:.2f}, {v[7]:.2f}]"))
+                   for r, v in by_method[d].items()}
+        for d in by_method for col in ("planned", "Max")})
+    values = {f"planned_{m.replace('+', '_')}_{key(d)}": float(by_method[d][m][1])
+              for d in by_method for m in ("HIRL", "Oracle", "IRL", "TSC+Endpoints")}
+    return Tables(rows, values, frame)
+
+
+def snapping_table(results: dict, n_seeds: int, n_demos: int, settings, first_seed: int, demo_epsilon: float,
+                   n_jobs: int) -> tuple[list, dict, pd.DataFrame]:
+    """The authors' snapping (one well-visited cell per sub-goal) beside the regions, on
+    the same held-out seeds: HIRL rerun with ``subgoals="snapped"``, then
+    :func:`hirl.experiments.snapping_rows` per domain. Returns the rows (all domains),
+    the values ``snap_ok_<key>_<mode>`` and ``snap_max_<key>_<mode>``, and the frame shown."""
+    from ..experiments import SNAPPING_HEADER
+
+    rows = []
+    for domain, res in results.items():
+        snapped = run_grid_experiment(domain, methods=["HIRL"], n_seeds=n_seeds, n_demos=n_demos, settings=settings,
+                                      first_seed=first_seed, demo_epsilon=demo_epsilon, n_jobs=n_jobs,
+                                      subgoals="snapped", planned=True, progress=False)
+        rows += snapping_rows(res, snapped)
+    df = pd.DataFrame(rows, columns=SNAPPING_HEADER)
+    values = {}
+    for r in rows:
+        values[f"snap_ok_{key(r[0])}_{r[1]}"] = r[2]
+        values[f"snap_max_{key(r[0])}_{r[1]}"] = r[7]
+    frame = pd.DataFrame({"goals in order": df.goals_in_order.to_numpy(),
+                          "median cells": df.median_region_cells.to_numpy(),
+                          "HIRL planned": [f"{a:.2f} [{b:.2f}, {c:.2f}]" for a, b, c in
+                                           zip(df.planned, df.planned_ci_low, df.planned_ci_high)],
+                          "HIRL Max": [f"{a:.2f} [{b:.2f}, {c:.2f}]" for a, b, c in
+                                       zip(df["max"], df.max_ci_low, df.max_ci_high)]},
+                         index=pd.MultiIndex.from_arrays([df.domain, df["sub-goals"]]))
+    return rows, values, frame
+
+
+def plot_learning_curves(axes, results: dict, shown) -> None:
+    """One panel a domain: each shown method's expected true return of its greedy
+    policy against the episode (mean and 95% interval over seeds), and the optimum."""
+    for ax, (domain, res) in zip(axes, results.items()):
+        for m in shown:
+            plot_mean_ci(ax, res.eval_episodes, res.curves[m], label=m)
+        ax.axhline(res.optimum, color="k", ls="--", lw=1, label="optimum")
+        ax.set_title(domain)
+        ax.set_xlabel("episode")
+        ax.set_ylabel("expected true return of greedy policy")
+
+
+def metrics_frame(results: dict, methods=M.METHODS) -> pd.DataFrame:
+    """Max and AUC (the authors' unnormalised sum of the evaluations) of each method,
+    mean and 95% interval over seeds, methods as rows in ``methods``' order, domains as columns."""
+    rows = []
+    for domain, res in results.items():
+        met = res.metrics()
+        for m in res.methods:
+            rows.append({"domain": domain, "method": m, "Max": format_ci(met[m]["max"]),
+                         "AUC": format_ci(met[m]["auc"], 1)})
+    return pd.DataFrame(rows).pivot(index="method", columns="domain", values=["Max", "AUC"]).reindex(methods)
+
+
+# --- verdicts ----------------------------------------------------------------------
+
+def pipeline_links(res: ExperimentResult) -> str:
+    """The pipeline's links for HIRL, named in each claim's measurement (which one broke):
+    the fraction of seeds whose regions hold every goal in order, and the planned success
+    of HIRL's and the Oracle's rewards against the optimum."""
+    ok = np.mean([bool(d["goals_in_order"]) for d in res.demos_info])
+
+    def ps(m):
+        return format_ci(mean_ci(np.array([i["planned_success"] for i in res.info[m]])))
+
+    return (f"; links: regions hold every goal in order in {ok:.1f} of seeds, planned success "
+            f"HIRL {ps('HIRL')}, Oracle {ps('Oracle')}, optimum {res.optimum:.2f}")
+
+
+def c10_evidence(res: ExperimentResult) -> dict:
+    """C10 on 2D-MP-1, by rules fixed before the runs, as :func:`hirl.claims.record_claim`'s
+    ``paper``, ``measured``, ``parts`` and ``preconditions``.
+
+    One goal is worth 1, so a Max below 1.5 means the policy never collects both goals:
+    RL fails if its Max interval lies below 1.5, HIRL learns the sequence if its interval
+    lies above, and HIRL converges faster than K-RL if its AUC is greater (Welch one-sided
+    p < 0.05). Precondition: the Oracle (IRL over the true goals) learns the task.
+    """
+    ci = {m: mean_ci(res.max_reward(m)) for m in res.methods}
+    auc = {m: res.auc(m) for m in res.methods}
+    faster, p_krl = greater(auc["HIRL"], auc["K-RL"])
+    return {
+        "paper": "RL fails in the passage; HIRL learns the sequential task and converges faster than K-RL (Fig. 2)",
+        "measured": (f"Max: RL {format_ci(ci['RL'])}, HIRL {format_ci(ci['HIRL'])}, optimum {res.optimum:.3f}; "
+                     f"AUC: HIRL {format_ci(mean_ci(auc['HIRL']), 1)} vs K-RL {format_ci(mean_ci(auc['K-RL']), 1)} "
+                     f"(Welch one-sided p = {p_krl:.3g})" + pipeline_links(res)),
+        "parts": {"RL's Max interval lies below 1.5 (never both goals)": float(ci["RL"].high) < 1.5,
+                  "HIRL's Max interval lies above 1.5 (both goals in order)": float(ci["HIRL"].low) > 1.5,
+                  "HIRL's AUC exceeds K-RL's (p < 0.05)": faster},
+        "preconditions": {"the Oracle learns the task (its Max interval lies above 1.5)": float(ci["Oracle"].low) > 1.5},
+    }
+
+
+def _learns(res: ExperimentResult, method: str, n_goals: int) -> bool:
+    """A method learns the task if its Max interval lies above n_goals - 1/2: every goal
+    collected in order, whatever the step costs."""
+    return float(mean_ci(res.max_reward(method)).low) > n_goals - 0.5
+
+
+def c14_evidence(res: ExperimentResult, n_goals: int) -> dict:
+    """C14 in one domain (:func:`hirl.claims.highest_auc`): HIRL's AUC exceeds that of RL,
+    IRL and TSC+Endpoints; precondition: one of the four learns the task."""
+    others = ["RL", "IRL", "TSC+Endpoints"]
+    return highest_auc({m: res.auc(m) for m in ["HIRL"] + others},
+                       {f"one of the four methods learns the task (Max interval above {n_goals - 0.5})":
+                        any(_learns(res, m, n_goals) for m in others + ["HIRL"])}, digits=1)
+
+
+def max_ratio(res: ExperimentResult) -> float:
+    """HIRL's mean Max over the Oracle's (the same IRL with the true goals as sub-goals)."""
+    return np.mean(res.max_reward("HIRL")) / np.mean(res.max_reward("Oracle"))
+
+
+def c15_evidence(res: ExperimentResult, n_goals: int) -> dict:
+    """C15 in one domain: HIRL's mean Max is at least 90% of the Oracle's
+    (:func:`max_ratio`); precondition: the Oracle learns the task."""
+    ratio = max_ratio(res)
+    return {
+        "paper": "HIRL within 10% of the max reward of a-priori perfect segmentation",
+        "measured": (f"mean Max HIRL / Oracle = {ratio:.3f} (HIRL {format_ci(mean_ci(res.max_reward('HIRL')))}, "
+                     f"Oracle {format_ci(mean_ci(res.max_reward('Oracle')))})" + pipeline_links(res)),
+        "parts": {"HIRL's mean Max is at least 90% of the known segmentation's": ratio >= 0.9},
+        "preconditions": {f"the Oracle learns the task (Max interval above {n_goals - 0.5})":
+                          _learns(res, "Oracle", n_goals)},
+    }
