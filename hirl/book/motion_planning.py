@@ -28,7 +28,7 @@ from ..rl import q_learning
 from ..stats import format_ci, greater, mean_ci
 
 __all__ = ["DOMAINS", "RULE_DOMAINS", "DIAGNOSIS_PANELS", "SUBGOALS_HEADER", "Tables", "prefix", "key",
-           "region_diagnosis", "plot_region_diagnosis", "rule_of_choice", "region_rule_values",
+           "region_diagnosis", "plot_region_diagnosis", "rule_of_choice", "DEV_QUOTES", "region_rule_values",
            "region_rules_frame", "domain_example", "plot_domain_example", "subgoal_tables", "planned_tables",
            "snapping_table", "plot_learning_curves", "metrics_frame", "pipeline_links", "c10_evidence",
            "c14_evidence", "c15_evidence", "max_ratio"]
@@ -150,45 +150,49 @@ def rule_of_choice(rule_rows, in_order_at: float) -> dict:
     return {"score": score, "chosen": chosen, "second": second, "values": values}
 
 
+#: The development numbers the chapter quotes from the rule comparison: glue name (``{k}``:
+#: the domain's :func:`key`), and the rule, ends and column of the row it is read from.
+DEV_QUOTES = [
+    ("dev_ok_{k}_zalpha_turns", "zalpha+turns", "zero", "goals_in_order"),
+    ("dev_ok_{k}_zalpha_transitions", "zalpha+transitions", "zero", "goals_in_order"),
+    ("dev_oracle_zero_{k}", "true goals", "zero", "planned"),
+    ("dev_oracle_abs_{k}", "true goals", "absorbing", "planned"),
+    ("dev_most_abs_{k}", "most turns", "absorbing", "planned"),
+    ("dev_big_abs_{k}", "zalpha+turns", "absorbing", "planned"),
+    ("dev_most_ok_{k}", "most turns", "zero", "goals_in_order"),
+    ("dev_opt_{k}", "true goals", "zero", "optimum"),
+    ("dev_adv_big_{k}", "zalpha+turns", "absorbing", "advance_at_goals"),
+    ("dev_complete_big_{k}", "zalpha+turns", "absorbing", "demos_complete"),
+    ("dev_skips_big_{k}", "zalpha+turns", "absorbing", "path_skips"),
+    ("dev_adv_most_{k}", "most turns", "absorbing", "advance_at_goals"),
+    ("dev_turns_ok_{k}", "turns", "absorbing", "goals_in_order"),
+    ("dev_turns_adv_{k}", "turns", "absorbing", "advance_at_goals"),
+    ("dev_turns_abs_{k}", "turns", "absorbing", "planned"),
+    ("dev_turns_cells_{k}", "turns", "absorbing", "median_region_cells"),
+    ("dev_adv_oracle_{k}", "true goals", "absorbing", "advance_at_goals"),
+    ("dev_pairs_adv_{k}", "turn actions", "absorbing", "advance_at_goals"),
+    ("dev_pairs_abs_{k}", "turn actions", "absorbing", "planned"),
+    ("dev_pairs_skips_{k}", "turn actions", "absorbing", "path_skips"),
+    ("dev_pairs_ok_{k}", "turn actions", "absorbing", "goals_in_order"),
+]
+
+
 def region_rule_values(rule_rows, domains=RULE_DOMAINS) -> dict:
-    """The development numbers the chapter quotes from the rule comparison, per domain
-    (``dev_<what>_<domain>``): goals in order, planned success, advances at goals,
+    """The development numbers the chapter quotes from the rule comparison
+    (:data:`DEV_QUOTES`, per domain): goals in order, planned success, advances at goals,
     demonstrations complete, skips and region sizes of the rules it discusses; and
     ``n_rules_fitted``, the number of rules that got IRL fits."""
     from ..experiments import RULES_HEADER
 
     df = pd.DataFrame(rule_rows, columns=RULES_HEADER)
-
-    def pick(d, rule, ends):
-        return df[(df.domain == d) & (df.rule == rule) & (df.ends == ends)].iloc[0]
-
     values = {}
     for d in domains:
-        k = key(d)
-        for rule in ("zalpha+turns", "zalpha+transitions"):
-            values[f"dev_ok_{k}_{rule.replace('+', '_')}"] = float(pick(d, rule, "zero").goals_in_order)
-        values[f"dev_oracle_zero_{k}"] = float(pick(d, "true goals", "zero").planned)
-        values[f"dev_oracle_abs_{k}"] = float(pick(d, "true goals", "absorbing").planned)
-        values[f"dev_most_abs_{k}"] = float(pick(d, "most turns", "absorbing").planned)
-        values[f"dev_big_abs_{k}"] = float(pick(d, "zalpha+turns", "absorbing").planned)
-        values[f"dev_most_ok_{k}"] = float(pick(d, "most turns", "zero").goals_in_order)
-        values[f"dev_opt_{k}"] = float(pick(d, "true goals", "zero").optimum)
-        big = pick(d, "zalpha+turns", "absorbing")
-        values[f"dev_adv_big_{k}"] = float(big.advance_at_goals)
-        values[f"dev_complete_big_{k}"] = float(big.demos_complete)
-        values[f"dev_skips_big_{k}"] = float(big.path_skips)
-        values[f"dev_adv_most_{k}"] = float(pick(d, "most turns", "absorbing").advance_at_goals)
-        tight = pick(d, "turns", "absorbing")
-        values[f"dev_turns_ok_{k}"] = float(tight.goals_in_order)
-        values[f"dev_turns_adv_{k}"] = float(tight.advance_at_goals)
-        values[f"dev_turns_abs_{k}"] = float(tight.planned)
-        values[f"dev_turns_cells_{k}"] = float(tight.median_region_cells)
-        values[f"dev_adv_oracle_{k}"] = float(pick(d, "true goals", "absorbing").advance_at_goals)
-        pairs = pick(d, "turn actions", "absorbing")
-        values[f"dev_pairs_adv_{k}"] = float(pairs.advance_at_goals)
-        values[f"dev_pairs_abs_{k}"] = float(pairs.planned)
-        values[f"dev_pairs_skips_{k}"] = float(pairs.path_skips)
-        values[f"dev_pairs_ok_{k}"] = float(pairs.goals_in_order)
+        for name, rule, ends, column in DEV_QUOTES:
+            row = df[(df.domain == d) & (df.rule == rule) & (df.ends == ends)]
+            if row.empty:
+                raise ValueError(f"the rule comparison has no row for {d}, rule {rule!r}, ends {ends!r} "
+                                 f"(needed for {name.format(k=key(d))})")
+            values[name.format(k=key(d))] = float(row.iloc[0][column])
     values["n_rules_fitted"] = df.dropna(subset=["planned"]).rule.nunique()
     return values
 
