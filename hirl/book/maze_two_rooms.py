@@ -1,0 +1,139 @@
+"""The tables, figure and verdicts of the Maze and Two-Rooms chapter (``book/maze_two_rooms.md``).
+
+The chapter runs the paper's grid experiment (Sec. VI-E, Fig. 8) on the Maze and on
+Two-Rooms through :func:`hirl.experiments.run_grid_experiment`, exactly as
+``book/motion_planning.md`` does on 2D-MP-1 and 2D-MP-2. The tables the two chapters
+share (sub-goals found, planned success, Max and AUC, the learning curves, the
+pipeline's links) are built by the same functions, re-exported here from
+:mod:`hirl.book.motion_planning` so that neither chapter carries a copy. What is this
+chapter's own: the snapping table on Two-Rooms alone, the maps of Fig. 8 and the
+verdicts C11 (the Maze), C12 (Two-Rooms) and C15 (both) with their preconditions.
+The same arguments give the same data.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from ..demonstrations import grid_demonstrations
+from ..envs.gridworlds import make_domain
+from ..experiments import ExperimentResult, SNAPPING_HEADER, run_grid_experiment, snapping_rows
+from ..figures import draw_grid_map
+from ..stats import format_ci, mean_ci
+from . import motion_planning as _mp
+from .motion_planning import (SUBGOALS_HEADER, Tables, key, max_ratio, metrics_frame, pipeline_links,
+                              planned_tables, plot_learning_curves, prefix, subgoal_tables)
+
+__all__ = ["DOMAINS", "SHOWN", "TABLE_METHODS", "SUBGOALS_HEADER", "Tables", "prefix", "key", "subgoal_tables",
+           "planned_tables", "metrics_frame", "plot_learning_curves", "pipeline_links", "max_ratio",
+           "snapping_table", "first_replication_maps", "plot_maps", "learns", "c11_evidence", "c12_evidence",
+           "c15_evidence"]
+
+#: the chapter's two domains, in the order of its figure's columns
+DOMAINS = ["Maze", "Two-Rooms"]
+#: the methods whose learning curves Fig. 8 shows
+SHOWN = ["RL", "IRL", "TSC+Endpoints", "HIRL", "HIRL [f; v]", "Sliding window", "Oracle"]
+#: the methods of the paper's Table 2 row for the Maze, among which C11 says IRL is best
+TABLE_METHODS = ["RL", "IRL", "TSC+Endpoints", "HIRL"]
+
+
+# --- the authors' snapping beside the regions, on Two-Rooms (table) --------------------
+
+def snapping_table(regions: ExperimentResult, n_seeds: int, n_demos: int, settings, first_seed: int,
+                   demo_epsilon: float, window: int, n_jobs: int, domain: str = "Two-Rooms"
+                   ) -> tuple[list, dict, pd.DataFrame]:
+    """The authors' snapping (one well-visited cell per sub-goal) beside the regions of
+    ``regions`` (the held-out run of ``domain``), on the same seeds: HIRL rerun with
+    ``subgoals="snapped"``, then :func:`hirl.experiments.snapping_rows`. Returns the rows
+    as written, the values ``snap_ok_<mode>`` (fraction of seeds whose sub-goals contain
+    every goal in order) and the frame shown, one row per mode."""
+    snapped = run_grid_experiment(domain, methods=["HIRL"], n_seeds=n_seeds, n_demos=n_demos, settings=settings,
+                                  first_seed=first_seed, demo_epsilon=demo_epsilon, window=window, n_jobs=n_jobs,
+                                  subgoals="snapped", planned=True, progress=False)
+    rows = snapping_rows(regions, snapped)
+    values = {f"snap_ok_{r[1]}": r[2] for r in rows}
+    frame = pd.DataFrame({"goals in order": [r[2] for r in rows], "median cells": [r[3] for r in rows],
+                          "HIRL planned": [f"{r[4]:.2f} [{r[5]:.2f}, {r[6]:.2f}]" for r in rows],
+                          "HIRL Max": [f"{r[7]:.2f} [{r[8]:.2f}, {r[9]:.2f}]" for r in rows]},
+                         index=[r[1] for r in rows])
+    return rows, values, frame
+
+
+# --- the maps of Fig. 8 -----------------------------------------------------------------
+
+def first_replication_maps(results: dict, n_demos: int, demo_epsilon: float, first_seed: int) -> dict:
+    """Per domain, what the top row of Fig. 8 shows for the first replication: the
+    environment, its demonstrations (redrawn with the seed the experiment used,
+    ``SeedSequence([first_seed, 1])``) and the mean cell (row, column) of each learned
+    sub-goal region of HIRL, in order."""
+    maps = {}
+    for domain, res in results.items():
+        env = make_domain(domain)
+        demos = grid_demonstrations(env, n_demos, epsilon=demo_epsilon,
+                                    rng=np.random.SeedSequence([first_seed, 1]), model=env.tabular_model())
+        maps[domain] = {"env": env, "demos": demos,
+                        "subgoals": [np.mean(r, axis=0) for r in res.info["HIRL"][0]["subgoal_rc"]]}
+    return maps
+
+
+def plot_maps(axes, maps: dict) -> None:
+    """One panel a domain: the map, the demonstrations and the learned sub-goals
+    (numbered circles at each region's mean cell)."""
+    for ax, (domain, m) in zip(axes, maps.items()):
+        draw_grid_map(ax, m["env"], paths=m["demos"].features, subgoals=m["subgoals"],
+                      title=f"{domain}: demonstrations and learned sub-goals")
+
+
+# --- verdicts ---------------------------------------------------------------------------
+
+def learns(res: ExperimentResult, method: str) -> bool:
+    """A method learns the task if its Max interval lies above the number of the domain's
+    goals minus 1/2: every goal collected in order, whatever the step costs."""
+    return float(mean_ci(res.max_reward(method)).low) > len(make_domain(res.domain).goals) - 0.5
+
+
+def c11_evidence(maze: ExperimentResult) -> dict:
+    """C11 on the Maze, as :func:`hirl.claims.record_claim`'s ``paper``, ``measured``,
+    ``parts`` and ``preconditions``: IRL's mean AUC is the highest of :data:`TABLE_METHODS`,
+    and HIRL converges slower (HIRL's mean AUC over IRL's below 1; the paper's "60%
+    slower" would be about 0.4). Precondition: IRL learns the task."""
+    irl_best = [np.mean(maze.auc("IRL")) >= np.mean(maze.auc(m)) for m in TABLE_METHODS if m != "IRL"]
+    irl_auc = np.mean(maze.auc("IRL"))
+    ratio = np.mean(maze.auc("HIRL")) / irl_auc if irl_auc > 0 else float("nan")
+    auc = {m: format_ci(mean_ci(maze.auc(m)), 1) for m in ("IRL", "HIRL", "RL", "TSC+Endpoints")}
+    return {
+        "paper": "IRL is best on the Maze; HIRL converges about 60% slower (Table 2, Fig. 8)",
+        "measured": (f"AUC: IRL {auc['IRL']}, HIRL {auc['HIRL']}, RL {auc['RL']}, "
+                     f"TSC+Endpoints {auc['TSC+Endpoints']}; HIRL / IRL = {ratio:.2f}"),
+        "parts": {"IRL's mean AUC is the highest of RL, IRL, TSC+Endpoints, HIRL": all(irl_best),
+                  "HIRL converges slower than IRL (AUC ratio below 1)": bool(ratio < 1)},
+        "preconditions": {"IRL learns the task (Max interval above 0.5)": learns(maze, "IRL")},
+    }
+
+
+def c12_evidence(rooms: ExperimentResult) -> dict:
+    """C12 on Two-Rooms: HIRL's mean AUC is at least 93% of the sliding window's ("within
+    7% of its convergence rate"). Precondition: the sliding window learns the task."""
+    sw_auc = np.mean(rooms.auc("Sliding window"))
+    ratio = np.mean(rooms.auc("HIRL")) / sw_auc if sw_auc > 0 else float("nan")
+    return {
+        "paper": "HIRL within 7% of the sliding window's convergence rate",
+        "measured": (f"AUC: HIRL {format_ci(mean_ci(rooms.auc('HIRL')), 1)}, sliding window "
+                     f"{format_ci(mean_ci(rooms.auc('Sliding window')), 1)}; ratio {ratio:.2f}"
+                     + pipeline_links(rooms)),
+        "parts": {"HIRL's mean AUC is at least 93% of the sliding window's": bool(ratio >= 0.93)},
+        "preconditions": {"the sliding window learns the task (Max interval above 1.5)":
+                          learns(rooms, "Sliding window")},
+    }
+
+
+def c15_evidence(res: ExperimentResult) -> dict:
+    """C15 in one domain: HIRL's mean Max is at least 90% of the Oracle's (the same IRL
+    with the true goals as sub-goals, :func:`max_ratio`). Precondition: the Oracle learns
+    the task. The rule is :func:`hirl.book.motion_planning.c15_evidence`'s; only the
+    precondition's wording is this chapter's (without the threshold, as its claims were
+    recorded), so that its claims file stays what it was."""
+    ev = _mp.c15_evidence(res, len(make_domain(res.domain).goals))
+    (held,) = ev["preconditions"].values()
+    return {**ev, "preconditions": {"the Oracle learns the task": held}}
