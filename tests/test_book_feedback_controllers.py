@@ -110,6 +110,8 @@ def test_interval_rows_leave_undefined_seeds_out_only_when_asked():
     assert F.interval_rows(scores, ["b"], "pm", n_seeds=4)[0][0][:2] == ["b", 4]
     with pytest.raises(ValueError, match="NaN"):     # every seed counts: an undefined one is an error
         F.interval_rows(scores, ["a"], "pm", n_seeds=4)
+    with pytest.raises(ValueError, match=r"no column\(s\) \['overlap'\]"):
+        F.interval_rows(scores, ["a", "overlap"], "fc")
 
 
 def test_draw_region_puts_the_ellipse_on_the_regions_boundary():

@@ -46,6 +46,12 @@ def test_paper_table_puts_our_metrics_beside_the_printed_ones_and_names_missing_
     assert frame.loc[("Pinball", "HIRL"), "Max (ours)"] == "missing"
 
 
+@pytest.mark.parametrize("digits", [-1, 2.5, True])
+def test_paper_table_refuses_digits_that_are_not_a_count_of_decimals(results, digits):
+    with pytest.raises(ValueError, match="digits"):
+        T.paper_table(results, S.TABLE2, digits=digits)
+
+
 def test_repeated_frame_names_every_cell_of_a_repeated_value():
     frame = T.repeated_frame(S.repeated_values())
     cells = dict(zip(frame["value"], frame["cells"]))

@@ -175,6 +175,8 @@ def interval_rows(scores: pd.DataFrame, metrics, prefix: str, n_seeds: int | Non
     and the values ``<prefix>_<metric>``, ``..._lo``, ``..._hi``. With ``n_seeds`` None a
     metric's undefined (NaN) seeds are left out and its row counts the rest; with
     ``n_seeds`` given every seed counts (a NaN is then an error of :func:`hirl.stats.mean_ci`)."""
+    if missing := [m for m in metrics if m not in scores.columns]:
+        raise ValueError(f"the scores have no column(s) {missing}; they have {list(scores.columns)}")
     rows, values = [], {}
     for m in metrics:
         v = scores[m].dropna().values if n_seeds is None else scores[m].values

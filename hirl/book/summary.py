@@ -39,6 +39,8 @@ def paper_table(results, columns: dict, digits: int) -> tuple[list, pd.DataFrame
     (:func:`hirl.summary.build_table`). Returns the rows as :data:`TABLE_HEADER` (None
     where a domain has no results), the frame shown (Max with ``digits`` decimals, AUC
     with one; index domain, method) and the domains that have no results yet."""
+    if isinstance(digits, bool) or not isinstance(digits, int) or digits < 0:
+        raise ValueError(f"digits (decimals shown for Max) must be a whole number >= 0, got {digits!r}")
     rows = S.build_table(results, columns)
     written = [[r["domain"], r["method"], r["paper_max"], r["paper_auc"],
                 *(r["max"] or (None,) * 3), *(r["auc"] or (None,) * 3), r["n_seeds"]] for r in rows]
