@@ -51,9 +51,13 @@ so its rows for candidates 2 and 3 are the same numbers.
 
 Seeds. DEVELOPMENT demonstration seeds 1-5 only (``demonstrate(5, seed)``); the chapter
 reports demonstration seed 0 and learner seeds 100-109, which are never looked at here.
-Five seeds, not ten: one seed costs about 5 min for the three candidates on a shared
-2-core machine (the two HIRL fits with absorbing ends about 90 s each), and ten seeds would
-not have left the time to finish. Everything else is the chapter's: its cells
+Five seeds, not ten: one seed costs about 5-10 min for the three candidates on a shared
+2-core machine (measured on demonstration seed 11, outside every set used here: the HIRL
+fit with absorbing ends about 90 s, the IRL fit with the pinned failure about 90 s, its
+kink making L-BFGS slower), and ten seeds would not have left the time to finish. Every
+candidate runs on a seed before the next seed starts, and the file is rewritten after each
+seed; if the session's deadline stops the run early, the rule is applied to the seeds
+completed, and the file lists which. Everything else is the chapter's: its cells
 (``GRID``), the model ``estimate_model(sim, disc, samples_per_cell=8, seed=0)``, 5
 demonstrations, MaxEnt horizon 80, discount 0.9, 100 evaluation episodes of evaluation
 seed 2016. Nothing is tuned: each candidate is run once as written.
@@ -126,15 +130,21 @@ def main():
                 out[cand][m].append((o, p.info["success_reward"], p.info["failure_reward"]))
             print(f"seed {seed} {cand:14s} " + "  ".join(
                 f"{m} {out[cand][m][-1][0]['success']:.2f}/{out[cand][m][-1][0]['failure']:.2f}"
-                f"/{out[cand][m][-1][0]['timeout']:.2f}" for m in METHODS)
+                f"/{out[cand][m][-1][0]['timeout']:.2f} (paid {out[cand][m][-1][1]:.1f}/{out[cand][m][-1][2]:.1f})"
+                for m in METHODS)
                 + f"  (success/crash/timeout; fits {cond.fit_seconds}, {time.perf_counter() - t0:.0f} s)",
                 flush=True)
+        write(out, DEV_SEEDS[: DEV_SEEDS.index(seed) + 1])
+
+
+def write(out: dict, seeds) -> None:
+    """The CSV of the seeds done so far (the rule applied to them)."""
     means = {c: float(np.mean([[o["success"] for o, _, _ in out[c][m]] for m in METHODS])) for c in CANDIDATES}
     chosen = choose(means)
-    print(f"means {means}; chosen: {chosen}")
+    print(f"seeds {list(seeds)}: means {means}; chosen: {chosen}", flush=True)
     with OUT.open("w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["candidate", "method", "mean_planned_success"] + [f"seed_{s}" for s in DEV_SEEDS]
+        w.writerow(["candidate", "method", "mean_planned_success"] + [f"seed_{s}" for s in seeds]
                    + ["mean_crash", "mean_timeout", "mean_steps", "mean_success_paid", "mean_failure_paid",
                       "candidate_mean", "chosen"])
         for c in CANDIDATES:
@@ -145,7 +155,6 @@ def main():
                            + [float(np.mean([o[k] for o, _, _ in rows])) for k in ("failure", "timeout", "mean_steps")]
                            + [float(np.mean([r[1] for r in rows])), float(np.mean([r[2] for r in rows])),
                               means[c], c == chosen])
-    print(f"wrote {OUT}")
 
 
 if __name__ == "__main__":

@@ -306,7 +306,9 @@ def _irl_mdp(model, states, actions, discount, horizon):
     return with_demonstrations(model, states, actions).with_horizon(int(horizon), float(discount))
 
 
-ENDS = ("absorbing", "zero")
+ENDS = ("absorbing", "zero", "worst_failure")
+# how each end model is fitted: hirl.irl's ends, and whether the failure's reward is pinned
+_FIT_ENDS = {"zero": ("zero", False), "absorbing": ("absorbing", False), "worst_failure": ("absorbing", True)}
 
 
 def _check_base(model: EstimatedModel, base_features):
@@ -351,7 +353,6 @@ def _payoffs(info: dict, r_state: np.ndarray, discount: float, success_states, f
     u = r_state / (1.0 - g)
     info["success_reward"] = float(g * u[success_states].mean())
     info["failure_reward"] = float(g * u[failure_states].mean())
-    info["ends"] = "absorbing"
 
 
 def _learner_reward(mdp: TabularMDP, r_state: np.ndarray, discount: float, ends: str) -> np.ndarray:
@@ -369,8 +370,12 @@ def irl_problem(model: EstimatedModel, states, actions, discount: float, horizon
     fit learns, and the learner's reward is :func:`hirl.irl.fold_absorbing` of it
     (``info`` holds the per-step ``step_reward`` (W,) and the ``success_reward`` and
     ``failure_reward`` a simulator learner pays on the step that ends the episode);
-    ``ends="zero"`` (default): both are worth 0. The default stays "zero" because on
-    parking (demonstration seed 0, a development seed) "absorbing" planned no better:
+    ``ends="zero"`` (default): both are worth 0. ``ends="worst_failure"``: as
+    "absorbing", but the failure's reward is not learned: it pays, forever, the lowest
+    reward the fit gives any non-terminal state (:class:`hirl.irl.MaxEntIRL`
+    ``failure_states``), since a never-demonstrated crash is identified only by the
+    crash chances the estimated model gives the demonstrated actions. The default stays
+    "zero" because on parking (demonstration seed 0) "absorbing" planned no better:
     the failure's learned reward came out positive (demonstrated actions that the
     estimated model says may crash make crashing look chosen), and every learned
     reward's optimum crashed.
@@ -379,13 +384,15 @@ def irl_problem(model: EstimatedModel, states, actions, discount: float, horizon
         raise ValueError(f"ends must be one of {ENDS}, got {ends!r}")
     F = _check_base(model, base_features)
     mdp = _irl_mdp(model, states, actions, discount, horizon)
-    est = MaxEntIRL(variant="causal", l2=IRL_L2, ends=ends).fit(mdp, F, states, actions)
+    fit_ends, pin = _FIT_ENDS[ends]
+    est = MaxEntIRL(variant="causal", l2=IRL_L2, ends=fit_ends,
+                    failure_states=[model.failure_state] if pin else None).fit(mdp, F, states, actions)
     r_state = np.asarray(est.reward_, dtype=np.float64)
     info = {"n_iter": est.n_iter_, "log_likelihood": est.log_likelihood_, "ends": ends,
             "step_reward": r_state, "success_reward": 0.0, "failure_reward": 0.0}
-    if ends == "absorbing":
+    if fit_ends == "absorbing":
         _payoffs(info, r_state, discount, [model.success_state], [model.failure_state])
-    r = _learner_reward(model.mdp, r_state, discount, ends)
+    r = _learner_reward(model.mdp, r_state, discount, fit_ends)
     return ContinuousProblem("IRL", model.mdp, r, np.arange(mdp.n_states), info=info)
 
 
@@ -424,16 +431,19 @@ def hirl_problem(model: EstimatedModel, states, actions, cell_regions, discount:
     is_cell = (caug.base_state < model.n_cells).astype(np.float64)
     F_cells = sp.diags_array(is_cell) @ sp.csr_array(build(caug, Fb[:, :-2]))
     F = sp.hstack([F_cells, Fb[:, -2:][caug.base_state]], format="csr")
-    est = MaxEntIRL(variant="causal", l2=IRL_L2, ends=ends).fit(caug.mdp, F, aug_states, actions)
+    fit_ends, pin = _FIT_ENDS[ends]
+    failures = np.flatnonzero(caug.base_state == model.failure_state) if pin else None
+    est = MaxEntIRL(variant="causal", l2=IRL_L2, ends=fit_ends, failure_states=failures).fit(
+        caug.mdp, F, aug_states, actions)
     world, eval_obs, adv = _augmented_world(model, regions)
     r_state = np.asarray(est.reward_, dtype=np.float64)   # same layout j * W + s
     info = {"k": int(regions.shape[0]), "n_iter": est.n_iter_, "region_sizes": regions.sum(axis=1).tolist(),
             "ends": ends, "step_reward": r_state, "success_reward": 0.0, "failure_reward": 0.0}
-    if ends == "absorbing":
+    if fit_ends == "absorbing":
         s = caug.base_state
         _payoffs(info, r_state, discount, np.flatnonzero(s == model.success_state),
                  np.flatnonzero(s == model.failure_state))
-    r = _learner_reward(world.mdp, r_state, discount, ends)
+    r = _learner_reward(world.mdp, r_state, discount, fit_ends)
     name = name or ("HIRL" if features == "local" else "HIRL [f; v]")
     return ContinuousProblem(name, world.mdp, r, np.arange(world.mdp.n_states), eval_obs, adv, info=info)
 
@@ -447,9 +457,12 @@ def tsc_endpoints_problem(model: EstimatedModel, cell_regions, centres, centre_f
     forever, folded into the learner's reward with ``discount``
     (:func:`hirl.irl.fold_absorbing`); ``ends="zero"`` (default): both are worth 0, which
     makes crashing at once optimal for a reward that is negative everywhere.
+    ``ends="worst_failure"`` is "absorbing" here: nothing is learned, and the failure
+    already pays the worst cell's reward (``info["ends"]`` keeps the name asked for).
     """
     if ends not in ENDS:
         raise ValueError(f"ends must be one of {ENDS}, got {ends!r}")
+    fit_ends = _FIT_ENDS[ends][0]
     regions = _with_success(model, cell_regions)
     k = regions.shape[0]
     mu = np.asarray(centres, dtype=np.float64)
@@ -463,12 +476,12 @@ def tsc_endpoints_problem(model: EstimatedModel, cell_regions, centres, centre_f
     cell = (s < C) & (j < k)
     r[cell] = -np.sum((F[s[cell]] - mu[j[cell]]) ** 2, axis=1)
     info = {"k": int(k), "ends": ends, "success_reward": 0.0, "failure_reward": 0.0}
-    if ends == "absorbing":
+    if fit_ends == "absorbing":
         r[s == model.failure_state] = r[cell].min()
         _payoffs(info, r, discount, np.flatnonzero(s == model.success_state),
                  np.flatnonzero(s == model.failure_state))
     info["step_reward"] = r.copy()
-    r = _learner_reward(world.mdp, r, discount, ends)
+    r = _learner_reward(world.mdp, r, discount, fit_ends)
     return ContinuousProblem("TSC+Endpoints", world.mdp, r, np.arange(world.mdp.n_states), eval_obs, adv,
                              info=info)
 

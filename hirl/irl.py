@@ -67,6 +67,11 @@ Episode ends (``ends``)
     the ends as the model does. With a finite horizon the states still alive at the
     horizon stop paying while an absorbing state's value counts an unbounded future, so
     the shift is an exact symmetry of the infinite-horizon model only.
+    ``failure_states`` (with ``"absorbing"``): terminal states whose reward is not
+    learned but pinned, at every evaluation, to the lowest reward of any non-terminal
+    state (a failure is worth staying for ever in the worst state). The pin moves with
+    the reward, so the shift stays a symmetry; its gradient goes to the worst state (a
+    subgradient where states tie for the worst).
 
 Conventions
 -----------
@@ -329,10 +334,40 @@ def _check_ends(ends, discount: float):
         )
 
 
+def _failure_mask(failure_states, terminal: np.ndarray, ends: str) -> np.ndarray:
+    """(S,) bool mask of the pinned failure states (all False for None), validated."""
+    S = terminal.size
+    mask = np.zeros(S, dtype=bool)
+    if failure_states is None:
+        return mask
+    if ends != "absorbing":
+        raise ValueError("failure_states pins the reward an absorbing failure keeps paying: it needs "
+                         f"ends='absorbing' (got ends={ends!r})")
+    idx = np.asarray(failure_states)
+    if idx.dtype == bool:
+        if idx.shape != (S,):
+            raise ValueError(f"a failure_states mask must have shape ({S},), got {idx.shape}")
+        mask = idx.copy()
+    else:
+        if idx.ndim != 1 or idx.dtype.kind not in "iu":
+            raise ValueError(f"failure_states must be state indices (1-d integers) or an ({S},) mask")
+        if idx.size and (idx.min() < 0 or idx.max() >= S):
+            raise ValueError(f"failure_states must lie in [0, {S}), got {idx.tolist()}")
+        mask[idx.astype(np.int64)] = True
+    if not mask.any():
+        raise ValueError("failure_states is empty: pass None to learn every terminal state's reward")
+    if np.any(mask & ~terminal):
+        raise ValueError(f"failure_states must be terminal states; {np.flatnonzero(mask & ~terminal).tolist()} "
+                         "are not")
+    if terminal.all():
+        raise ValueError("no non-terminal state is left to take the failure's reward from")
+    return mask
+
+
 class _Problem:
     """The parts of (mdp, variant, ends) that do not change with the reward."""
 
-    def __init__(self, mdp: TabularMDP, variant: str, ends: str = "zero"):
+    def __init__(self, mdp: TabularMDP, variant: str, ends: str = "zero", failure_states=None):
         if not isinstance(mdp, TabularMDP):
             raise TypeError(f"mdp must be a hirl.mdp.TabularMDP, got {type(mdp).__name__}")
         if variant not in VARIANTS:
@@ -364,6 +399,7 @@ class _Problem:
         self.S, self.A, self.T, self.g = S, A, (None if T is None else int(T)), g
         self.P = P
         self.alive = ~np.asarray(mdp.terminal, dtype=bool)
+        self.pinned = _failure_mask(failure_states, ~self.alive, ends)
         self.cols = P.indices.astype(np.int64)
         self.row_of_nnz = np.repeat(np.arange(S * A), np.diff(P.indptr))
         self.starts = P.indptr[:-1].astype(np.int64)
@@ -372,25 +408,54 @@ class _Problem:
         self.mode = {"causal": 0, "trajectory": 1, "2008": 2}[variant]
         self.kernel_args = (P.indptr.astype(np.int64), self.cols, P.data, self.alive)
 
+    def worst_state(self, r: np.ndarray) -> int:
+        """The non-terminal state of the lowest reward (mean over actions; ties to the
+        lowest index): the one whose reward a pinned failure pays."""
+        m = r.mean(axis=1)
+        live = np.flatnonzero(self.alive)
+        return int(live[np.argmin(m[live])])
+
+    def pinned_reward(self, r: np.ndarray) -> np.ndarray:
+        """``r`` with every pinned failure state's rows set to the worst non-terminal state's
+        reward (mean over actions): the per-step reward the model pays there."""
+        if not self.pinned.any():
+            return r
+        out = r.copy()
+        out[self.pinned] = r[self.worst_state(r)].mean()
+        return out
+
     def fold(self, r: np.ndarray) -> np.ndarray:
         """The reward every pass uses: with absorbing ends, the entry value of each
         terminal state ``u = mean_a r / (1 - gamma)`` is paid, discounted, on the
-        decision that may enter it (module docstring)."""
+        decision that may enter it (module docstring); a pinned failure state's ``r``
+        is the worst non-terminal state's (:meth:`pinned_reward`)."""
         if self.ends == "zero":
             return r
         term = ~self.alive
         u = np.zeros(self.S)
-        u[term] = r[term].mean(axis=1) / (1.0 - self.g)
+        u[term] = self.pinned_reward(r)[term].mean(axis=1) / (1.0 - self.g)
         return r + self.g * (self.P @ u).reshape(self.S, self.A)
 
-    def unfold_grad(self, g_eff: np.ndarray) -> np.ndarray:
-        """Gradient w.r.t. r from the gradient w.r.t. the folded reward (chain rule)."""
+    def unfold_grad(self, g_eff: np.ndarray, r: np.ndarray | None = None) -> np.ndarray:
+        """Gradient w.r.t. r from the gradient w.r.t. the folded reward (chain rule).
+
+        With pinned failure states it needs the (unfolded) reward ``r``: their entry value
+        is the worst state's reward, so its gradient goes to that state (a subgradient
+        where several states tie for the worst), and none to their own rows.
+        """
         if self.ends == "zero":
             return g_eff
         term = ~self.alive
+        learned = term & ~self.pinned
         g_r = g_eff.copy()
         entry = np.asarray(self.P.T @ g_eff.ravel()).ravel()  # d/du(s'): sum P(s'|s,a) g_eff
-        g_r[term] += (self.g / ((1.0 - self.g) * self.A)) * entry[term][:, None]
+        coef = self.g / ((1.0 - self.g) * self.A)
+        g_r[learned] += coef * entry[learned][:, None]
+        if self.pinned.any():
+            if r is None:
+                raise ValueError("the gradient with pinned failure states needs the reward")
+            g_r[self.pinned] = 0.0  # their own reward is never used: the worst state's is
+            g_r[self.worst_state(r)] += coef * float(entry[self.pinned].sum())
         return g_r
 
     # one soft Bellman backup: Q from the next step's values
@@ -555,16 +620,17 @@ def _forward(sv: SoftValues, sources, discounted: bool = True, per_step: bool = 
 
 
 def soft_values(mdp: TabularMDP, reward, variant: str = "causal", tol: float = 1e-12,
-                max_iter: int = 1000, ends: str = "zero") -> SoftValues:
+                max_iter: int = 1000, ends: str = "zero", failure_states=None) -> SoftValues:
     """The soft backward pass for ``reward`` (S,) or (S, A): soft values and policy.
 
     ``tol`` and ``max_iter`` apply to the discounted (infinite-horizon) case, solved by
     soft policy iteration to a relative change of ``tol``. ``ends``: "zero" or
-    "absorbing" (module docstring); the result's ``reward`` is the folded one.
+    "absorbing" (module docstring), ``failure_states`` as :class:`MaxEntIRL`'s; the
+    result's ``reward`` is the folded one.
     """
     check_real("tol", tol, low=0.0, low_open=True)
     check_int("max_iter", max_iter, low=1)
-    prob = _Problem(mdp, variant, ends)
+    prob = _Problem(mdp, variant, ends, failure_states)
     r = as_state_action_reward(mdp, reward)
     return _backward(prob, prob.fold(r), tol, max_iter)[0]
 
@@ -836,7 +902,7 @@ def _objective(prob: _Problem, r: np.ndarray, demos: Demonstrations, objective: 
         raise ValueError("objective 'feature_matching' is the dual of maximum causal entropy: use variant='causal'")
     causal_ll = objective == "likelihood" and prob.variant == "causal"
     demo_at = demos.decisions() if causal_ll else None
-    r = prob.fold(r)
+    r_raw, r = r, prob.fold(r)
     sv, ll = _backward(prob, r, tol, demo_at=demo_at)
     if src is None:
         src = _sources(prob, demos, objective)
@@ -854,11 +920,12 @@ def _objective(prob: _Problem, r: np.ndarray, demos: Demonstrations, objective: 
             VL = np.where(prob.alive[demos.last_states[inc]], VL, 0.0)
             value += float(np.sum(prob.g ** L * VL)) / demos.n
     rho, _, _ = _forward(sv, src, discounted=True)
-    return value, prob.unfold_grad(emp - rho), sv
+    return value, prob.unfold_grad(emp - rho, r_raw), sv
 
 
 def log_likelihood(mdp: TabularMDP, reward, states, actions, *, variant: str = "causal",
-                   objective: str = "likelihood", ends: str = "zero", return_grad: bool = False):
+                   objective: str = "likelihood", ends: str = "zero", failure_states=None,
+                   return_grad: bool = False):
     """Mean per-demonstration log-likelihood of demonstrations under the MaxEnt model.
 
     ``objective="likelihood"``: for ``"causal"`` the exact ``mean_i sum_t log
@@ -866,9 +933,10 @@ def log_likelihood(mdp: TabularMDP, reward, states, actions, *, variant: str = "
     minus the dynamics' log-probabilities. ``objective="feature_matching"`` gives the
     causal dual instead (module docstring). With ``return_grad`` also returns the
     gradient with respect to the reward, (S, A): empirical minus expected counts.
-    ``ends``: "zero" or "absorbing" (module docstring).
+    ``ends``: "zero" or "absorbing" (module docstring); ``failure_states`` as
+    :class:`MaxEntIRL`'s (the gradient of a pinned state's own reward is then 0).
     """
-    prob = _Problem(mdp, variant, ends)
+    prob = _Problem(mdp, variant, ends, failure_states)
     r = as_state_action_reward(mdp, reward)
     demos = Demonstrations.from_arrays(mdp, states, actions)
     value, grad, _ = _objective(prob, r, demos, objective)
@@ -1057,6 +1125,17 @@ class MaxEntIRL(BaseEstimator):
         terminal state keeps paying its own learned reward; module docstring). Under
         "absorbing" the features' rows of terminal states matter, and ``reward_`` is the
         per-step reward, to be paid to a learner through :func:`fold_absorbing`.
+    failure_states : None (default: every terminal state's reward is learned) or the
+        terminal states (indices or an (S,) mask) of a failure that the demonstrations
+        never choose, whose reward is not learned (needs ``ends="absorbing"``): each pays,
+        at every step after entry, the lowest reward (mean over actions) the fit gives any
+        non-terminal state. Such a state's reward is identified by the data only through
+        the probabilities of entering it that the model gives the demonstrated actions;
+        when those are a model's artefacts, a learned failure reward can make failing look
+        chosen. The pin moves with the fit, so a constant added to every reward still
+        changes no policy (a fixed value would not: the level of the other rewards
+        relative to it would be free again). The features' rows of these states are never
+        used (their parameters get no gradient), and ``reward_`` holds the pinned value.
 
     Attributes (after :meth:`fit`)
     ------------------------------
@@ -1070,7 +1149,8 @@ class MaxEntIRL(BaseEstimator):
     """
 
     def __init__(self, variant: str = "causal", objective: str = "likelihood", l2: float = 0.0,
-                 tol: float = 1e-6, max_iter: int = 500, theta0=None, ends: str = "zero"):
+                 tol: float = 1e-6, max_iter: int = 500, theta0=None, ends: str = "zero",
+                 failure_states=None):
         self.variant = variant
         self.objective = objective
         self.l2 = l2
@@ -1078,6 +1158,7 @@ class MaxEntIRL(BaseEstimator):
         self.max_iter = max_iter
         self.theta0 = theta0
         self.ends = ends
+        self.failure_states = failure_states
 
     def _check_params(self) -> float:
         """The parameters that need no data, checked before any work; returns l2 as a float."""
@@ -1095,7 +1176,7 @@ class MaxEntIRL(BaseEstimator):
     def fit(self, mdp: TabularMDP, features, states, actions) -> "MaxEntIRL":
         """Fit theta to demonstrations ``states`` (N, T+1), ``actions`` (N, T) (-1 padded)."""
         l2 = self._check_params()
-        prob = _Problem(mdp, self.variant, self.ends)
+        prob = _Problem(mdp, self.variant, self.ends, self.failure_states)
         feats = _Features(features, prob.S, prob.A)
         demos = Demonstrations.from_arrays(mdp, states, actions)
         theta0 = np.zeros(feats.d) if self.theta0 is None else np.asarray(self.theta0, dtype=np.float64)
@@ -1126,10 +1207,11 @@ class MaxEntIRL(BaseEstimator):
         value, g_r, _ = _objective(prob, feats.reward(res.x), demos, self.objective)
         emp = demos.counts(prob.S, prob.A, 1.0 if (self.objective == "likelihood" and self.variant == "causal")
                            else prob.g)
-        self.empirical_features_ = feats.pull_back(prob.unfold_grad(emp))
+        r = feats.reward(res.x)
+        self.empirical_features_ = feats.pull_back(prob.unfold_grad(emp, r))
         self.expected_features_ = self.empirical_features_ - feats.pull_back(g_r)
         self.log_likelihood_ = value
-        r = feats.reward(res.x)
+        r = prob.pinned_reward(r)  # what the model pays in a pinned failure state
         self.reward_ = r[:, 0].copy() if feats.kind == "state" else r
         self.n_iter_ = int(res.nit)
         self.n_evals_ = n_evals

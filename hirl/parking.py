@@ -506,7 +506,7 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
                           eval_episodes: int = 100, eval_seed: int = 2016, model=None,
                           keep_q: bool = True, learner: str = "tabular", n_tilings: int = 8,
                           steps: int | None = None, eval_every_steps: int | None = None,
-                          trace_decay: float = 0.0, q_init: float = 0.0) -> ParkingCondition:
+                          trace_decay: float = 0.0, q_init: float = 0.0, ends: str = "zero") -> ParkingCondition:
     """Every method of the parking chapter on one task setting, in the real simulator.
 
     Methods: "Success" (1 on parking, nothing else: the true reward, the competence
@@ -525,7 +525,10 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
     body-centre (x, y, theta) of the demonstrations and hold for every speed, so the PO
     learner is not handed the speed it must not see. ``keep_q=False`` drops the final Q
     tables / weights. ``trace_decay`` (Watkins's lambda) and ``q_init`` (initial Q) are the
-    linear learners' (:func:`hirl.linear_q.linear_q_learning`).
+    linear learners' (:func:`hirl.linear_q.linear_q_learning`). ``ends`` is how the learned
+    rewards end an episode (:func:`hirl.continuous.irl_problem`): "zero" (default),
+    "absorbing" or "worst_failure"; TSC+Endpoints takes it as
+    :func:`hirl.continuous.tsc_endpoints_problem` does.
     """
     import time
 
@@ -559,6 +562,8 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
         raise ValueError(f"svm_kernels must be among {SVM_KERNELS}, got {sorted(bad_k)}")
     if learner not in LEARNERS:
         raise ValueError(f"learner must be one of {LEARNERS}, got {learner!r}")
+    if ends not in HC.ENDS:
+        raise ValueError(f"ends must be one of {HC.ENDS}, got {ends!r}")
     if steps is not None and learner == "tabular":
         raise ValueError("a steps budget needs a linear learner ('tiles' or 'rbf')")
     trace_decay = check_real("trace_decay", trace_decay, low=0.0, high=1.0)
@@ -596,7 +601,7 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
         W = model.mdp.n_states
         if "IRL" in methods:
             t0 = time.perf_counter()
-            irl = HC.irl_problem(model, st, ac, discount, irl_horizon)
+            irl = HC.irl_problem(model, st, ac, discount, irl_horizon, ends=ends)
             fit_seconds["IRL"] = time.perf_counter() - t0
             rewards["IRL"] = (irl.info["step_reward"][:C], irl.info["success_reward"], None,
                               irl.info["failure_reward"])
@@ -615,12 +620,12 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
                               p.info["failure_reward"])
             if "TSC+Endpoints" in methods:
                 tsce = HC.tsc_endpoints_problem(model, regions, centres, setup.centre_features(),
-                                                discount=discount)
+                                                discount=discount, ends=ends)
                 rewards["TSC+Endpoints"] = paid(tsce)
                 problems["TSC+Endpoints"] = tsce
             if "HIRL" in methods:
                 t0 = time.perf_counter()
-                hirl = HC.hirl_problem(model, st, ac, regions, discount, irl_horizon)
+                hirl = HC.hirl_problem(model, st, ac, regions, discount, irl_horizon, ends=ends)
                 fit_seconds["HIRL"] = time.perf_counter() - t0
                 rewards["HIRL"] = paid(hirl)
                 problems["HIRL"] = hirl
