@@ -344,6 +344,8 @@ def _failure_mask(failure_states, terminal: np.ndarray, ends: str) -> np.ndarray
         raise ValueError("failure_states pins the reward an absorbing failure keeps paying: it needs "
                          f"ends='absorbing' (got ends={ends!r})")
     idx = np.asarray(failure_states)
+    if idx.size == 0:
+        raise ValueError("failure_states is empty: pass None to learn every terminal state's reward")
     if idx.dtype == bool:
         if idx.shape != (S,):
             raise ValueError(f"a failure_states mask must have shape ({S},), got {idx.shape}")

@@ -186,6 +186,38 @@ def test_tsc_endpoints_reward_is_minus_squared_distance_to_the_next_subgoal(setu
         C.tsc_endpoints_problem(model, R, mu[:1], F)
 
 
+def test_worst_failure_ends_pin_the_crash_to_the_worst_state_and_pay_it_to_the_learner(setup, model, demos):
+    """ends="worst_failure": success keeps its learned reward, the failure pays the lowest
+    reward of any live state forever, in every progress block, and the learner is paid
+    exactly that (the folded reward; on the step that ends an episode, gamma u)."""
+    from hirl.irl import fold_absorbing
+
+    st, ac = C.demo_cells(model, setup.domain, demos)
+    H, g, W = max(200, max(len(d.actions) for d in demos)), 0.9, model.mdp.n_states
+    irl = C.irl_problem(model, st, ac, g, H, ends="worst_failure")
+    r = irl.info["step_reward"]
+    assert irl.info["ends"] == "worst_failure"
+    assert r[model.failure_state] == r[: model.n_cells].min()
+    assert r[model.success_state] != r[model.failure_state]
+    assert irl.info["failure_reward"] == pytest.approx(g * r[: model.n_cells].min() / (1 - g), rel=1e-12)
+    np.testing.assert_allclose(irl.reward, fold_absorbing(model.mdp, r, g), rtol=0, atol=0)
+    R = np.zeros((1, model.n_cells), dtype=bool)
+    R[0, st[0, len(demos[0].actions) // 2]] = True
+    hirl = C.hirl_problem(model, st, ac, R, g, H, ends="worst_failure")
+    rh = hirl.info["step_reward"]
+    fails = np.arange(rh.size) % W == model.failure_state
+    assert np.all(rh[fails] == rh[~hirl.mdp.terminal].min())
+    assert hirl.info["failure_reward"] == pytest.approx(g * rh[fails][0] / (1 - g), rel=1e-12)
+    # TSC+Endpoints learns nothing: its absorbing failure already pays the worst cell
+    F = setup.centre_features()
+    mu = [F[3], F[10]]
+    a = C.tsc_endpoints_problem(model, R, mu, F, ends="absorbing", discount=g)
+    b = C.tsc_endpoints_problem(model, R, mu, F, ends="worst_failure", discount=g)
+    np.testing.assert_array_equal(a.reward, b.reward)
+    with pytest.raises(ValueError, match="ends must be one of"):
+        C.irl_problem(model, st, ac, g, H, ends="worst")
+
+
 def test_svm_learns_the_demonstrator(setup, demos):
     prob = C.svm_problem(demos, features, "linear", C=1.0, random_state=0)
     S = np.random.default_rng(0).uniform(-2, 2, size=(200, 4))

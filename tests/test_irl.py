@@ -53,6 +53,28 @@ def test_gradient_matches_finite_differences(horizon, discount, variant, objecti
     np.testing.assert_allclose(g, fd, rtol=1e-6, atol=1e-7)
 
 
+@pytest.mark.parametrize("horizon, discount, objective",
+                         [(6, 0.9, "likelihood"), (6, 0.9, "feature_matching"), (None, 0.8, "likelihood")])
+def test_gradient_with_a_pinned_failure_matches_finite_differences(horizon, discount, objective):
+    """State 4 is a failure whose reward is pinned to the worst live state's: the chain
+    rule must carry its entry value's gradient to that state (unique here, so the
+    likelihood is differentiable at theta)."""
+    mdp, rng = random_mdp(S=5, A=3, horizon=horizon, discount=discount, terminal=(3, 4), seed=1)
+    st, ac, _ = sample_trajectories(mdp, soft_policy(mdp, rng.normal(size=(5, 3))), 9, rng=2,
+                                    horizon=horizon or 7)
+    F = rng.normal(size=(5, 3, 4))
+    theta = rng.normal(size=4)
+    m = (F @ theta).mean(axis=1)[:3]
+    assert np.sort(m)[1] - np.sort(m)[0] > 1e-3  # one worst live state: no kink at theta
+    kw = dict(variant="causal", objective=objective, ends="absorbing", failure_states=[4])
+    fd, g = gradient_check(mdp, F, st, ac, theta, **kw)
+    np.testing.assert_allclose(g, fd, rtol=1e-6, atol=1e-7)
+    # and the pin is used: the same fit with state 4's reward learned is another likelihood
+    r = F @ theta
+    assert abs(log_likelihood(mdp, r, st, ac, **kw)
+               - log_likelihood(mdp, r, st, ac, variant="causal", objective=objective, ends="absorbing")) > 1e-6
+
+
 def test_deterministic_dynamics_equal_brute_force_enumeration():
     """P(d | s0) ~ exp R(d): every variant's marginals and likelihoods equal enumeration."""
     mdp = deterministic_mdp()
@@ -182,6 +204,70 @@ def test_shifting_a_learned_reward_changes_the_planned_success_only_with_ends_wo
     assert new[0]["success"] > 0.5  # and the invariant optimum does the task
     old = [o["success"] for o in planned("zero")]
     assert max(old) - min(old) > 0.1
+
+
+def test_a_pinned_failure_is_not_learned_and_keeps_the_shift_symmetry():
+    """failure_states: the failure pays the worst live state's reward whatever its own
+    reward or features say; adding a constant to every reward still changes no
+    likelihood (the pin moves with it), and the fit leaves the failure's parameter at 0."""
+    mdp, succ, fail, st, ac = _cliff_demos()
+    inf = mdp.with_horizon(None, 0.9)
+    kw = dict(ends="absorbing", failure_states=[fail])
+    r = np.random.default_rng(3).normal(size=mdp.n_states)
+    ll = log_likelihood(inf, r, st, ac, **kw)
+    r2 = r.copy()
+    r2[fail] += 5.0  # its own reward is never used
+    assert log_likelihood(inf, r2, st, ac, **kw) == pytest.approx(ll, abs=1e-12)
+    for c in (-2.0, 1.5):
+        assert log_likelihood(inf, r + c, st, ac, **kw) == pytest.approx(ll, abs=1e-9)
+    est = MaxEntIRL(l2=0.1, **kw).fit(mdp, one_hot_states(mdp.n_states), st, ac)
+    assert est.theta_[fail] == 0.0
+    live = ~mdp.terminal
+    assert est.reward_[fail] == est.reward_[live].min()
+
+
+def test_the_optimum_of_a_pinned_failure_fit_does_what_the_true_reward_does():
+    """The cliff corridor with risky steps: in cells 1-4 walking right risks a fall (0.3),
+    walking left does not, "jump" falls at once, and the expert walks right to the goal;
+    only demonstrations that reached it are kept, as the parking demonstrator's. Pinned
+    to the worst live state's reward, the fall is never worth a jump (a pin to the best
+    state's would make jumping at once optimal): the fitted reward's optimum has the
+    outcomes of the success reward's own optimum."""
+    mdp, succ, fail = cliff_corridor(n_cells=6, slip=0.0)
+    P = mdp.dense().copy()
+    for c in range(1, 5):
+        P[c, 1] = 0.0
+        P[c, 1, c + 1], P[c, 1, fail] = 0.7, 0.3
+    risky = TabularMDP.create(P, mdp.initial, horizon=30, discount=0.9, terminal=mdp.terminal)
+    st, ac, _ = sample_trajectories(risky, np.tile([0.1, 0.85, 0.05], (mdp.n_states, 1)), 400, rng=0)
+    keep = np.any(st == succ, axis=1)
+    st, ac = st[keep], ac[keep]
+    pinned = MaxEntIRL(l2=0.1, ends="absorbing", failure_states=[fail]).fit(
+        risky, one_hot_states(mdp.n_states), st, ac)
+    plan = dict(discount=0.9, horizon=30, ends="absorbing")
+    true = planned_outcomes(risky, np.eye(mdp.n_states)[succ] * 0.1, [succ], **plan)
+    out = planned_outcomes(risky, pinned.reward_, [succ], **plan)
+    assert out["success"] == pytest.approx(true["success"], abs=1e-12)
+    assert out["failure"] == pytest.approx(true["failure"], abs=1e-12)
+    best = pinned.reward_.copy()
+    best[fail] = best[~mdp.terminal].max()
+    assert planned_outcomes(risky, best, [succ], **plan)["failure"] == pytest.approx(1.0)
+    assert pinned.reward_[fail] < pinned.reward_[succ]
+
+
+def test_failure_states_are_checked():
+    mdp, succ, fail, st, ac = _cliff_demos()
+    F = one_hot_states(mdp.n_states)
+    with pytest.raises(ValueError, match="needs ends='absorbing'"):
+        MaxEntIRL(failure_states=[fail]).fit(mdp, F, st, ac)
+    with pytest.raises(ValueError, match="must be terminal states"):
+        MaxEntIRL(ends="absorbing", failure_states=[0]).fit(mdp, F, st, ac)
+    with pytest.raises(ValueError, match="must lie in"):
+        MaxEntIRL(ends="absorbing", failure_states=[mdp.n_states]).fit(mdp, F, st, ac)
+    with pytest.raises(ValueError, match="is empty"):
+        log_likelihood(mdp, np.zeros(mdp.n_states), st, ac, ends="absorbing", failure_states=[])
+    with pytest.raises(ValueError, match="mask must have shape"):
+        log_likelihood(mdp, np.zeros(mdp.n_states), st, ac, ends="absorbing", failure_states=np.ones(3, bool))
 
 
 def test_planned_outcomes_of_the_true_reward_by_hand():

@@ -410,6 +410,34 @@ def test_condition_runner_names_bad_arguments():
         run_parking_condition(learner="tiles", q_init=float("nan"))
     with pytest.raises(ValueError, match="linear learners"):
         run_parking_condition(learner="tabular", trace_decay=0.9)
+    with pytest.raises(ValueError, match="ends must be one of"):
+        run_parking_condition(ends="pinned")
+
+
+def test_condition_runner_hands_its_ends_to_the_learned_rewards_and_their_learners(monkeypatch):
+    """``ends`` reaches the IRL fit, and the learner is paid the outcomes as the fitted
+    problem values them (the fit itself is replaced by a recorder: the fits with these
+    ends are tested in test_continuous.py, and a parking fit takes minutes)."""
+    from hirl import continuous as HC
+    from hirl.parking import parking_discretizer, run_parking_condition
+
+    grid = dict(x_width=0.3, heading_bins_in_tolerance=1, speed_levels=2, y_top=-0.4)
+    C = parking_discretizer(**grid).n_cells
+    seen = {}
+
+    def recorder(model, states, actions, discount, horizon, *, ends="zero", base_features=None):
+        seen["ends"], seen["discount"], seen["horizon"] = ends, discount, horizon
+        r = np.arange(model.mdp.n_states, dtype=np.float64)
+        return HC.ContinuousProblem("IRL", model.mdp, None, None,
+                                    info={"step_reward": r, "success_reward": 7.5, "failure_reward": -3.25})
+
+    monkeypatch.setattr(HC, "irl_problem", recorder)
+    c = run_parking_condition(methods=("IRL",), observations=(), svm_kernels=(), grid=grid, irl_horizon=80,
+                              discount=0.9, ends="worst_failure", samples_per_cell=1)
+    assert seen == {"ends": "worst_failure", "discount": 0.9, "horizon": 80}
+    r, succ, adv, fail = c.rewards["IRL"]
+    np.testing.assert_array_equal(r, np.arange(C))
+    assert (succ, adv, fail) == (7.5, None, -3.25)
 
 
 def test_condition_runner_is_the_learner_it_wraps():
