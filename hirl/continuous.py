@@ -378,7 +378,11 @@ def irl_problem(model: EstimatedModel, states, actions, discount: float, horizon
     "zero" because on parking (demonstration seed 0) "absorbing" planned no better:
     the failure's learned reward came out positive (demonstrated actions that the
     estimated model says may crash make crashing look chosen), and every learned
-    reward's optimum crashed.
+    reward's optimum crashed. On development demonstration seeds 1-5
+    (``benchmarks/parking_reward_dev.py``) the learned failure came out negative on
+    every seed, "absorbing" planned best of the three end models and "worst_failure"
+    mostly hovered (its success is worth less than driving on among the high-reward
+    cells once crashing is no way out).
     """
     if ends not in ENDS:
         raise ValueError(f"ends must be one of {ENDS}, got {ends!r}")
