@@ -1,0 +1,214 @@
+"""hirl.book.acrobot: the acrobot chapter's tables and verdicts, on small written-out cases.
+
+The chapter's expensive steps (model estimates, IRL fits, learning in the simulator) are
+replaced by written-out curves and experiment records, so each test asserts what the
+chapter reads off the returned data against an independent computation: the curves on
+the step grid by a loop over the checks, Max/AUC by direct reductions, the verdicts'
+inputs by the rule functions of hirl.claims called by hand.
+"""
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from hirl import continuous as HC
+from hirl.book import acrobot as P
+from hirl.claims import fewer_demonstrations, highest_auc
+from hirl.stats import format_ci, mean_ci
+
+LEARNED = ["RL", "RL (success)", "IRL", "TSC+Endpoints", "HIRL"]
+METHODS = LEARNED + ["SVM (linear)", "SVM (RBF)"]
+
+
+# --- the step grid -------------------------------------------------------------------------------------
+
+def test_step_grid_indexes_the_fixed_budget_and_refuses_one_off_the_grid():
+    g = P.step_grid(5_000, 150_000, 100_000)
+    assert g.steps[0] == 5_000 and g.steps[-1] == 150_000 and g.steps.size == 30
+    assert g.steps[g.k_fixed] == 100_000
+    for fixed in (102_000, 155_000):
+        with pytest.raises(ValueError, match="fixed_steps"):
+            P.step_grid(5_000, 150_000, fixed)
+
+
+def brute_force_on_grid(curve, steps, grid):
+    """The last check taken within each budget, 0 before the first check."""
+    out = []
+    for b in grid:
+        within = [y for y, s in zip(curve, steps) if s <= b]
+        out.append(within[-1] if within else 0.0)
+    return out
+
+
+def test_step_curves_read_the_last_check_within_each_budget_and_zero_before_the_first():
+    curves = np.array([[0.1, 0.5, 0.9], [0.3, 0.2, 0.4]])
+    steps = np.array([[700, 1200, 2600], [400, 1000, 1000]])
+    grid = np.array([500, 1000, 1500, 3000])
+    got = P.step_curves(curves, steps, grid)
+    for c, s, row in zip(curves, steps, got):
+        assert row.tolist() == brute_force_on_grid(c, s, grid)
+    assert got[0, 0] == 0.0 and got[1, 1] == 0.4   # two checks at 1000 steps: the later one counts
+
+
+def fake_run(min_last_step=3000):
+    grid = P.step_grid(500, 2000, 1000)
+    rng = np.random.default_rng(0)
+    curves = {m: rng.uniform(size=(4, 5)) for m in LEARNED}
+    steps = {m: np.cumsum(np.full((4, 5), min_last_step // 5), axis=1) for m in LEARNED}
+    final = {m: rng.uniform(size=4) for m in METHODS if m.startswith("SVM")}
+    return grid, SimpleNamespace(curves=curves, steps=steps, final=final)
+
+
+def test_on_step_curves_repeat_a_cloned_policy_and_refuse_a_run_short_of_the_budget():
+    grid, res = fake_run()
+    on = P.on_step_curves(res, METHODS, grid, step_budget=2000)
+    assert list(on) == METHODS
+    for m in LEARNED:
+        for i in range(4):
+            assert on[m][i].tolist() == brute_force_on_grid(res.curves[m][i], res.steps[m][i], grid.steps)
+    for m in ("SVM (linear)", "SVM (RBF)"):
+        assert on[m].shape == (4, grid.steps.size) and np.all(on[m] == res.final[m][:, None])
+    _, short = fake_run(min_last_step=1500)
+    with pytest.raises(ValueError, match="before the budget"):
+        P.on_step_curves(short, METHODS, grid, step_budget=2000)
+
+
+def test_curve_rows_are_the_mean_interval_at_each_budget():
+    grid = P.step_grid(500, 2000, 1000)
+    curves = np.random.default_rng(1).uniform(size=(6, 4))
+    rows = P.curve_rows(grid, curves)
+    assert [r[0] for r in rows] == [500, 1000, 1500, 2000]
+    for k, r in enumerate(rows):
+        c = mean_ci(curves[:, k])
+        assert r[1:] == [float(c.mean), float(c.low), float(c.high)]
+
+
+# --- the tables on a written-out experiment ----------------------------------------------------------------
+
+def experiment(hirl_final=0.5, n=6):
+    rng = np.random.default_rng(2)
+    grid = P.step_grid(500, 2000, 1000)
+    on_steps = {m: np.clip(rng.uniform(size=(n, grid.steps.size)) * (hirl_final * 2 if m == "HIRL" else 1), 0, 1)
+                for m in METHODS}
+    planned = {m: np.linspace(0.3, 0.9, n) for m in LEARNED}
+    ret = {"learned_return": [1.0, 5.0, 2.0, 7.0, 0.5, 3.0], "planned_return": [2.0, 4.0, 2.0, 6.0, 1.0, 1.0],
+           "learned_at_start": [0.5] * n, "planned_at_start": [0.1] * n}
+    info = {m: [{"returns": {k: v[i] for k, v in ret.items()}} for i in range(n)] for m in METHODS}
+    res = SimpleNamespace(planned=planned, info=info, seeds=np.arange(100, 100 + n), demos=[])
+    return grid, on_steps, res, ret
+
+
+def test_table1_is_max_and_auc_on_the_step_grid_beside_the_papers_row():
+    grid, on_steps, res, _ = experiment()
+    t = P.table1(res, on_steps, grid, METHODS)
+    assert [r[0] for r in t["rows"]] == P.TABLE1_METHODS
+    for r in t["rows"]:
+        c = on_steps[r[0]]
+        assert r[1] == format_ci(mean_ci(c.max(axis=1))) and r[2] == format_ci(mean_ci(c.sum(axis=1)), 2)
+        assert tuple(r[3:]) == P.PAPER_TABLE1.get(r[0], ("", ""))
+    assert t["values"]["n_grid"] == 4 and t["values"]["max_RLsuccess"] == t["rows"][-1][1]
+    assert np.all(t["result"].eval_episodes == grid.steps) and t["result"].methods == METHODS
+
+
+def test_planned_and_returns_tables_count_replications_as_stated():
+    grid, on_steps, res, ret = experiment()
+    p = P.planned_table(res, LEARNED)
+    assert [r[2] for r in p["rows"]] == [int(np.sum(np.linspace(0.3, 0.9, 6) >= 0.6))] * 5
+    assert p["values"]["plan_n_TSC_Endpoints"] == p["rows"][3][2]
+    diag = ["RL", "IRL", "TSC+Endpoints", "HIRL"]
+    r = P.reward_returns_table(res, on_steps, diag, step_budget=2000)
+    learned_more = sum(a > b for a, b in zip(ret["learned_return"], ret["planned_return"]))
+    assert [row[5] for row in r["rows"]] == [learned_more] * 4 == [3] * 4
+    assert r["values"]["ret_n_TSC_Endpoints"] == 3
+    assert r["values"]["ret_l_HIRL"] == format_ci(mean_ci(np.array(ret["learned_return"])), 1)
+    assert r["rows"][0][2] == format_ci(mean_ci(on_steps["RL"][:, -1]))
+    assert r["cols"][2] == "learned success at 2,000 steps"
+
+
+def test_demonstration_rows_are_ordered_by_count_then_method():
+    fixed = {25: {m: np.full(3, 0.25) for m in P.METHODS_B}, 5: {m: np.array([0.1, 0.2, 0.3]) for m in P.METHODS_B}}
+    d = P.demonstration_rows(fixed)
+    assert [(r[0], r[1]) for r in d["rows"]] == [(n, m) for n in (5, 25) for m in P.METHODS_B]
+    assert d["rows"][0][2] == pytest.approx(0.2)
+    assert d["values"]["b_summary"].startswith("5 demonstrations: HIRL ")
+
+
+# --- the verdicts' inputs -------------------------------------------------------------------------------------
+
+def test_c16_compares_hirl_with_the_better_svm_at_each_count():
+    fixed = {5: {"HIRL": np.array([0.6, 0.7, 0.8]), "SVM (linear)": np.array([0.1, 0.2, 0.1]),
+                 "SVM (RBF)": np.array([0.3, 0.3, 0.4])},
+             25: {"HIRL": np.array([0.9, 0.8, 0.9]), "SVM (linear)": np.array([0.9, 1.0, 0.9]),
+                  "SVM (RBF)": np.array([0.5, 0.6, 0.5])}}
+    ev = P.c16_evidence(fixed, n_demos=5, fixed_steps=1000, step_budget=2000, competent=True, competence_level=0.9)
+    parts, text = fewer_demonstrations({n: fixed[n]["HIRL"] for n in (5, 25)},
+                                       {5: fixed[5]["SVM (RBF)"], 25: fixed[25]["SVM (linear)"]}, n_ref=5, level=0.5)
+    assert ev["parts"] == parts and ev["measured"] == text
+    assert list(ev["preconditions"].values()) == [True, True]
+    low = {n: {m: v * 0.05 for m, v in f.items()} for n, f in fixed.items()}
+    assert list(P.c16_evidence(low, n_demos=5, fixed_steps=1000, step_budget=2000, competent=False,
+                               competence_level=0.9)["preconditions"].values()) == [False, False]
+
+
+def test_c14_needs_hirls_reward_learned():
+    grid, on_steps, res, _ = experiment()
+    table = P.table1(res, on_steps, grid, METHODS)
+    ev = P.c14_evidence(table, on_steps, step_budget=2000, competent=True, competence_level=0.9)
+    direct = highest_auc({m: on_steps[m].sum(axis=1) for m in ["HIRL", "RL", "IRL", "TSC+Endpoints"]},
+                         preconditions={"a": True, "b": True})
+    assert ev["parts"] == direct["parts"]
+    assert list(ev["preconditions"].values()) == [True, True]
+    grid, on_steps, res, _ = experiment(hirl_final=0.01)
+    ev = P.c14_evidence(P.table1(res, on_steps, grid, METHODS), on_steps, step_budget=2000, competent=True,
+                        competence_level=0.9)
+    assert list(ev["preconditions"].values()) == [True, False]
+
+
+# --- the chapter's set-up -------------------------------------------------------------------------------------
+
+PARAMS = dict(n_seeds=10, first_seed=100, dev_seeds=list(range(10)), fourier_dev_seeds=[0, 1, 2], fourier_order=3,
+              fourier_lambda=0.9, return_episodes=10, n_demos=5, episodes=700, eval_every=30, eval_episodes=50,
+              step_budget=150_000, fixed_steps=100_000, grid_every=5_000, discount=0.99, epsilon=0.2,
+              learning_rate=0.1, noise=1.0, max_steps=1000, demo_epsilon=0.3, irl_horizon=200, samples_per_cell=64,
+              planned_success_min=0.95, competence_level=0.9, tile_bins=(6, 6, 6, 6), n_tilings=8,
+              demo_counts=[5, 25], svm_c_grid={"linear": (0.01, 0.1, 1.0, 10.0), "rbf": (0.01, 100.0)})
+
+
+def test_parameter_values_format_the_parameters_as_the_prose_quotes_them():
+    v = P.parameter_values(PARAMS)
+    assert v["seed_range"] == "100-109" and v["dev_range"] == "0-9" and v["fourier_dev_range"] == "0-2"
+    assert v["step_budget"] == "150,000" and v["grid_every"] == "5,000" and v["planned_min"] == 0.95
+    assert v["tile_bins"] == "(6, 6, 6, 6)" and v["demo_counts"] == "5, 25"
+    assert v["c_linear"] == "0.01, 0.1, 1, 10" and v["c_rbf"] == "0.01, 100"
+    with pytest.raises(KeyError):
+        P.parameter_values({k: x for k, x in PARAMS.items() if k != "n_tilings"})
+
+
+def test_model_grid_uses_the_rules_choice_and_refuses_when_none_qualifies(monkeypatch):
+    calls = []
+
+    def rule(make_setup, candidate_bins, dev_seeds, **kw):
+        calls.append(kw)
+        return (4, 4, 4, 4), [["(4, 4, 4, 4)", 256, 0.97, 0.9]], kw["min_success"] <= 0.97
+
+    monkeypatch.setattr(HC, "coarsest_planning_grid", rule)
+    g = P.model_grid([(4, 4, 4, 4)], [0], samples_per_cell=64, discount=0.99, min_success=0.95, irl_horizon=200,
+                     demo_epsilon=0.3)
+    assert calls[0]["eval_episodes"] == 100 and "stop_at_first" not in calls[0]   # every candidate is run
+    n = g["setup"].discretizer.n_cells
+    assert n == 256 and g["values"] == {"bins": "(4, 4, 4, 4)", "n_cells": 256, "model_steps": 256 * 3 * 64}
+    with pytest.raises(ValueError, match="no candidate grid"):
+        P.model_grid([(4, 4, 4, 4)], [0], samples_per_cell=64, discount=0.99, min_success=0.99, irl_horizon=200,
+                     demo_epsilon=0.3)
+
+
+def test_candidates_are_tiles_the_tabular_ablation_and_fourier_on_its_own_replications():
+    c = P.learner_candidates((4, 4, 4, 4), 2, 1, 0.9, [0, 1, 2, 3], [0, 1])
+    assert list(c)[:2] == [P.TILES, P.TABULAR] and list(c)[2] == "Fourier order 1, lambda 0.9"
+    n_tab, n_tiles = c[P.TABULAR][0].n_features, c[P.TILES][0].n_features
+    assert n_tab == 4 ** 4 and n_tiles % 2 == 0 and n_tiles >= 2 * n_tab   # 2 tilings of (at least) the tabular grid
+    assert [lam for _, lam, _ in c.values()] == [0.0, 0.0, 0.9] and c[list(c)[2]][2] == [0, 1]
+    learner = P.make_learner(c, P.TABULAR, episodes=7, eval_every=3, eval_episodes=2, epsilon=0.2,
+                             learning_rate=0.1, discount=0.99)
+    assert (learner.name, learner.trace_decay, learner.episodes) == (P.TABULAR, 0.0, 7)
