@@ -30,7 +30,8 @@ from ..figures import plot_mean_ci
 from ..linear_q import CellFeatures, FourierFeatures, LinearRolloutEvaluator, TileFeatures
 from ..stats import format_ci, mean_ci
 from ..streams import sub_seed
-from .pinball import claim_values, interval
+# shared with the pinball chapter (the same glue names, verdict texts and pipeline records)
+from .pinball import claim_values, interval, key, paper_rows
 
 __all__ = ["GRID_HEADER", "CURVE_HEADER", "PLANNED_HEADER", "TABLE1_HEADER", "DEMOS_HEADER", "PAPER_TABLE1",
            "TABLE1_METHODS", "METHODS_B", "TILES", "TABULAR", "StepGrid", "key", "parameter_values", "model_grid",
@@ -53,12 +54,6 @@ TABLE1_METHODS = ["RL", "IRL", "TSC+Endpoints", "HIRL", "RL (success)"]
 METHODS_B = ["HIRL", "SVM (linear)", "SVM (RBF)"]
 #: the candidate learners' names: the declared one and the ablation
 TILES, TABULAR = "tile coding", "tabular (one-hot cells)"
-
-
-def key(method: str) -> str:
-    """The glue names' form of a method: ``"TSC+Endpoints"`` -> ``"TSC_Endpoints"``,
-    ``"RL (success)"`` -> ``"RLsuccess"``."""
-    return method.replace("+", "_").replace(" ", "").replace("(", "").replace(")", "")
 
 
 def parameter_values(p: dict) -> dict:
@@ -361,13 +356,7 @@ def table1(res, on_steps: dict, grid: StepGrid, methods) -> dict:
     ``max_<method>``, ``auc_<method>`` and the number of step budgets ``n_grid``."""
     result = ExperimentResult("Acrobot", {m: on_steps[m] for m in methods}, grid.steps, res.seeds, 1.0,
                               {m: res.info[m] for m in methods}, res.demos)
-    met = result.metrics()
-    rows = [[m, format_ci(met[m]["max"]), format_ci(met[m]["auc"], 2), *PAPER_TABLE1.get(m, ("", ""))]
-            for m in TABLE1_METHODS]
-    values = {}
-    for m in TABLE1_METHODS:
-        values[f"max_{key(m)}"] = format_ci(met[m]["max"])
-        values[f"auc_{key(m)}"] = format_ci(met[m]["auc"], 2)
+    rows, values = paper_rows(result.metrics(), TABLE1_METHODS, PAPER_TABLE1)
     values["n_grid"] = int(grid.steps.size)
     return {"result": result, "rows": rows, "frame": pd.DataFrame(rows, columns=TABLE1_HEADER), "values": values}
 

@@ -32,7 +32,7 @@ from ..streams import sub_seed
 
 __all__ = ["GRID_HEADER", "SEGMENTATION_HEADER", "PLANNED_HEADER", "TABLE2_HEADER", "PAPER_TABLE2", "IN_SIM_BUDGET",
            "key", "model_grid", "segmentation_table", "plot_collisions", "simulator_rate", "learner_dev_table",
-           "planned_by_method", "competence", "plot_competence", "planned_table", "table2", "plot_curves",
+           "planned_by_method", "competence", "plot_competence", "planned_table", "paper_rows", "table2", "plot_curves",
            "c13_evidence", "claim_values", "interval", "pipeline_record"]
 
 GRID_HEADER = ["bins", "cells", "planned success (mean)", "planned success (worst)"]
@@ -248,18 +248,25 @@ def planned_table(planned: dict, methods) -> dict:
     return {"rows": rows, "frame": frame, "values": values}
 
 
+def paper_rows(met: dict, methods, paper: dict) -> tuple[list, dict]:
+    """A paper table's rows of ``methods`` (:data:`TABLE2_HEADER`): Max and AUC (mean [95% CI]
+    of ``met``, :meth:`hirl.experiments.ExperimentResult.metrics`) beside the paper's values
+    (``paper``: method -> (Max, AUC); blank where the paper has no such method), and the
+    glue values ``max_<method>`` and ``auc_<method>``."""
+    rows = [[m, format_ci(met[m]["max"]), format_ci(met[m]["auc"], 2), *paper.get(m, ("", ""))] for m in methods]
+    values = {}
+    for m in methods:
+        values[f"max_{key(m)}"] = format_ci(met[m]["max"])
+        values[f"auc_{key(m)}"] = format_ci(met[m]["auc"], 2)
+    return rows, values
+
+
 def table2(res, methods) -> dict:
     """Table 2, Pinball row (:data:`TABLE2_HEADER`): Max and AUC over the replications
     beside the paper's (:data:`PAPER_TABLE2`; blank for a method the paper does not have);
     ``values`` ``max_<method>``, ``auc_<method>``, the number of evaluations ``n_checks``
     and HIRL's number of regions ``hirl_k``."""
-    met = res.metrics()
-    rows = [[m, format_ci(met[m]["max"]), format_ci(met[m]["auc"], 2), *PAPER_TABLE2.get(m, ("", ""))]
-            for m in methods]
-    values = {}
-    for m in methods:
-        values[f"max_{key(m)}"] = format_ci(met[m]["max"])
-        values[f"auc_{key(m)}"] = format_ci(met[m]["auc"], 2)
+    rows, values = paper_rows(res.metrics(), methods, PAPER_TABLE2)
     values["n_checks"] = len(res.eval_episodes)
     ks = np.array([i["k"] for i in res.info["HIRL"]])
     values["hirl_k"] = format_ci(mean_ci(ks), 1)
