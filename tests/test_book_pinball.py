@@ -212,3 +212,24 @@ def test_key_and_interval():
     i = P.interval([1.0, 2.0, 3.0])
     c = mean_ci(np.array([1.0, 2.0, 3.0]))
     assert i == {"mean": 2.0, "ci": [float(c.low), float(c.high)]} and i["ci"][0] < 2.0 < i["ci"][1]
+
+
+def test_the_table_figure_marks_each_transition_by_whether_it_falls_at_a_collision(fake_tsc):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import to_rgba
+
+    seg = P.segmentation_table(FakeSetup(), [7], n_demos=2, tolerance=1)
+    fig, ax = plt.subplots()
+    P.plot_collisions(ax, SimpleNamespace(domain=SimpleNamespace(config=None)), seg)   # None: the default table
+    circles = [ln for ln in ax.lines if ln.get_marker() == "o" and len(ln.get_xdata()) == 1]
+    colours = [to_rgba(ln.get_color()) for ln in circles]
+    hit, _ = brute_force(7, 1)
+    assert len(circles) == len(CASES[7]["transitions"])
+    assert colours.count(to_rgba("tab:green")) == int(hit.sum())
+    assert colours.count(to_rgba("tab:orange")) == int((~hit).sum())
+    crosses = [ln for ln in ax.lines if ln.get_marker() == "x" and len(ln.get_xdata())]
+    assert sum(len(ln.get_xdata()) for ln in crosses) == 2        # the first demonstration's two collisions
+    plt.close(fig)

@@ -143,9 +143,10 @@ def segmentation_table(setup, seeds, n_demos: int, tolerance: int) -> dict:
 def plot_collisions(ax, setup, segmentation: dict) -> None:
     """The table with the first replication's demonstrations, their collisions (crosses)
     and TSC's transitions (circles: green within the tolerance of a collision, orange elsewhere)."""
+    import matplotlib.pyplot as plt  # the data functions need no plotting library
     demos, tsc, hit0 = segmentation["demos"], segmentation["tsc"], segmentation["hit0"]
     draw_table(ax, setup.domain.config)
-    colors = _cycle(len(demos))
+    colors = plt.cm.tab10(np.arange(len(demos)) % 10)
     for i, d in enumerate(demos):
         ax.plot(d.states[:, 0], d.states[:, 1], lw=1, color=colors[i], zorder=4)
         c = d.collision_times
@@ -157,11 +158,6 @@ def plot_collisions(ax, setup, segmentation: dict) -> None:
     ax.plot([], [], "o", mfc="none", color="tab:green", label="transition at a collision")
     ax.plot([], [], "o", mfc="none", color="tab:orange", label="transition elsewhere")
     ax.legend(fontsize=7, loc="lower left")
-
-
-def _cycle(n: int):
-    import matplotlib.pyplot as plt  # the data functions above need no plotting library
-    return plt.cm.tab10(np.arange(n) % 10)
 
 
 # --- the simulator's speed, and the learner's budget ----------------------------------------
