@@ -722,7 +722,8 @@ class RewardInputs:
     (and of the absorbing ends); regions (k, C), centres : the learned sub-goal regions
     and their TSC centres (:func:`learned_regions`), needed by :data:`SEGMENTED_METHODS`
     only; distance : states -> distance to the goal, the ``RL`` baseline's
-    (:func:`distance_problem`; None: ``RL`` is the success reward).
+    (:func:`distance_problem`; None: ``RL`` is the success reward); ends : how the
+    learned rewards (IRL, TSC+Endpoints, HIRL, Oracle) end an episode (:func:`irl_problem`).
     """
 
     setup: ContinuousSetup
@@ -734,6 +735,7 @@ class RewardInputs:
     regions: Any = None
     centres: Any = None
     distance: Callable | None = None
+    ends: str = "zero"
 
 
 def _success(x: RewardInputs, method: str = "RL (success)") -> ContinuousProblem:
@@ -746,7 +748,7 @@ def _oracle(x: RewardInputs) -> ContinuousProblem:
     if x.setup.known_regions is None:
         raise ValueError(f"{x.setup.name} has no known segmentation for the Oracle")
     return hirl_problem(x.model, x.states, x.actions, x.setup.known_regions(x.setup.centre_states()), x.discount,
-                        x.horizon, name="Oracle")
+                        x.horizon, name="Oracle", ends=x.ends)
 
 
 #: method -> its reward on the model (:class:`ContinuousProblem`) from :class:`RewardInputs`:
@@ -754,12 +756,12 @@ def _oracle(x: RewardInputs) -> ContinuousProblem:
 REWARD_METHODS = {
     "RL": lambda x: _success(x, "RL") if x.distance is None else distance_problem(x.model, x.setup, x.distance),
     "RL (success)": _success,
-    "IRL": lambda x: irl_problem(x.model, x.states, x.actions, x.discount, x.horizon),
+    "IRL": lambda x: irl_problem(x.model, x.states, x.actions, x.discount, x.horizon, ends=x.ends),
     "TSC+Endpoints": lambda x: tsc_endpoints_problem(x.model, x.regions, x.centres, x.setup.centre_features(),
-                                                     discount=x.discount),
-    "HIRL": lambda x: hirl_problem(x.model, x.states, x.actions, x.regions, x.discount, x.horizon),
+                                                     discount=x.discount, ends=x.ends),
+    "HIRL": lambda x: hirl_problem(x.model, x.states, x.actions, x.regions, x.discount, x.horizon, ends=x.ends),
     "HIRL [f; v]": lambda x: hirl_problem(x.model, x.states, x.actions, x.regions, x.discount, x.horizon,
-                                          features="progress"),
+                                          features="progress", ends=x.ends),
     "Oracle": _oracle,
 }
 #: the methods that need the learned segmentation (``regions`` and ``centres``)

@@ -603,13 +603,7 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
         demos = demonstrate(n_demos, seed=demo_seed, gap=gap, noise=noise)
         st, ac = HC.demo_cells(model, sim, demos)
         W = model.mdp.n_states
-        if "IRL" in methods:
-            t0 = time.perf_counter()
-            irl = HC.irl_problem(model, st, ac, discount, irl_horizon, ends=ends)
-            fit_seconds["IRL"] = time.perf_counter() - t0
-            rewards["IRL"] = (irl.info["step_reward"][:C], irl.info["success_reward"], None,
-                              irl.info["failure_reward"])
-            problems["IRL"] = irl
+        adv = None
         if "TSC+Endpoints" in methods or "HIRL" in methods:
             tsc, R_full, centres = HC.learned_regions(setup, demos, random_state=demo_seed)
             # the same regions for every speed: membership of the (x, y, theta) sub-cell
@@ -618,21 +612,20 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
                 R_po[i, po_map[R_full[i]]] = True
             regions = R_po[:, po_map]
             adv = region_advance(regions)                 # (k + 1, C)
-            P = adv.shape[0]
-            table = lambda r: np.stack([r[j * W: j * W + C] for j in range(P)])  # noqa: E731
-            paid = lambda p: (table(p.info["step_reward"]), p.info["success_reward"], adv,  # noqa: E731
-                              p.info["failure_reward"])
-            if "TSC+Endpoints" in methods:
-                tsce = HC.tsc_endpoints_problem(model, regions, centres, setup.centre_features(),
-                                                discount=discount, ends=ends)
-                rewards["TSC+Endpoints"] = paid(tsce)
-                problems["TSC+Endpoints"] = tsce
-            if "HIRL" in methods:
-                t0 = time.perf_counter()
-                hirl = HC.hirl_problem(model, st, ac, regions, discount, irl_horizon, ends=ends)
-                fit_seconds["HIRL"] = time.perf_counter() - t0
-                rewards["HIRL"] = paid(hirl)
-                problems["HIRL"] = hirl
+        inputs = HC.RewardInputs(setup, model, st, ac, discount, irl_horizon,
+                                 regions, None if regions is None else centres, None, ends)
+        for m in ("IRL", "TSC+Endpoints", "HIRL"):
+            if m not in methods:
+                continue
+            t0 = time.perf_counter()
+            p = HC.build_reward(m, inputs)
+            if m != "TSC+Endpoints":
+                fit_seconds[m] = time.perf_counter() - t0
+            r = p.info["step_reward"]
+            # what a learner on the cells is paid: per progress value for the augmented rewards
+            step = r[:C] if m == "IRL" else np.stack([r[j * W: j * W + C] for j in range(adv.shape[0])])
+            rewards[m] = (step, p.info["success_reward"], None if m == "IRL" else adv, p.info["failure_reward"])
+            problems[m] = p
     rewards = {m: rewards[m] for m in methods}
     dom = parking_domain(sim)
     runs, features = {}, {}
