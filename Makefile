@@ -42,8 +42,12 @@ html: $(STAMP)
 	$(RENDER)
 	@echo "The book is at file://$(CURDIR)/_build/html/index.html"
 
+# The tests keep their own numba cache: the learners are compiled for each domain's step
+# function they are handed, and a cache index that names the tests' own step functions,
+# shared with the chapters' processes, can fail when saved beside them ("underlying
+# object has vanished", numba issues 2956 and 9348; seen when tests and a chapter ran at once).
 test: $(STAMP)
-	$(PY) -m pytest
+	NUMBA_CACHE_DIR=$(CURDIR)/_build/numba-cache-tests $(PY) -m pytest
 
 # One chapter, then the pages that combine every chapter's results (the summary
 # and the preface), then the HTML. One plain command, so that make hands a
