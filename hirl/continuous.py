@@ -60,7 +60,7 @@ from typing import Any, Callable
 import numpy as np
 import scipy.sparse as sp
 
-from .augment import augment_mdp
+from .augment import augment_mdp, region_advance  # region_advance re-exported: Algorithm 3 on cells
 from .envs import acrobot as _ac
 from .envs import pinball as _pb
 from .discretize import EstimatedModel, RolloutEvaluator, UniformDiscretizer, estimate_model
@@ -264,16 +264,6 @@ def _with_success(model: EstimatedModel, cell_regions) -> np.ndarray:
     out[:-1, : model.n_cells] = R
     out[-1, model.success_state] = True
     return out
-
-
-def region_advance(in_region) -> np.ndarray:
-    """(k + 1, C) int: the progress after entering cell ``c`` with progress ``j``
-    (Algorithm 3: ``j + 1`` if ``j < k`` and ``c`` lies in region ``j``)."""
-    R = np.asarray(in_region, dtype=bool)
-    k, C = R.shape
-    j = np.arange(k + 1)[:, None]
-    hit = np.vstack([R, np.zeros((1, C), dtype=bool)])
-    return (j + hit).astype(np.int64)
 
 
 def learned_regions(setup: ContinuousSetup, demos, random_state=None):

@@ -538,7 +538,8 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
     from .discretize import estimate_model
     from .envs.parking import ParkingSimulator, parking_domain
     from .linear_q import linear_q_learning
-    from .simulated_rl import region_advance, simulated_q_learning
+    from .augment import region_advance
+    from .simulated_rl import simulated_q_learning
 
     # every check before the first demonstration: a bad value once failed after minutes of work
     for name, v in (("episodes", episodes), ("eval_every", eval_every), ("eval_episodes", eval_episodes),

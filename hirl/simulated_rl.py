@@ -59,27 +59,13 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
+from .augment import region_advance  # re-exported: Algorithm 3 on cells, defined once there
 from .discretize import UniformDiscretizer
 from .envs.compiled import CompiledDomain  # the interface a simulator hands to the learners
 from .rl import check_learner_settings
 
 __all__ = ["CompiledDomain", "SimulatedQResult", "simulated_q_learning", "region_advance", "track_progress",
            "cell_index"]
-
-
-def region_advance(in_region) -> np.ndarray:
-    """(k + 1, C) int: progress after entering cell ``c`` with progress ``j`` (Algorithm 3).
-
-    ``in_region`` (k, C) bool: cell ``c`` lies in sub-goal region ``i``. Bit ``j``
-    (progress ``j -> j + 1``) turns on only when region ``j`` is entered while the
-    bits before it are on; later regions entered early do nothing.
-    """
-    R = np.asarray(in_region)
-    if R.ndim != 2 or R.dtype != bool:
-        raise ValueError(f"in_region must be a (k, C) bool array, got {R.dtype} {R.shape}")
-    k, C = R.shape
-    hit = np.vstack([R, np.zeros((1, C), dtype=bool)])
-    return (np.arange(k + 1)[:, None] + hit).astype(np.int64)
 
 
 def track_progress(cells, advance) -> np.ndarray:
