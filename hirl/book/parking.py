@@ -1,0 +1,361 @@
+"""The tables, figures and verdicts of the parking chapter (``book/parking.md``).
+
+Parallel parking (section VI.B of the paper, Figs. 3 and 6, Table 1's RC rows, claims C1-C4,
+C7 and C14). The domain's experiment is :func:`hirl.parking.run_parking_condition` (the
+estimated model, MaxEnt IRL and HIRL, the declared Q-learner in the real simulator and the
+SVMs); the functions here read the chapter's tables, figures and verdicts off its result and
+off the development measurements in ``benchmarks/``. Each returns data: the rows the chapter
+writes to ``_build/results`` and the named numbers the prose quotes (``values``: glue name ->
+number or text). Each ``plot_*`` function draws one figure onto axes it is given.
+
+Not to be confused with :mod:`hirl.parking`, the domain's experiment module.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..claims import (fewer_steps_to_60, fewer_steps_to_80, highest_auc, record_claim, success_after_1250_episodes,
+                      success_after_2000_episodes)
+from ..figures import plot_mean_ci
+from ..stats import format_ci, mean_ci
+
+__all__ = ["BENCHMARKS", "COLORS", "COMPETENCE_SEEDS_HEADER", "METRICS_HEADER", "ROBUSTNESS_HEADER",
+           "learner_dev_table", "reward_dev_table", "plot_demonstrations", "competence", "plot_competence",
+           "plot_curves", "table1", "failed_because", "record_verdicts", "robustness", "plot_robustness",
+           "robustness_verdict", "learner_ablation", "plot_ablation"]
+
+#: the development measurements the chapter reads (written by the scripts beside them)
+BENCHMARKS = Path(__file__).resolve().parents[2] / "benchmarks"
+
+COLORS = {"RL": "tab:gray", "IRL": "tab:blue", "TSC+Endpoints": "tab:green", "HIRL": "tab:red", "Success": "black"}
+
+COMPETENCE_SEEDS_HEADER = ["seed", "learning episodes that parked", "steps at the first parking", "best check (FO)",
+                           "final check (FO)"]
+METRICS_HEADER = ["method", "max_mean", "max_ci_low", "max_ci_high", "auc_mean", "auc_ci_low", "auc_ci_high",
+                  "n_seeds"]
+ROBUSTNESS_HEADER = ["perturbation", "method", "sigma", "mean", "ci_low", "ci_high"]
+
+
+def learner_dev_table(trace_decay: float, q_init: float, rate_decay, path: Path | None = None) -> dict:
+    """The learner's development measurement (``benchmarks/parking_learner_dev.csv``, seeds 0-19):
+    ``dev`` the file as read, ``table`` the chapter's display of it, and ``values`` the declared
+    setting's means (``dev_chosen``, ``dev_chosen_20``) and the decayed rates' (``dev_decayed``).
+
+    Raises ``ValueError`` if the declared setting (``trace_decay``, ``q_init``, ``rate_decay``)
+    was not measured: a learner is declared only after its development run.
+    """
+    dev = pd.read_csv(path or BENCHMARKS / "parking_learner_dev.csv")
+    dev_tab = dev[["setting", "observation", "seeds", "mean"]].copy()
+    dev_tab["seeds that park > 0.5"] = (dev.filter(like="seed_") > 0.5).sum(axis=1).astype(str) + " / 10"
+    dev_tab["mean"] = dev_tab["mean"].map(lambda v: f"{v:.3f}")
+    fo = dev[dev.observation == "FO"]
+    same_rate = fo.rate_decay.isna() if rate_decay is None else fo.rate_decay == rate_decay
+    chosen = fo[(fo.trace_decay == trace_decay) & (fo.q_init == q_init) & same_rate]
+    if chosen.empty:
+        raise ValueError("these learner settings are not a row of benchmarks/parking_learner_dev.csv: "
+                         "measure them on the development seeds first")
+    decayed = fo[fo.rate_decay.notna()].groupby("rate_decay")["mean"].mean()
+    values = {"dev_chosen": " and ".join(f"{m:.2f} (seeds {sd})" for m, sd in zip(chosen["mean"], chosen["seeds"])),
+              "dev_chosen_20": f"{chosen['mean'].mean():.3f}",
+              "dev_decayed": ", ".join(f"{m:.3f} with N0 = {n0:.0f}" for n0, m in decayed.items())}
+    return {"dev": dev, "table": dev_tab.rename(columns={"mean": "mean final success (1M steps)"}), "values": values}
+
+
+def reward_dev_table(ends: str, path: Path | None = None) -> dict:
+    """The learned rewards' ends, chosen on development demonstration seeds
+    (``benchmarks/parking_reward_dev.csv``): ``dev`` the file, ``table`` each candidate's mean
+    planned success per method with its crash and time-out rates, ``values`` the candidates'
+    means (``ends_dev_means``). Raises ``ValueError`` if ``ends`` is not the chosen candidate."""
+    ends_dev = pd.read_csv(path or BENCHMARKS / "parking_reward_dev.csv")
+    chosen_ends = ends_dev.loc[ends_dev.chosen, "candidate"].unique()
+    if list(chosen_ends) != [ends]:
+        raise ValueError(f"ends={ends!r} is not the candidate the development measurement chose ({chosen_ends}); "
+                         "rerun benchmarks/parking_reward_dev.py or use its choice")
+    means = ends_dev.groupby("candidate", sort=False)["mean_planned_success"].mean()
+    ends_tab = ends_dev.pivot(index="candidate", columns="method", values="mean_planned_success").loc[means.index]
+    ends_tab["crash rate (mean)"] = ends_dev.groupby("candidate", sort=False)["mean_crash"].mean()
+    ends_tab["time-out rate (mean)"] = ends_dev.groupby("candidate", sort=False)["mean_timeout"].mean()
+    return {"dev": ends_dev, "table": ends_tab.round(2),
+            "values": {"ends_dev_means": ", ".join(f"{c} {m:.2f}" for c, m in means.items())}}
+
+
+def plot_demonstrations(ax, sim, disc, demos, tsc, regions, n_demos: int) -> None:
+    """Fig. 3: the demonstrations' paths, the first start pose, each learned sub-goal's mean
+    pose (orange car) and the cells of its region (orange dots)."""
+    from ..envs.parking import draw_car, draw_scene
+
+    draw_scene(ax)
+    for i, d in enumerate(demos):
+        xy = sim.coordinates(d.states)
+        ax.plot(xy[:, 0], xy[:, 1], lw=1, label="demonstrations" if i == 0 else None, color="tab:blue", alpha=0.7)
+    draw_car(ax, demos[0].states[0], color="none", alpha=1.0)
+    for i, g in enumerate(tsc.subgoals_):
+        m = g.mean
+        draw_car(ax, sim.from_coordinates([[m[0], m[1], m[2], 0.0]])[0], color="tab:orange", alpha=0.6)
+        ax.text(m[0], m[1] + 0.12, f"sub-goal {i + 1}", ha="center", fontsize=8, color="tab:orange")
+        cells = np.flatnonzero(regions[i])
+        c = disc.centers(cells)
+        ax.scatter(c[:, 0], c[:, 1], s=6, color="tab:orange", alpha=0.3)
+    ax.legend(loc="upper right", fontsize=8)
+    ax.set_title(f"{n_demos} demonstrations and the learned sub-goals")
+
+
+def competence(runs: dict, planned: dict, seeds) -> dict:
+    """The competence check: the declared learner on the true (success) reward, FO and PO.
+
+    Returns ``final`` (observation -> mean interval of the final check), ``competent`` (FO final
+    mean >= 0.8, the precondition of every verdict), ``rows`` (``parking_competence.csv``),
+    ``seed_rows`` (:data:`COMPETENCE_SEEDS_HEADER`: per seed, when it first parked while
+    learning and its best and final checks) and the glue ``values``.
+    """
+    comp, comp_po = runs["FO", "Success"], runs["PO", "Success"]
+    comp_final = mean_ci(comp.curve[:, -1])
+    comp_po_final = mean_ci(comp_po.curve[:, -1])
+    competent = float(comp_final.mean) >= 0.8
+    v = {"comp_final": format_ci(comp_final), "comp_po_final": format_ci(comp_po_final),
+         "comp_episodes": int(comp.check_episodes[:, -1].mean()), "comp_verdict": "met" if competent else "not met",
+         "comp_seeds": ", ".join(f"{x:.2f}" for x in comp.curve[:, -1]),
+         "comp_n_high": int((comp.curve[:, -1] > 0.5).sum()),
+         "comp_n_zero": int((comp.curve.max(axis=1) < 0.05).sum())}
+    rows = [[o, float(c.mean), float(c.low), float(c.high), planned["Success"]]
+            for o, c in (("FO", comp_final), ("PO", comp_po_final))]
+    # why the bar is missed: when each seed first parked while learning, and its best and final greedy checks
+    wins, first_win = comp.training_successes()
+    seed_rows = [[int(s), int(w), (int(t) if np.isfinite(t) else "never"), float(b), float(f)]
+                 for s, w, t, b, f in zip(seeds, wins, first_win, comp.curve.max(axis=1), comp.curve[:, -1])]
+    v["comp_n_best_high"] = int((comp.curve.max(axis=1) >= 0.8).sum())
+    v["comp_n_final_high"] = int((comp.curve[:, -1] >= 0.8).sum())
+    never_high = comp.curve.max(axis=1) < 0.8
+    v["comp_never_high"] = ", ".join(f"seed {int(s)} (best check {b:.2f}, {int(w)} parked learning episodes)"
+                                     for s, b, w in zip(seeds[never_high], comp.curve.max(axis=1)[never_high],
+                                                        wins[never_high])) or "none"
+    late = np.isfinite(first_win) & (first_win > 0.5 * comp.total_steps())
+    v["comp_n_never_parked"] = int(np.sum(~np.isfinite(first_win)))
+    v["comp_n_late"] = int(late.sum())
+    early = np.isfinite(first_win) & ~late
+    v["comp_early_final"] = (f"{comp.curve[early, -1].mean():.2f} ({int(early.sum())} seeds)" if early.any()
+                             else "n/a (no seed)")
+    v["comp_late_final"] = (f"{comp.curve[~early, -1].mean():.2f} ({int((~early).sum())} seeds)" if (~early).any()
+                            else "n/a (no seed)")
+    v["comp_median_first"] = (f"{np.median(first_win[np.isfinite(first_win)]):,.0f}" if np.isfinite(first_win).any()
+                              else "never")
+    return {"final": {"FO": comp_final, "PO": comp_po_final}, "competent": competent, "rows": rows,
+            "seed_rows": seed_rows, "values": v}
+
+
+def plot_competence(ax, runs: dict, planned: dict) -> None:
+    """The success-reward learner's FO and PO curves against simulator steps (each check's mean
+    cumulative steps over seeds), and the planned optimum on the model (dashed)."""
+    comp, comp_po = runs["FO", "Success"], runs["PO", "Success"]
+    plot_mean_ci(ax, comp.check_steps.mean(axis=0), comp.curve, label="tiles, success reward (FO)", color="black")
+    plot_mean_ci(ax, comp_po.check_steps.mean(axis=0), comp_po.curve, label="tiles, success reward (PO)",
+                 color="tab:purple")
+    ax.axhline(planned["Success"], color="tab:green", ls="--", lw=1, label="planned optimum on the model")
+    ax.set_xlabel("simulator steps per seed")
+    ax.set_ylabel("success rate (real simulator)")
+    ax.set_ylim(-0.02, 1.02)
+    ax.legend(fontsize=8)
+
+
+def plot_curves(axes, runs: dict, svm: dict, methods) -> None:
+    """The learning curves (2 x 2 axes: rows steps and episodes, columns FO and PO): each reward's
+    success in the real simulator, and the SVMs' success as horizontal lines."""
+    for j, o in enumerate(("FO", "PO")):
+        for i, xkind in enumerate(("steps", "episodes")):
+            ax = axes[i, j]
+            for m in ["Success"] + list(methods):
+                r = runs[o, m]
+                x = r.check_steps.mean(axis=0) if xkind == "steps" else r.check_episodes.mean(axis=0)
+                plot_mean_ci(ax, x, r.curve, label=m + (" (true reward)" if m == "Success" else ""),
+                             color=COLORS[m], ls=":" if m == "Success" else "-")
+            for kern, ls in (("linear", ":"), ("rbf", "--")):
+                ci = mean_ci(svm[o, kern])
+                ax.axhline(float(ci.mean), color="tab:brown", ls=ls, lw=1, label=f"SVM ({kern})")
+            ax.set_xlabel("simulator steps per seed" if xkind == "steps" else "RL episodes (mean over seeds)")
+            if i == 0:
+                ax.set_title({"FO": "full observation (x, y, theta, v)", "PO": "partial observation (x, y, theta)"}[o])
+    axes[0, 0].set_ylabel("success rate (real simulator)")
+    axes[1, 0].set_ylabel("success rate (real simulator)")
+    axes[0, 0].legend(fontsize=7)
+
+
+def table1(runs: dict, svm: dict, methods, seeds) -> dict:
+    """Table 1's RC rows: per observation and reward, Max, AUC (the sum of the checks) and final
+    success over seeds, mean [95% CI].
+
+    Returns ``rows`` (``parking_table1.csv``), ``final`` ((observation, method) -> final
+    interval), ``metrics`` (observation -> :data:`METRICS_HEADER` rows, the summary's
+    ``<prefix>_metrics.csv``), ``seeds_json`` (observation -> the per-seed curves and their
+    checks' steps), ``best`` ((observation, method) -> best mean check) and the glue ``values``.
+    """
+    rows, final, values = [], {}, {}
+    for o in ("FO", "PO"):
+        for m in ["Success"] + list(methods):
+            c = runs[o, m].curve
+            mx, auc, fin = mean_ci(c.max(axis=1)), mean_ci(c.sum(axis=1)), mean_ci(c[:, -1])
+            final[o, m] = fin
+            rows.append([f"RC({o})", m, format_ci(mx), format_ci(auc, 2), format_ci(fin)])
+            values[f"max_{o}_{m}"] = format_ci(mx)
+            values[f"auc_{o}_{m}"] = format_ci(auc, 2)
+    metrics, seeds_json = {}, {}
+    for o in ("FO", "PO"):
+        met = [(m, mean_ci(runs[o, m].curve.max(axis=1)), mean_ci(runs[o, m].curve.sum(axis=1))) for m in methods]
+        metrics[o] = [[m, mx.mean, mx.low, mx.high, auc.mean, auc.low, auc.high, mx.n] for m, mx, auc in met]
+        # each run is checked when its cumulative steps pass a common grid (its episode counts
+        # there differ), so the axis is each run's steps
+        seeds_json[o] = {"domain": f"RC({o})", "seeds": seeds, "optimum": 1.0,
+                         "check_steps": {m: runs[o, m].check_steps for m in methods},
+                         "curves": {m: np.asarray(runs[o, m].curve, dtype=float) for m in methods}}
+    values["n_checks"] = runs["FO", "Success"].curve.shape[1]
+    values["svm_rbf_fo"] = format_ci(mean_ci(svm["FO", "rbf"]))
+    values["svm_rbf_po"] = format_ci(mean_ci(svm["PO", "rbf"]))
+    best = {(o, m): float(runs[o, m].curve.mean(axis=0).max()) for o in ("FO", "PO") for m in methods}
+    return {"rows": rows, "final": final, "metrics": metrics, "seeds_json": seeds_json, "best": best,
+            "values": values}
+
+
+def failed_because(c: dict, upstream: str = "") -> str:
+    """A recorded claim's measurement, followed by its failed preconditions (and ``upstream``) if any."""
+    return c["measured"] + ("" if not c.get("inconclusive_because") else
+                            "; failed precondition: " + ", ".join(c["inconclusive_because"]) + upstream)
+
+
+def record_verdicts(runs: dict, svm: dict, *, competent: bool, best: dict, planned: dict) -> dict:
+    """C1-C4 and C14 (FO and PO) by the rules of :mod:`hirl.claims`, recorded in ``claims.json``;
+    returns ``claims`` (glue prefix -> recorded entry), ``upstream`` (the rewards' planned
+    success, quoted where a verdict fails a precondition) and the glue ``values``."""
+    fo, po = "FO", "PO"
+    where = {"chapter": "parking", "figure": "fig-parking-curves"}
+    h_fo, i_fo = runs[fo, "HIRL"], runs[fo, "IRL"]
+    c1 = record_claim("C1", "RC(FO)", **fewer_steps_to_80(h_fo.curve, h_fo.check_steps, i_fo.curve,
+                                                          i_fo.check_steps, competent=competent), **where)
+    c2 = record_claim("C2", "RC(FO)", **fewer_steps_to_60(h_fo.curve, h_fo.check_steps, i_fo.curve,
+                                                          i_fo.check_steps, competent=competent), **where)
+    c3 = record_claim("C3", "RC(FO)", **success_after_1250_episodes(
+        h_fo.curve, h_fo.check_episodes, i_fo.curve, i_fo.check_episodes, {k: svm[fo, k] for k in ("linear", "rbf")},
+        competent=competent), **where)
+    c4 = record_claim("C4", "RC(PO)", **success_after_2000_episodes(
+        runs[po, "HIRL"].curve, runs[po, "HIRL"].check_episodes, runs[po, "RL"].curve, runs[po, "RL"].check_episodes,
+        runs[po, "IRL"].curve, {k: svm[po, k] for k in ("linear", "rbf")}, competent=competent), **where)
+    c14 = {}
+    for o in ("FO", "PO"):
+        c14[o] = record_claim("C14", f"RC({o})", **highest_auc(
+            {m: runs[o, m].curve.sum(axis=1) for m in ("HIRL", "RL", "IRL", "TSC+Endpoints")},
+            preconditions={"the declared learner is competent (success-only FO final mean >= 0.8)": competent,
+                           f"HIRL learns in {o} (best mean check >= 0.1)": best[o, "HIRL"] >= 0.1}), **where)
+    # where a link fails, say which link upstream of the learner it rests on: the rewards' planned success
+    upstream = (f" (upstream of the learner: the HIRL reward's optimum on the model parks {planned['HIRL']:.2f}, "
+                f"IRL's {planned['IRL']:.2f}, the true reward's {planned['Success']:.2f})")
+    claims = {"c1": c1, "c2": c2, "c3": c3, "c4": c4, "c14fo": c14["FO"], "c14po": c14["PO"]}
+    values = {}
+    for name, c in claims.items():
+        values[f"{name}_verdict"] = c["verdict"]
+        values[f"{name}_measured"] = failed_because(c, upstream)
+    return {"claims": claims, "upstream": upstream, "values": values}
+
+
+def robustness(cond, disc, sigmas, seeds, *, n_demos: int, eval_episodes: int, eval_seed: int) -> dict:
+    """Fig. 6: success of the FO policies (HIRL, IRL, RL: each seed's final weights) and of the
+    RBF SVM when the start pose (``"init"``) or the parked cars' poses (``"obstacle"``) are
+    perturbed with each of ``sigmas``: (kind, method) -> (n_seeds, len(sigmas)) success."""
+    from ..envs.parking import ParkingSimulator, parking_domain
+    from ..linear_q import LinearRolloutEvaluator
+    from ..parking import svm_success
+
+    rob = {}
+    feats_fo = cond.features["FO"]
+    for kind in ("init", "obstacle"):
+        for m in ("HIRL", "IRL", "RL"):
+            r = cond.runs["FO", m]
+            a = cond.rewards[m][2]
+            vals = []
+            for s in sigmas:
+                env = ParkingSimulator(init_sigma=s if kind == "init" else 0.0,
+                                       obstacle_sigma=s if kind == "obstacle" else 0.0)
+                ev = LinearRolloutEvaluator(parking_domain(env), feats_fo, episodes=eval_episodes, seed=eval_seed,
+                                            discretizer=disc if a is not None else None, advance=a)
+                vals.append(ev(r.weights))
+            rob[kind, m] = np.array(vals).T          # (seeds, sigmas)
+        rob[kind, "SVM (RBF)"] = np.array(
+            [[svm_success("rbf", True, n_demos, seed=int(sd), eval_episodes=eval_episodes, eval_seed=eval_seed,
+                          init_sigma=s if kind == "init" else 0.0, obstacle_sigma=s if kind == "obstacle" else 0.0)
+              for s in sigmas] for sd in seeds])
+    return rob
+
+
+def plot_robustness(axes, rob: dict, sigmas) -> None:
+    """Fig. 6 on two axes: success against the start-pose and the obstacle-pose perturbation."""
+    for ax, kind in zip(axes, ("init", "obstacle")):
+        for m, col in (("HIRL", "tab:red"), ("IRL", "tab:blue"), ("RL", "tab:gray"), ("SVM (RBF)", "black")):
+            plot_mean_ci(ax, sigmas, rob[kind, m], label=m, color=col, marker="o")
+        ax.set_xlabel(f"sigma of the {'start' if kind == 'init' else 'obstacle'} pose perturbation [m]")
+    axes[0].set_ylabel("success rate")
+    axes[0].legend(fontsize=8)
+
+
+def robustness_verdict(rob: dict, sigmas, sig_mid: float, runs: dict, upstream: str) -> dict:
+    """C7: HIRL loses at most 0.1 of success with start-pose and with obstacle-pose sigma
+    ``sig_mid`` (precondition: HIRL's best success >= 0.1), recorded in ``claims.json``; returns
+    the entry (``claim``), ``rows`` (``parking_robustness.csv``, :data:`ROBUSTNESS_HEADER`) and
+    the glue ``values``."""
+    j = list(sigmas).index(sig_mid)
+    h0 = rob["init", "HIRL"][:, 0].mean()
+    hi, ho = rob["init", "HIRL"][:, j].mean(), rob["obstacle", "HIRL"][:, j].mean()
+    c7 = record_claim(
+        "C7", "parking", paper="HIRL policies robust to initial-pose noise, and to obstacle-pose noise up to ~1 sigma",
+        measured=f"HIRL success {h0:.3f} unperturbed, {hi:.3f} with start-pose sigma {sig_mid} m, "
+                 f"{ho:.3f} with obstacle-pose sigma {sig_mid} m",
+        parts={"start-pose noise costs HIRL at most 0.1": h0 - hi <= 0.1,
+               "obstacle-pose noise costs HIRL at most 0.1": h0 - ho <= 0.1},
+        chapter="parking", figure="fig-parking-robust",
+        preconditions={"HIRL's best success >= 0.1": float(runs["FO", "HIRL"].curve.max(axis=1).mean()) >= 0.1})
+    rows = [[kind, m, s, float(ci.mean[i]), float(ci.low[i]), float(ci.high[i])]
+            for (kind, m), v in rob.items() for ci in [mean_ci(v)] for i, s in enumerate(sigmas)]
+    return {"claim": c7, "rows": rows,
+            "values": {"c7_verdict": c7["verdict"], "c7_measured": failed_because(c7, upstream)}}
+
+
+def learner_ablation(seeds, *, episodes: int, eval_every: int, grid: dict, discount: float, epsilon: float,
+                     learning_rate: float, eval_episodes: int, eval_seed: int, n_tilings: int,
+                     trace_decay: float) -> dict:
+    """The learner ablation on the success reward (FO): tabular Q-learning on the cells, linear
+    Q-learning on RBF features and the declared tile coding, ``episodes`` each.
+
+    Returns ``curves`` (learner -> (n_seeds, n_checks) success), ``checks`` (the episodes of the
+    checks), ``rate`` (learner -> simulator steps per second, evaluations included: measured, so
+    not reproducible bit for bit), ``rows`` (``parking_learner_ablation.csv``) and ``values``
+    (each learner's final success; ``rbf_slow``, how many times slower RBF features are)."""
+    import time
+
+    from ..parking import run_parking_condition
+
+    abl, abl_rate = {}, {}
+    for lrn in ("tabular", "rbf", "tiles"):
+        t1 = time.time()
+        c_ = run_parking_condition(seeds=seeds, episodes=episodes, eval_every=eval_every,
+                                   methods=("Success",), observations=("FO",), svm_kernels=(), grid=grid,
+                                   discount=discount, epsilon=epsilon, learning_rate=learning_rate,
+                                   eval_episodes=eval_episodes, eval_seed=eval_seed, learner=lrn,
+                                   n_tilings=n_tilings, keep_q=False,
+                                   trace_decay=trace_decay if lrn == "tiles" else 0.0)
+        abl[lrn] = c_.runs["FO", "Success"].curve
+        abl_rate[lrn] = c_.runs["FO", "Success"].steps.sum() / (time.time() - t1)
+    rows = [[lrn, format_ci(mean_ci(v[:, -1])), format_ci(mean_ci(v.max(axis=1)))] for lrn, v in abl.items()]
+    values = {"rbf_slow": f"{abl_rate['tiles'] / abl_rate['rbf']:.0f}"}
+    for lrn, v in abl.items():
+        values[f"abl_{lrn}"] = format_ci(mean_ci(v[:, -1]))
+    return {"curves": abl, "checks": np.arange(eval_every, episodes + 1, eval_every), "rate": abl_rate,
+            "rows": rows, "values": values}
+
+
+def plot_ablation(ax, abl: dict) -> None:
+    """The ablation's success curves of the three learners against RL episodes."""
+    for lrn, col in (("tabular", "tab:gray"), ("rbf", "tab:blue"), ("tiles", "black")):
+        plot_mean_ci(ax, abl["checks"], abl["curves"][lrn], label=lrn, color=col)
+    ax.set_xlabel("RL episodes")
+    ax.set_ylabel("success rate (success reward)")
+    ax.legend(fontsize=8)

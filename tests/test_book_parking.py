@@ -1,0 +1,123 @@
+"""hirl.book.parking: the parking chapter's tables and verdicts, on written-out learner results.
+
+The chapter's expensive step (the estimated model, MaxEnt fits and 1M-step Q-learners) is
+replaced by written-out :class:`hirl.linear_q.LinearQResult` runs, so each test asserts what
+the chapter reads off them against an independent computation: the development tables
+against a direct filter of the benchmark files, the competence seeds against a hand count of
+the written-out episodes, Table 1 against direct reductions of the curves, and the verdicts
+against the rules of :mod:`hirl.claims` called directly.
+"""
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from hirl import claims as HCl
+from hirl.book import parking as PK
+from hirl.linear_q import LinearQResult
+from hirl.stats import format_ci, mean_ci
+
+METHODS = ["RL", "IRL", "TSC+Endpoints", "HIRL"]
+SEEDS = np.array([100, 101, 102])
+
+
+def run(curve, outcome=None, steps=None):
+    curve = np.asarray(curve, dtype=float)
+    n, k = curve.shape
+    outcome = np.zeros((n, 4), dtype=int) if outcome is None else np.asarray(outcome)
+    steps = np.full(outcome.shape, 10) if steps is None else np.asarray(steps)
+    return LinearQResult(weights=np.zeros((n, 1, 1, 1)), curve=curve, eval_episodes=np.arange(1, k + 1),
+                         steps=steps, outcome=outcome, check_steps=np.tile(np.arange(1, k + 1) * 10.0, (n, 1)),
+                         check_episodes=np.tile(np.arange(1, k + 1) * 500.0, (n, 1)), budget="steps")
+
+
+@pytest.fixture
+def runs():
+    rng = np.random.default_rng(5)
+    out = {(o, m): run(rng.random((3, 5))) for o in ("FO", "PO") for m in METHODS}
+    # success learner: seed 100 parks in its 2nd learning episode (after 20 steps), seed 101 in its
+    # 4th (after 40 of 40 steps: late), seed 102 never
+    out["FO", "Success"] = run([[0.1, 0.9, 0.9, 0.95, 0.9], [0.0, 0.0, 0.0, 0.2, 0.6], [0.0, 0.0, 0.0, 0.0, 0.01]],
+                               outcome=[[2, 1, 0, 1], [0, 0, 2, 1], [0, 0, 0, 0]])
+    out["PO", "Success"] = run(rng.random((3, 5)))
+    return out
+
+
+def test_learner_dev_table_is_the_declared_rows_of_the_benchmark():
+    dev = pd.read_csv(PK.BENCHMARKS / "parking_learner_dev.csv")
+    got = PK.learner_dev_table(0.9, 0.0, None)
+    rows = dev[(dev.observation == "FO") & (dev.trace_decay == 0.9) & (dev.q_init == 0.0) & dev.rate_decay.isna()]
+    assert len(rows) >= 1
+    assert got["values"]["dev_chosen_20"] == f"{rows['mean'].mean():.3f}"
+    assert len(got["table"]) == len(dev)
+    with pytest.raises(ValueError, match="not a row"):
+        PK.learner_dev_table(0.37, 0.0, None)
+
+
+def test_reward_dev_table_refuses_an_ends_it_did_not_choose():
+    dev = pd.read_csv(PK.BENCHMARKS / "parking_reward_dev.csv")
+    chosen = dev.loc[dev.chosen, "candidate"].unique()[0]
+    got = PK.reward_dev_table(chosen)
+    assert list(got["table"].index) == list(dev.candidate.unique())
+    other = next(c for c in dev.candidate.unique() if c != chosen)
+    with pytest.raises(ValueError, match="not the candidate"):
+        PK.reward_dev_table(other)
+
+
+def test_competence_counts_each_seed_by_hand(runs):
+    got = PK.competence(runs, {"Success": 0.97}, SEEDS)
+    v = got["values"]
+    assert got["competent"] is False                    # final mean (0.9 + 0.6 + 0.01) / 3 < 0.8
+    assert got["seed_rows"] == [[100, 2, 20, 0.95, 0.9], [101, 1, 40, 0.6, 0.6], [102, 0, "never", 0.01, 0.01]]
+    assert (v["comp_n_never_parked"], v["comp_n_late"], v["comp_n_best_high"], v["comp_n_high"]) == (1, 1, 1, 2)
+    assert v["comp_n_zero"] == 1 and v["comp_median_first"] == "30"
+    assert v["comp_early_final"] == "0.90 (1 seeds)" and v["comp_late_final"] == f"{(0.6 + 0.01) / 2:.2f} (2 seeds)"
+    assert v["comp_never_high"].startswith("seed 101 (best check 0.60, 1 parked") and "seed 102" in v["comp_never_high"]
+    assert got["rows"][0][:2] == ["FO", float(np.mean([0.9, 0.6, 0.01]))] and got["rows"][0][4] == 0.97
+
+
+def test_table1_rows_are_direct_reductions_of_the_curves(runs):
+    svm = {(o, k): np.array([0.2, 0.4, 0.6]) for o in ("FO", "PO") for k in ("linear", "rbf")}
+    got = PK.table1(runs, svm, METHODS, SEEDS)
+    assert [(r[0], r[1]) for r in got["rows"]] == [(f"RC({o})", m) for o in ("FO", "PO") for m in ["Success"] + METHODS]
+    c = runs["PO", "HIRL"].curve
+    row = got["rows"][[r[:2] for r in got["rows"]].index(["RC(PO)", "HIRL"])]
+    assert row[2:] == [format_ci(mean_ci(c.max(axis=1))), format_ci(mean_ci(c.sum(axis=1)), 2),
+                       format_ci(mean_ci(c[:, -1]))]
+    assert [r[0] for r in got["metrics"]["FO"]] == METHODS and got["metrics"]["FO"][3][4] == pytest.approx(
+        runs["FO", "HIRL"].curve.sum(axis=1).mean())
+    assert got["best"]["PO", "HIRL"] == float(c.mean(axis=0).max())
+    assert got["values"]["n_checks"] == 5
+    np.testing.assert_array_equal(got["seeds_json"]["FO"]["curves"]["IRL"], runs["FO", "IRL"].curve)
+
+
+def test_verdicts_are_the_rules_of_hirl_claims(runs, tmp_path, monkeypatch):
+    monkeypatch.setenv("HIRL_RESULTS_DIR", str(tmp_path))
+    svm = {(o, k): np.array([0.2, 0.4, 0.6]) for o in ("FO", "PO") for k in ("linear", "rbf")}
+    best = {(o, m): float(runs[o, m].curve.mean(axis=0).max()) for o in ("FO", "PO") for m in METHODS}
+    planned = {"HIRL": 0.5, "IRL": 0.25, "Success": 1.0}
+    got = PK.record_verdicts(runs, svm, competent=False, best=best, planned=planned)
+    h, i = runs["FO", "HIRL"], runs["FO", "IRL"]
+    direct = HCl.fewer_steps_to_80(h.curve, h.check_steps, i.curve, i.check_steps, competent=False)
+    assert got["claims"]["c1"]["parts"] == direct["parts"]
+    assert got["claims"]["c1"]["verdict"] == "inconclusive"          # not competent: a failed precondition
+    assert got["values"]["c1_measured"].endswith(got["upstream"]) and "parks 0.50, IRL's 0.25" in got["upstream"]
+    auc = {m: runs["PO", m].curve.sum(axis=1) for m in ("HIRL", "RL", "IRL", "TSC+Endpoints")}
+    direct14 = HCl.highest_auc(auc, preconditions={})
+    assert got["claims"]["c14po"]["parts"] == direct14["parts"]
+    recorded = json.loads((tmp_path / "claims.json").read_text())
+    assert {"C1", "C2", "C3", "C4", "C14"} <= set(json.dumps(recorded).replace('"', " ").split())
+
+
+def test_robustness_verdict_reads_hirl_at_the_middle_sigma(runs, tmp_path, monkeypatch):
+    monkeypatch.setenv("HIRL_RESULTS_DIR", str(tmp_path))
+    sigmas = [0.0, 0.05, 0.1]
+    rob = {(k, m): np.full((3, 3), 0.5) for k in ("init", "obstacle") for m in ("HIRL", "IRL", "RL", "SVM (RBF)")}
+    rob["init", "HIRL"] = np.array([[0.9, 0.85, 0.1]] * 3)      # loses 0.05 at sigma 0.05
+    rob["obstacle", "HIRL"] = np.array([[0.9, 0.7, 0.1]] * 3)   # loses 0.2 there
+    got = PK.robustness_verdict(rob, sigmas, 0.05, runs, " (upstream)")
+    assert list(got["claim"]["parts"].values()) == [True, False]
+    assert len(got["rows"]) == 2 * 4 * 3
+    assert got["rows"][1] == ["init", "HIRL", 0.05, pytest.approx(0.85), pytest.approx(0.85), pytest.approx(0.85)]
