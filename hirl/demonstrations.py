@@ -1,9 +1,29 @@
-"""Demonstrations: one episode of a continuous domain, and the grid-world demonstrator.
+"""Demonstrations: the two forms a demonstration takes, and the grid-world demonstrator.
 
-:class:`Demonstration` is the one type of a demonstrated episode that the
-continuous domains' demonstrators return (acrobot's swing-up, pinball's planner,
-the scripted parking controller), validated on construction so that the
-segmentation, the discretized models and the IRL can trust its shapes.
+A demonstration is recorded in one of two forms, and each has one type here:
+
+- :class:`Demonstration` -- one episode of a *continuous* domain: real-valued
+  states s_0 .. s_T and the action indices the demonstrator took, with how it
+  ended. The continuous domains' demonstrators return lists of these (acrobot's
+  swing-up, pinball's planner, the scripted parking controller), validated on
+  construction so that the segmentation, the discretized models and the IRL can
+  trust their shapes.
+- :class:`Demonstrations` -- N demonstrations of a *tabular* MDP as one batch of
+  padded index arrays (states (N, L+1), actions (N, L), -1 after each end). The
+  grid demonstrator returns it on the world's states; the MaxEnt IRL
+  (:mod:`hirl.irl`) builds it from the arrays it is fitted to and checks it on
+  the (augmented) MDP it fits (:meth:`Demonstrations.check_on`), which gives the
+  (step, state, action) decisions and end flags its objectives sum over. A list
+  of continuous :class:`Demonstration` becomes one on a discretized model through
+  :func:`hirl.continuous.demo_cells`.
+
+They are two types because they are two things: a continuous episode has no
+state index (its states are vectors, of one length each), a tabular batch no
+vectors; neither can be written in the other's form without a model between
+them. (The synthetic systems of :mod:`hirl.synthetic` return
+:class:`hirl.synthetic.LabelledTrajectories`: state trajectories without actions,
+labelled with their true switch times and sub-goals, a segmentation benchmark
+rather than a demonstration record.)
 
 The grid worlds' demonstrator, :func:`grid_demonstrations`, is an expert that
 solves the true, sequential task, with noise. The authors trained a Q-learning
@@ -14,8 +34,7 @@ progress), the limit a trained Q-learner approaches), rolled out with the same
 epsilon = 0.3 of random actions on top of the environment's own action noise. A
 rollout that does not finish the task within the step limit is discarded and
 another one drawn, so that every demonstration solves the task; how many were
-discarded is reported. Its batch, :class:`Demonstrations`, is padded index
-arrays of a tabular task, not a list of episodes.
+discarded is reported.
 
 The environments (``hirl/envs``) import this module for :class:`Demonstration`;
 it imports only the grid environment, :mod:`hirl.mdp` and the argument checks,
@@ -24,12 +43,13 @@ none of the experiment layer, so the environments stay leaves.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import copy
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from .envs.gridworld import GridModel, GridWorldEnv
-from .mdp import sample_trajectories, value_iteration
+from .mdp import TabularMDP, sample_trajectories, value_iteration
 from .validation import WrongTypeError, check_array, check_int, check_rng, check_seed
 
 __all__ = ["Demonstration", "Demonstrations", "grid_demonstrations"]
@@ -110,23 +130,156 @@ class Demonstration:
 
 @dataclass(frozen=True, eq=False)
 class Demonstrations:
-    """N demonstrations of a tabular task.
+    """N demonstrations of one tabular MDP: padded arrays of state and action indices.
 
-    states : (N, T+1) world-state indices, -1 after the episode ended.
-    actions : (N, T) actions, -1 after the end.
-    lengths : (N,) number of actions of each demonstration.
-    features : list of N arrays (lengths[i] + 1, p): f(s_t) along each demonstration.
-    n_discarded : rollouts drawn and discarded because they failed the task.
+    The one batch type of every tabular learner: the grid demonstrator returns it
+    (on the world's states), and the MaxEnt IRL (:mod:`hirl.irl`) builds one from the
+    ``(states, actions)`` arrays it is fitted to (on the augmented model's states) and
+    checks it on that MDP (:meth:`check_on`). Checked on construction, so that a
+    ragged, empty, float or wrongly padded input fails here, naming the problem.
+
+    Attributes
+    ----------
+    states : (N, L+1) int64 state indices, -1 after each episode's end (a 1-D
+        input is one demonstration).
+    actions : (N, L) int64 action indices, -1 after the end: ``actions[i, t]`` is -1
+        exactly where ``states[i, t + 1]`` is.
+    features : None, or a list of N arrays (lengths[i] + 1, p): f(s_t) along each
+        demonstration (the grid demonstrator's cell coordinates, which the
+        segmentation reads).
+    n_discarded : rollouts the demonstrator drew and discarded because they failed
+        the task (0 where nothing was discarded).
+
+    Derived on construction: ``lengths`` (N,), the number of actions of each, and the
+    decisions ``t``, ``s``, ``a`` (M,): the step, state and action of every
+    non-padded step, sorted by step. ``complete`` is None until :meth:`check_on`
+    gives, per demonstration, whether it ended in a terminal state or at the horizon
+    of that MDP (a demonstration that did neither is a prefix).
     """
 
     states: np.ndarray
     actions: np.ndarray
-    lengths: np.ndarray
-    features: list
-    n_discarded: int
+    features: list | None = None
+    n_discarded: int = 0
+    lengths: np.ndarray = field(init=False, repr=False)
+    t: np.ndarray = field(init=False, repr=False)
+    s: np.ndarray = field(init=False, repr=False)
+    a: np.ndarray = field(init=False, repr=False)
+    complete: np.ndarray | None = field(init=False, repr=False, default=None)
 
-    def __len__(self):
+    def __post_init__(self):
+        check_array("states", self.states, finite=False)  # ragged or non-numeric: say so
+        check_array("actions", self.actions, finite=False)
+        st, ac = np.asarray(self.states), np.asarray(self.actions)
+        if st.ndim == 1:
+            st, ac = st[None], np.atleast_2d(ac)
+        # float indices would be a continuous trajectory (or NaN) passed by mistake
+        if st.dtype.kind not in "iu" or ac.dtype.kind not in "iu":
+            raise WrongTypeError("demonstration states and actions must be integer arrays")
+        if st.ndim != 2 or ac.ndim != 2 or st.shape[0] != ac.shape[0] or st.shape[1] != ac.shape[1] + 1:
+            raise ValueError(
+                f"demonstrations must be states (N, T+1) and actions (N, T), got {st.shape} and {ac.shape}"
+            )
+        if ac.shape[0] == 0:
+            raise ValueError("at least one demonstration is needed")
+        st, ac = st.astype(np.int64), ac.astype(np.int64)
+        for what, x in (("state", st), ("action", ac)):
+            bad = np.argwhere(x < -1)
+            if bad.size:
+                i, t = bad[0]
+                raise ValueError(f"{what} {x[i, t]} in demonstration {i} at step {t} is neither an index "
+                                 f"nor the padding -1")
+        if np.any(st[:, 0] < 0):
+            raise ValueError("every demonstration needs a start state (states[:, 0] >= 0)")
+        act = ac >= 0
+        if np.any(act != (st[:, 1:] >= 0)):
+            raise ValueError("padding mismatch: actions[:, t] must be -1 exactly when states[:, t+1] is -1")
+        if np.any(act[:, 1:] & ~act[:, :-1]):
+            raise ValueError("padding (-1) must only come at the end of a demonstration")
+        lengths = act.sum(axis=1)
+        n_discarded = check_int("n_discarded", self.n_discarded, low=0)
+        features = self.features
+        if features is not None:
+            features = list(features)
+            shapes = [np.shape(f) for f in features]
+            if len(features) != len(lengths) or any(len(sh) != 2 or sh[0] != L + 1
+                                                    for sh, L in zip(shapes, lengths)):
+                raise ValueError(f"features must be one (length + 1, p) array per demonstration, lengths "
+                                 f"{lengths.tolist()}; got shapes {shapes}")
+        # the decisions in step order (stable): the objectives' sums run in this order
+        i_, t_ = np.nonzero(act)
+        order = np.argsort(t_, kind="stable")
+        i_, t_ = i_[order], t_[order]
+        for name, value in (("states", st), ("actions", ac), ("features", features), ("n_discarded", n_discarded),
+                            ("lengths", lengths), ("t", t_), ("s", st[i_, t_]), ("a", ac[i_, t_])):
+            object.__setattr__(self, name, value)
+
+    def __len__(self) -> int:
         return len(self.lengths)
+
+    @property
+    def n(self) -> int:
+        """The number of demonstrations N."""
+        return len(self.lengths)
+
+    @property
+    def last_states(self) -> np.ndarray:
+        return self.states[np.arange(self.n), self.lengths]
+
+    def check_on(self, mdp: TabularMDP) -> "Demonstrations":
+        """These demonstrations, checked on ``mdp``, with ``complete`` set.
+
+        Every state and action must be one of ``mdp``'s, no demonstration may be longer
+        than its horizon, continue after a terminal state or make a transition of
+        probability 0 (demonstrations recorded on another state space).
+        """
+        S, A = mdp.n_states, mdp.n_actions
+        st, ac, N = self.states, self.actions, self.n
+        bad = np.argwhere(st >= S)
+        if bad.size:
+            i, t = bad[0]
+            raise ValueError(
+                f"demonstrations leave the state space: state {st[i, t]} in demonstration {i} "
+                f"at step {t} is not in [0, {S}) (use -1 only as padding)"
+            )
+        bad = np.argwhere(ac >= A)
+        if bad.size:
+            i, t = bad[0]
+            raise ValueError(f"action {ac[i, t]} in demonstration {i} at step {t} is not in [0, {A})")
+        lengths = self.lengths
+        if mdp.horizon is not None and np.any(lengths > mdp.horizon):
+            raise ValueError(f"a demonstration has {lengths.max()} steps, more than the horizon {mdp.horizon}")
+        term = np.asarray(mdp.terminal, dtype=bool)
+        i_, t_ = np.nonzero(ac >= 0)
+        s_, a_ = st[i_, t_], ac[i_, t_]
+        if np.any(term[s_]):
+            j = np.flatnonzero(term[s_])[0]
+            raise ValueError(
+                f"demonstration {i_[j]} continues after entering terminal state {s_[j]} at step {t_[j]}"
+            )
+        s2 = st[i_, t_ + 1]
+        p = mdp.P[s_ * A + a_, s2]
+        p = (p.toarray() if hasattr(p, "toarray") else np.asarray(p)).ravel()
+        if np.any(p <= 0):
+            j = np.flatnonzero(p <= 0)[0]
+            raise ValueError(
+                f"demonstration {i_[j]} makes a transition of probability 0 under the MDP at step "
+                f"{t_[j]}: s={s_[j]}, a={a_[j]} -> s'={s2[j]} (demonstrations on another state space?)"
+            )
+        complete = term[st[np.arange(N), lengths]] | (lengths == mdp.horizon if mdp.horizon is not None else False)
+        checked = copy.copy(self)
+        object.__setattr__(checked, "complete", np.asarray(complete))
+        return checked
+
+    def counts(self, S: int, A: int, discount: float = 1.0) -> np.ndarray:
+        """Mean (discounted) state-action counts (S, A) per demonstration."""
+        c = np.zeros((S, A))
+        np.add.at(c, (self.s, self.a), discount ** self.t / self.n)
+        return c
+
+    def decisions(self):
+        """(t, s, a, w) of every decision, sorted by step; w = 1/N."""
+        return self.t, self.s, self.a, np.full(self.s.shape, 1.0 / self.n)
 
 
 def grid_demonstrations(env: GridWorldEnv, n: int = 5, epsilon: float = 0.3, rng=None,
@@ -161,4 +314,4 @@ def grid_demonstrations(env: GridWorldEnv, n: int = 5, epsilon: float = 0.3, rng
         raise RuntimeError(f"the expert solved fewer than {n} of {max_tries * n} rollouts")
     states, actions, lengths = np.array(kept_s), np.array(kept_a), np.array(kept_l)
     features = [feats[states[i, : lengths[i] + 1]] for i in range(n)]
-    return Demonstrations(states, actions, lengths, features, discarded)
+    return Demonstrations(states, actions, features, discarded)

@@ -98,6 +98,7 @@ from scipy.optimize import minimize
 from sklearn.base import BaseEstimator
 from threadpoolctl import threadpool_limits
 
+from .demonstrations import Demonstrations
 from .mdp import TabularMDP, as_state_action_reward, check_transitions
 from .validation import check_array, check_int, check_real
 
@@ -112,7 +113,6 @@ __all__ = [
     "soft_policy",
     "expected_state_visitation",
     "log_likelihood",
-    "Demonstrations",
     "MaxEntIRL",
     "maxent_irl",
     "one_hot_states",
@@ -754,103 +754,6 @@ def planned_outcomes(mdp: TabularMDP, reward, success, *, discount: float, horiz
     return {"success": p_succ, "failure": p_fail, "neither": float(D.sum())}
 
 
-# --- demonstrations -------------------------------------------------------------
-
-
-@dataclass(frozen=True, eq=False)
-class Demonstrations:
-    """Validated demonstrations on one MDP, with the counts the objectives need.
-
-    Built by :meth:`from_arrays`; weights are 1/N per demonstration.
-    """
-
-    states: np.ndarray  # (N, L+1)
-    actions: np.ndarray  # (N, L)
-    lengths: np.ndarray  # (N,)
-    complete: np.ndarray  # (N,) bool: ended in a terminal state or at the horizon
-    t: np.ndarray  # (M,) step of each decision
-    s: np.ndarray  # (M,) state of each decision
-    a: np.ndarray  # (M,) action of each decision
-    n: int
-
-    @classmethod
-    def from_arrays(cls, mdp: TabularMDP, states, actions) -> "Demonstrations":
-        S, A = mdp.n_states, mdp.n_actions
-        check_array("states", states, finite=False)  # ragged or non-numeric: say so
-        check_array("actions", actions, finite=False)
-        st = np.asarray(states)
-        ac = np.asarray(actions)
-        if st.ndim == 1:
-            st, ac = st[None], np.atleast_2d(ac)
-        if st.dtype.kind not in "iu" or ac.dtype.kind not in "iu":
-            raise TypeError("demonstration states and actions must be integer arrays")
-        if st.ndim != 2 or ac.ndim != 2 or st.shape[0] != ac.shape[0] or st.shape[1] != ac.shape[1] + 1:
-            raise ValueError(
-                f"demonstrations must be states (N, T+1) and actions (N, T), got {st.shape} and {ac.shape}"
-            )
-        N, L = ac.shape
-        if N == 0:
-            raise ValueError("at least one demonstration is needed")
-        st = st.astype(np.int64)
-        ac = ac.astype(np.int64)
-        bad = np.argwhere((st < -1) | (st >= S))
-        if bad.size:
-            i, t = bad[0]
-            raise ValueError(
-                f"demonstrations leave the state space: state {st[i, t]} in demonstration {i} "
-                f"at step {t} is not in [0, {S}) (use -1 only as padding)"
-            )
-        bad = np.argwhere((ac < -1) | (ac >= A))
-        if bad.size:
-            i, t = bad[0]
-            raise ValueError(f"action {ac[i, t]} in demonstration {i} at step {t} is not in [0, {A})")
-        if np.any(st[:, 0] < 0):
-            raise ValueError("every demonstration needs a start state (states[:, 0] >= 0)")
-        act = ac >= 0
-        if np.any(act != (st[:, 1:] >= 0)):
-            raise ValueError("padding mismatch: actions[:, t] must be -1 exactly when states[:, t+1] is -1")
-        if np.any(act[:, 1:] & ~act[:, :-1]):
-            raise ValueError("padding (-1) must only come at the end of a demonstration")
-        lengths = act.sum(axis=1)
-        if mdp.horizon is not None and np.any(lengths > mdp.horizon):
-            raise ValueError(f"a demonstration has {lengths.max()} steps, more than the horizon {mdp.horizon}")
-        term = np.asarray(mdp.terminal, dtype=bool)
-        i_, t_ = np.nonzero(act)
-        s_, a_ = st[i_, t_], ac[i_, t_]
-        if np.any(term[s_]):
-            j = np.flatnonzero(term[s_])[0]
-            raise ValueError(
-                f"demonstration {i_[j]} continues after entering terminal state {s_[j]} at step {t_[j]}"
-            )
-        s2 = st[i_, t_ + 1]
-        p = mdp.P[s_ * A + a_, s2]
-        p = (p.toarray() if hasattr(p, "toarray") else np.asarray(p)).ravel()
-        if np.any(p <= 0):
-            j = np.flatnonzero(p <= 0)[0]
-            raise ValueError(
-                f"demonstration {i_[j]} makes a transition of probability 0 under the MDP at step "
-                f"{t_[j]}: s={s_[j]}, a={a_[j]} -> s'={s2[j]} (demonstrations on another state space?)"
-            )
-        last = st[np.arange(N), lengths]
-        complete = term[last] | (lengths == mdp.horizon if mdp.horizon is not None else False)
-        order = np.argsort(t_, kind="stable")
-        return cls(st, ac, lengths, np.asarray(complete), t_[order], s_[order], a_[order], N)
-
-    @property
-    def last_states(self) -> np.ndarray:
-        return self.states[np.arange(self.n), self.lengths]
-
-    def counts(self, S: int, A: int, discount: float = 1.0) -> np.ndarray:
-        """Mean (discounted) state-action counts (S, A) per demonstration."""
-        c = np.zeros((S, A))
-        np.add.at(c, (self.s, self.a), discount ** self.t / self.n)
-        return c
-
-    def decisions(self):
-        """(t, s, a, w) of every decision, sorted by step; w = 1/N."""
-        return self.t, self.s, self.a, np.full(self.s.shape, 1.0 / self.n)
-
-
 def _sources(prob: _Problem, demos: Demonstrations, objective: str):
     """Forward-pass sources of the gradient (sparse (T+1, S), or (S,) when discounted)."""
     S, A, T, g = prob.S, prob.A, prob.T, prob.g
@@ -940,7 +843,7 @@ def log_likelihood(mdp: TabularMDP, reward, states, actions, *, variant: str = "
     """
     prob = _Problem(mdp, variant, ends, failure_states)
     r = as_state_action_reward(mdp, reward)
-    demos = Demonstrations.from_arrays(mdp, states, actions)
+    demos = Demonstrations(states, actions).check_on(mdp)
     value, grad, _ = _objective(prob, r, demos, objective)
     return (value, grad) if return_grad else value
 
@@ -1180,7 +1083,7 @@ class MaxEntIRL(BaseEstimator):
         l2 = self._check_params()
         prob = _Problem(mdp, self.variant, self.ends, self.failure_states)
         feats = _Features(features, prob.S, prob.A)
-        demos = Demonstrations.from_arrays(mdp, states, actions)
+        demos = Demonstrations(states, actions).check_on(mdp)
         theta0 = np.zeros(feats.d) if self.theta0 is None else np.asarray(self.theta0, dtype=np.float64)
         if theta0.shape != (feats.d,):
             raise ValueError(f"theta0 has shape {theta0.shape}, expected ({feats.d},)")

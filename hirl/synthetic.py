@@ -15,8 +15,12 @@ paper describes:
 - :func:`switched_linear_system` -- Section III-B. ``x_{t+1} = A_i x_t + w_t`` with the
   regime ``i`` switched at known times (a fixed schedule, jittered per demonstration).
 
-Both return a :class:`SyntheticDemonstrations`: ``N`` demonstrations (a list of arrays of
-shape ``(T_i, p)``), the true switch times and the true sub-goals.
+Both return a :class:`LabelledTrajectories`: ``N`` demonstrated state trajectories (a
+list of arrays of shape ``(T_i, p)``, no actions), labelled with the true switch times
+and the true sub-goals. It is a segmentation benchmark, not a demonstration record, and
+so not one of :mod:`hirl.demonstrations`' types: those hold what a demonstrator did
+(action indices, how the episode ended) for a learner, this what a segmentation
+should find, for :func:`evaluate_segmentation`.
 
 Time convention (shared with :mod:`hirl.segmentation`): a switch at time ``s`` means that
 ``x_s`` is the last state produced by the old regime and ``x_{s+1}`` the first one
@@ -34,7 +38,7 @@ import scipy.linalg
 from scipy import stats
 
 __all__ = [
-    "SyntheticDemonstrations",
+    "LabelledTrajectories",
     "feedback_controllers",
     "switched_linear_system",
     "agent",
@@ -73,8 +77,11 @@ VEHICLE_START_STD = (0.05, 0.05, 0.02, 0.02)  # [m, m, m/s, m/s] spread of the s
 
 
 @dataclass(frozen=True, eq=False)
-class SyntheticDemonstrations:
-    """Demonstrations generated with known transitions.
+class LabelledTrajectories:
+    """State trajectories generated with known transitions, labelled with them.
+
+    The trajectories (``demonstrations``) are what Transition State Clustering is
+    fitted to; every other attribute is the answer it should find.
 
     Attributes
     ----------
@@ -220,7 +227,7 @@ def feedback_controllers(
     start_std=AGENT_START_STD,
     max_steps_per_target: int = 500,
     random_state=None,
-) -> SyntheticDemonstrations:
+) -> LabelledTrajectories:
     """A sequence of stable linear feedback controllers (paper Appendix A).
 
     The system is ``x_{t+1} = A x_t + B u_t + w_t`` with ``w_t ~ N(0, diag(noise_std^2))``
@@ -344,7 +351,7 @@ def feedback_controllers(
         demos.append(np.array(xs))
         switches.append(np.array(sw, dtype=np.int64))
         regimes.append(np.array(regime, dtype=np.int64))
-    return SyntheticDemonstrations(
+    return LabelledTrajectories(
         demonstrations=demos,
         switch_times=switches,
         regimes=regimes,
@@ -391,7 +398,7 @@ def switched_linear_system(
     x0_std=VEHICLE_START_STD,
     noise_std=VEHICLE_NOISE_STD,
     random_state=None,
-) -> SyntheticDemonstrations:
+) -> LabelledTrajectories:
     """Switched linear system ``x_{t+1} = A_i x_t + w_t`` with known switch times.
 
     Regime ``i`` lasts ``durations[i] + j`` steps, ``j`` drawn uniformly from
@@ -473,7 +480,7 @@ def switched_linear_system(
         regimes.append(np.array(regime, dtype=np.int64))
     ends = np.array([[d[s] for s in list(st) + [len(d) - 1]] for d, st in zip(demos, switches)])
     targets = ends.mean(axis=0)
-    return SyntheticDemonstrations(
+    return LabelledTrajectories(
         demonstrations=demos,
         switch_times=switches,
         regimes=regimes,
@@ -486,7 +493,7 @@ def switched_linear_system(
     )
 
 
-def point_mass_controllers(n_demos: int = 5, **kwargs) -> SyntheticDemonstrations:
+def point_mass_controllers(n_demos: int = 5, **kwargs) -> LabelledTrajectories:
     """:func:`feedback_controllers` on the second-order point mass (:func:`point_mass`).
 
     State ``(x, y, vx, vy)``, LQR gains (:func:`lqr_gain`), the same waypoints at
@@ -509,7 +516,7 @@ SYSTEMS = {
 }
 
 
-def evaluate_segmentation(tsc, data: SyntheticDemonstrations, tolerance: int = 3) -> dict:
+def evaluate_segmentation(tsc, data: LabelledTrajectories, tolerance: int = 3) -> dict:
     """Score a fitted :class:`hirl.segmentation.TransitionStateClustering` on known answers.
 
     Returns a dict of floats:
