@@ -27,6 +27,7 @@ from .envs.gridworlds import make_domain
 from .rl import check_learner_settings, evaluate_greedy, q_learning
 from .runner import map_tasks
 from .stats import mean_ci
+from .streams import demonstration_rng
 from .validation import check_array, check_int, check_real, check_seed
 
 __all__ = ["QLearningSettings", "ExperimentResult", "run_method", "run_grid_experiment",
@@ -176,7 +177,7 @@ def _rules_demos(domain: str, seed: int, n_demos: int, demo_epsilon: float):
     env = make_domain(domain)
     model = env.tabular_model()
     demos = grid_demonstrations(env, n_demos, epsilon=demo_epsilon,
-                                rng=np.random.SeedSequence([seed, 1]), model=model)
+                                rng=demonstration_rng(seed), model=model)
     return env, model, demos
 
 
@@ -298,7 +299,7 @@ def _grid_seed(domain: str, methods, seed: int, n_demos: int, settings: QLearnin
     env = make_domain(domain, **env_kwargs)
     model = env.tabular_model()
     demos = grid_demonstrations(env, n_demos, epsilon=demo_epsilon,
-                                rng=np.random.SeedSequence([seed, 1]), model=model)
+                                rng=demonstration_rng(seed), model=model)
     need_tsc = M.SEGMENTED_METHODS & set(methods)
     cells = None
     seg = {}

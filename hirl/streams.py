@@ -1,7 +1,7 @@
 """Independent random streams: the package's one seed derivation, and splitmix64 loops.
 
-Every seed the package derives from another comes from here, and from one rule:
-the words of ``numpy.random.SeedSequence([seed, *key])``.
+Every seed or generator the package derives from another comes from here, and from
+one rule: the words of ``numpy.random.SeedSequence([seed, *key])``.
 
 - :func:`episode_seeds` ``(seed, n)``: the first ``n`` 32-bit words of
   ``SeedSequence(seed)``, one environment reset seed per episode;
@@ -9,11 +9,30 @@ the words of ``numpy.random.SeedSequence([seed, *key])``.
   ``SeedSequence([seed, *key])``, one independent seed per purpose (the
   demonstrations, the model, the evaluation of a replication);
 - :func:`seed_streams` ``(seeds, *key)``: the first 64-bit word, one splitmix64
-  state per run for the compiled loops (:func:`next_uniform`).
+  state per run for the compiled loops (:func:`next_uniform`);
+- :func:`keyed_rng` ``(seed, *key)``: a numpy ``Generator`` on
+  ``SeedSequence([seed, *key])`` itself, for code that draws with numpy, under
+  three names: :func:`demonstration_rng` (a replication's grid demonstrations),
+  :func:`exploration_rng` (a demonstrator's random actions in one episode) and
+  :func:`named_rng` (a purpose keyed by a name).
 
-So ``sub_seed(seed) == episode_seeds(seed, 1)[0]``, and a word never depends on
-how many were asked for: the first ``m`` episode seeds are the same for every
-``n >= m``, which makes 5 demonstrations a prefix of 25. Every batched learner
+What a key means, under which seed:
+
+- under a replication's seed ``s``: :data:`MODEL` (0) the estimated model's samples,
+  :data:`DEMONSTRATIONS` (1) its demonstrations (``sub_seed(s, 1)`` for the
+  continuous domains, :func:`demonstration_rng` for the grid worlds),
+  :data:`EVALUATION` (2) its evaluation episodes, :data:`LEARNING` (3) its
+  in-simulator learner's episodes;
+- under an episode's reset seed: :data:`EXPLORATION` (1) the demonstrator's
+  epsilon-random actions (:func:`exploration_rng`), apart from the environment's
+  own draws under the bare seed;
+- under a summary's seed: ``crc32(name)`` one domain's bootstrap (:func:`named_rng`).
+
+A key means something only with its seed: the seed is part of the hashed entropy, so
+the same key under two seeds gives independent streams. ``sub_seed(seed) ==
+episode_seeds(seed, 1)[0]``, and a word never
+depends on how many were asked for: the first ``m`` episode seeds are the same for
+every ``n >= m``, which makes 5 demonstrations a prefix of 25. Every batched learner
 and simulator gives each seed (or car) its own stream, so that a run's numbers
 depend only on its own seed and not on what runs beside it, and the same seeds
 give the same numbers bit for bit.
@@ -21,12 +40,27 @@ give the same numbers bit for bit.
 
 from __future__ import annotations
 
+import zlib
+
 import numba as nb
 import numpy as np
 
 from .validation import check_int, check_seed, check_seeds
 
-__all__ = ["episode_seeds", "sub_seed", "seed_streams", "next_uniform", "epsilon_greedy"]
+__all__ = ["episode_seeds", "sub_seed", "seed_streams", "keyed_rng", "demonstration_rng", "exploration_rng",
+           "named_rng", "MODEL", "DEMONSTRATIONS", "EVALUATION", "LEARNING", "EXPLORATION", "next_uniform",
+           "epsilon_greedy"]
+
+#: key of a replication's estimated-model samples (0: ``sub_seed(s, MODEL) == sub_seed(s)``)
+MODEL = 0
+#: key of a replication's demonstrations
+DEMONSTRATIONS = 1
+#: key of a replication's evaluation episodes
+EVALUATION = 2
+#: key of a replication's in-simulator learning episodes
+LEARNING = 3
+#: key, under an episode's reset seed, of the demonstrator's random actions in that episode
+EXPLORATION = 1
 
 
 def _words(seed: int, key: list, n: int, dtype) -> np.ndarray:
@@ -74,6 +108,48 @@ def seed_streams(seeds, *key) -> np.ndarray:
     seeds = check_seeds("seeds", seeds, allow_empty=True)
     key = _check_key(key)
     return np.array([_words(s, key, 1, np.uint64)[0] for s in seeds], dtype=np.uint64)
+
+
+def keyed_rng(seed: int, *key) -> np.random.Generator:
+    """A numpy ``Generator`` on ``SeedSequence([seed, *key])`` (``default_rng([seed, *key])``).
+
+    The stream whose first words :func:`sub_seed` and :func:`seed_streams` take, for
+    code that draws with numpy itself. With no key this is ``default_rng(seed)``.
+    """
+    seed = check_seed("seed", seed)
+    key = _check_key(key)
+    return np.random.default_rng(np.random.SeedSequence([seed, *key] if key else seed))
+
+
+def demonstration_rng(seed: int) -> np.random.Generator:
+    """The generator of replication ``seed``'s grid-world demonstrations: key :data:`DEMONSTRATIONS`.
+
+    ``default_rng(SeedSequence([seed, 1]))``, what the grid experiments pass to
+    :func:`hirl.demonstrations.grid_demonstrations`, so that a chapter that redraws a
+    replication's demonstrations gets the experiment's own.
+    """
+    return keyed_rng(seed, DEMONSTRATIONS)
+
+
+def exploration_rng(episode_seed: int) -> np.random.Generator:
+    """The generator of a demonstrator's random actions in the episode reset with ``episode_seed``.
+
+    ``default_rng([episode_seed, 1])`` (key :data:`EXPLORATION`): apart from the
+    environment's own draws, which use the bare reset seed, so exploring changes
+    which actions are taken but not the noise of the episode's dynamics.
+    """
+    return keyed_rng(episode_seed, EXPLORATION)
+
+
+def named_rng(seed: int, name: str) -> np.random.Generator:
+    """A generator keyed by a name: ``default_rng([seed, zlib.crc32(name)])`` (UTF-8).
+
+    For one stream per named item (the summary's bootstrap of each domain, keyed by
+    its results prefix), so an item's draws do not depend on which other items exist.
+    """
+    if not isinstance(name, str):
+        raise TypeError(f"name must be a str, got {type(name).__name__}")
+    return keyed_rng(seed, zlib.crc32(name.encode()))
 
 
 @nb.njit(cache=True, inline="always")

@@ -11,13 +11,13 @@ from __future__ import annotations
 
 import csv
 import json
-import zlib
 from pathlib import Path
 
 import numpy as np
 
 from .claims import CLAIMS, NOT_TESTED, VERDICTS
 from .book import check_claims_current, check_current, read_json
+from .streams import named_rng
 
 __all__ = ["record_pipeline", "read_pipelines", "PIPELINE_KEYS", "TABLE1", "TABLE2", "PAPER", "TABLE_METHODS", "read_metrics", "build_table",
            "repeated_values", "ledger", "scorecard", "read_seed_curves", "speedup",
@@ -250,7 +250,7 @@ def reward_convergence(results: Path, columns: dict | None = None, n_boot: int =
     median over seeds of IRL's episodes over the median of HIRL's (inf if only
     HIRL's median is finite, nan if HIRL's is inf), with a 95% percentile
     bootstrap interval (``n_boot`` resamples, seeds of each method resampled
-    independently, ``numpy.random.default_rng([seed, crc32(prefix)])``). A domain is informative
+    independently, :func:`hirl.streams.named_rng` ``(seed, prefix)``). A domain is informative
     when ``min(best_IRL, best_HIRL) >= 0.1 optimum`` (``optimum`` from the file
     when finite and positive, else 1: a success rate).
 
@@ -296,7 +296,7 @@ def reward_convergence(results: Path, columns: dict | None = None, n_boot: int =
         m_i, m_h = float(np.median(e_i)), float(np.median(e_h))
         # One generator per domain, keyed by its prefix: a domain's interval does
         # not depend on which other domains have results.
-        rng = np.random.default_rng([seed, zlib.crc32(prefix.encode())])
+        rng = named_rng(seed, prefix)
         lo, hi = _bootstrap_interval(e_i, e_h, int(n_boot), rng)
         row.update(irl_median=m_i, hirl_median=m_h, speedup=speedup(m_i, m_h), ci_low=lo,
                    ci_high=hi, informative=True,

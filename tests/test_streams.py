@@ -64,3 +64,66 @@ def test_seed_streams_share_the_derivation_of_sub_seed():
 def test_bad_seeds_and_keys_are_named(call, match):
     with pytest.raises((ValueError, TypeError), match=match):
         call()
+
+
+# --- the numpy generators: each equals the derivation it replaced, bit for bit ----------
+
+def _same_stream(a: np.random.Generator, b: np.random.Generator) -> bool:
+    # the generator state and the draws: equal states give equal streams for ever
+    return (a.bit_generator.state == b.bit_generator.state
+            and np.array_equal(a.integers(0, 2**63, 64), b.integers(0, 2**63, 64))
+            and np.array_equal(a.random(64), b.random(64)))
+
+
+@pytest.mark.parametrize("seed", [0, 5, 2083679832, 2**40 + 3])
+def test_named_generators_are_the_derivations_they_replace(seed):
+    from hirl.streams import (DEMONSTRATIONS, EXPLORATION, demonstration_rng, exploration_rng, keyed_rng,
+                              named_rng)
+
+    # the grid experiments passed SeedSequence([seed, 1]) to grid_demonstrations (which calls default_rng on it)
+    assert _same_stream(demonstration_rng(seed), np.random.default_rng(np.random.SeedSequence([seed, 1])))
+    # the acrobot and pinball demonstrators explored with default_rng([episode_seed, 1])
+    assert _same_stream(exploration_rng(seed), np.random.default_rng([seed, 1]))
+    # the summary's bootstrap drew with default_rng([seed, crc32(prefix)])
+    import zlib
+    assert _same_stream(named_rng(seed, "parking"), np.random.default_rng([seed, zlib.crc32(b"parking")]))
+    assert _same_stream(keyed_rng(seed), np.random.default_rng(seed))           # no key: the bare seed
+    assert _same_stream(keyed_rng(seed, 2, 7), np.random.default_rng([seed, 2, 7]))
+    assert DEMONSTRATIONS == EXPLORATION == 1
+    # and the generators share the words of sub_seed's rule: different keys, different streams
+    assert not _same_stream(keyed_rng(seed, 1), keyed_rng(seed, 2))
+    assert not _same_stream(named_rng(seed, "a"), named_rng(seed, "b"))
+
+
+def test_named_generators_refuse_bad_seeds_keys_and_names():
+    from hirl.streams import keyed_rng, named_rng
+
+    with pytest.raises(ValueError, match="seed must be a non-negative integer"):
+        keyed_rng(-1, 1)
+    with pytest.raises(ValueError, match=r"key\[0\]"):
+        keyed_rng(3, -1)
+    with pytest.raises(TypeError, match="name must be a str"):
+        named_rng(3, 12)
+
+
+def test_no_module_derives_a_generator_by_hand():
+    """Every keyed derivation goes through hirl.streams: no ``default_rng([`` or
+    ``SeedSequence([`` elsewhere in the package's code (docstrings may quote them)."""
+    import ast
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1] / "hirl"
+    # hirl/linear_q.py:  default_rng([int(s), 1])  for its evaluation starts belongs to another
+    # change of this session; it is exploration_rng(s)'s derivation (to be replaced there).
+    known = {("linear_q.py", "default_rng")}
+    found = []
+    for path in sorted(root.rglob("*.py")):
+        if path.name == "streams.py":
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            if (isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)
+                    and node.func.attr in ("default_rng", "SeedSequence")
+                    and node.args and isinstance(node.args[0], (ast.List, ast.Tuple))
+                    and (path.name, node.func.attr) not in known):
+                found.append(f"{path.relative_to(root.parent)}:{node.lineno} {node.func.attr}([...])")
+    assert not found, "derive keyed generators with hirl.streams: " + ", ".join(found)

@@ -21,6 +21,7 @@ from ..envs.gridworlds import make_domain
 from ..experiments import ExperimentResult, SNAPPING_HEADER, run_grid_experiment, snapping_rows
 from ..figures import draw_grid_map
 from ..stats import format_ci, mean_ci
+from ..streams import demonstration_rng
 from . import motion_planning as _mp
 from .motion_planning import (SUBGOALS_HEADER, Tables, key, max_ratio, metrics_frame, pipeline_links,
                               planned_tables, plot_learning_curves, prefix, subgoal_tables)
@@ -65,13 +66,13 @@ def snapping_table(regions: ExperimentResult, n_seeds: int, n_demos: int, settin
 def first_replication_maps(results: dict, n_demos: int, demo_epsilon: float, first_seed: int) -> dict:
     """Per domain, what the top row of Fig. 8 shows for the first replication: the
     environment, its demonstrations (redrawn with the seed the experiment used,
-    ``SeedSequence([first_seed, 1])``) and the mean cell (row, column) of each learned
+    ``demonstration_rng(first_seed)``) and the mean cell (row, column) of each learned
     sub-goal region of HIRL, in order."""
     maps = {}
     for domain, res in results.items():
         env = make_domain(domain)
         demos = grid_demonstrations(env, n_demos, epsilon=demo_epsilon,
-                                    rng=np.random.SeedSequence([first_seed, 1]), model=env.tabular_model())
+                                    rng=demonstration_rng(first_seed), model=env.tabular_model())
         maps[domain] = {"env": env, "demos": demos,
                         "subgoals": [np.mean(r, axis=0) for r in res.info["HIRL"][0]["subgoal_rc"]]}
     return maps

@@ -26,6 +26,7 @@ from ..experiments import (ExperimentResult, planned_path, planned_rows, planned
 from ..figures import draw_grid_map, draw_grid_values, plot_mean_ci
 from ..rl import q_learning
 from ..stats import format_ci, greater, mean_ci
+from ..streams import demonstration_rng
 
 __all__ = ["DOMAINS", "RULE_DOMAINS", "DIAGNOSIS_PANELS", "SUBGOALS_HEADER", "Tables", "prefix", "key",
            "region_diagnosis", "plot_region_diagnosis", "rule_of_choice", "DEV_QUOTES", "region_rule_values",
@@ -78,7 +79,7 @@ def region_diagnosis(n_demos: int, demo_epsilon: float, seed: int = 0, domain: s
     """
     env = make_domain(domain)
     model = env.tabular_model()
-    demos = grid_demonstrations(env, n_demos, epsilon=demo_epsilon, rng=np.random.SeedSequence([seed, 1]),
+    demos = grid_demonstrations(env, n_demos, epsilon=demo_epsilon, rng=demonstration_rng(seed),
                                 model=model)
     tsc, _ = M.learned_subgoals(demos, random_state=seed)
     out, table = [], {}
@@ -223,7 +224,7 @@ def domain_example(n_demos: int, demo_epsilon: float, seed: int, episodes: int, 
     regions (``n_subgoals_seed0``) and the demonstrations' mean length with its interval."""
     env = make_domain(domain)
     model = env.tabular_model()
-    demos = grid_demonstrations(env, n_demos, epsilon=demo_epsilon, rng=np.random.SeedSequence([seed, 1]),
+    demos = grid_demonstrations(env, n_demos, epsilon=demo_epsilon, rng=demonstration_rng(seed),
                                 model=model)
     tsc, _ = M.learned_subgoals(demos, random_state=seed)
     regions = M.grid_subgoal_regions(model, demos, tsc)

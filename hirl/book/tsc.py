@@ -25,6 +25,7 @@ from ..demonstrations import grid_demonstrations
 from ..envs.gridworlds import make_domain
 from ..segmentation import TransitionStateClustering
 from ..stats import mean_ci
+from ..streams import demonstration_rng
 
 __all__ = ["SYSTEM_NAMES", "SETTINGS_HEADER", "SETTINGS", "SCORE_METRICS", "SENSITIVITY_METRICS",
            "GRID_HEADER", "GRID_BEFORE", "Table", "SeedSweep", "vehicle_example", "plot_vehicle_example",
@@ -370,7 +371,7 @@ def grid_direction_study(n_demos: int, seeds, domain: str = "2D-MP-1", epsilon: 
     model = env.tabular_model()
     rows, fits = [], {}
     for seed in seeds:
-        demos = grid_demonstrations(env, n_demos, epsilon=epsilon, rng=np.random.SeedSequence([seed, 1]),
+        demos = grid_demonstrations(env, n_demos, epsilon=epsilon, rng=demonstration_rng(seed),
                                     model=model)
         for label, kw in (("windows of states", GRID_BEFORE), ("displacements", {})):
             fit, _ = M.learned_subgoals(demos, random_state=seed, **kw)

@@ -30,7 +30,7 @@ from gymnasium.envs.classic_control.acrobot import AcrobotEnv as _GymAcrobotEnv
 from gymnasium.utils import seeding
 
 from ..demonstrations import Demonstration
-from ..streams import episode_seeds, next_uniform, seed_streams
+from ..streams import episode_seeds, exploration_rng, next_uniform, seed_streams
 from ..validation import check_int
 
 __all__ = [
@@ -547,7 +547,7 @@ def demonstrations(n: int, seed: int = 0, noise: float = NOISE, max_steps: int =
     seeds = episode_seeds(seed, n)
     env = BatchedAcrobot(n, noise=noise, max_steps=max_steps)
     S = [env.reset(seed=seeds)]
-    explore = [np.random.default_rng([s, 1]) for s in seeds]  # apart from the env's own draws
+    explore = [exploration_rng(s) for s in seeds]  # apart from the env's own draws
     A = []
     while not env.done.all():
         a = np.asarray(policy(env.states), dtype=np.int64)

@@ -27,7 +27,7 @@ import pymunk
 from gymnasium import spaces
 
 from ..demonstrations import Demonstration
-from ..streams import episode_seeds
+from ..streams import episode_seeds, exploration_rng
 from .acrobot import check_epsilon
 from ..validation import check_int, check_reset_options
 
@@ -721,7 +721,7 @@ def demonstrations(n: int, seed: int = 0, noise: float = NOISE, max_steps: int =
     out = []
     for s in episode_seeds(seed, n):
         obs, _ = env.reset(seed=s)
-        explore = np.random.default_rng([s, 1])  # apart from the env's own draws
+        explore = exploration_rng(s)  # apart from the env's own draws
         S, A, C = [obs], [], []
         done = success = False
         while not done:
