@@ -1,5 +1,6 @@
 """The book's structure: every toc entry exists, notebooks carry no outputs and
-start with a parameters cell, and no chapter is left out of the toc."""
+start with a parameters cell, and no chapter is left out of the toc; and the table and
+verdict helpers that several chapters share (hirl.book)."""
 
 import json
 import sys
@@ -59,3 +60,45 @@ def test_json_text_is_plain_exact_and_sorted():
                     ' "b": [\n  1.5,\n  null\n ]\n}\n')
     assert json.loads(text)["a"][1] == x
     assert json_text(dict(reversed(list(data.items())))) == text  # key order does not matter
+
+
+# --- what several chapters' tables and verdicts share (hirl.book) ----------------------
+
+def test_claim_values_name_failed_preconditions():
+    from hirl.book import claim_values
+
+    c = {"verdict": "inconclusive", "measured": "m", "parts": {"a": True, "b": False},
+         "inconclusive_because": ["the learner is competent"]}
+    v = claim_values("c13", c)
+    assert v == {"c13_verdict": "inconclusive (failed preconditions: the learner is competent)",
+                 "c13_measured": "m", "c13_parts": "a: yes; b: no"}
+    assert claim_values("c8", {**c, "inconclusive_because": []})["c8_verdict"] == "inconclusive"
+
+
+def test_method_key_and_interval():
+    import numpy as np
+
+    from hirl.book import interval, method_key
+    from hirl.stats import mean_ci
+
+    methods = ["RL", "RL (success)", "IRL", "TSC+Endpoints", "HIRL"]
+    assert [method_key(m) for m in methods] == ["RL", "RLsuccess", "IRL", "TSC_Endpoints", "HIRL"]
+    i = interval([1.0, 2.0, 3.0])
+    c = mean_ci(np.array([1.0, 2.0, 3.0]))
+    assert i == {"mean": 2.0, "ci": [float(c.low), float(c.high)]} and i["ci"][0] < 2.0 < i["ci"][1]
+
+
+def test_paper_rows_put_each_method_beside_the_papers_values():
+    import numpy as np
+
+    from hirl.book import paper_rows
+    from hirl.stats import format_ci, mean_ci
+
+    met = {m: {"max": mean_ci(np.array(v)), "auc": mean_ci(10 * np.array(v))}
+           for m, v in {"HIRL": [0.5, 0.7, 0.9], "RL (success)": [0.1, 0.2, 0.3]}.items()}
+    rows, values = paper_rows(met, ["HIRL", "RL (success)"], {"HIRL": (0.722, 8.331)})
+    assert rows == [["HIRL", format_ci(met["HIRL"]["max"]), format_ci(met["HIRL"]["auc"], 2), 0.722, 8.331],
+                    ["RL (success)", format_ci(met["RL (success)"]["max"]), format_ci(met["RL (success)"]["auc"], 2),
+                     "", ""]]                                   # blank: the paper has no such method
+    assert values == {"max_HIRL": rows[0][1], "auc_HIRL": rows[0][2],
+                      "max_RLsuccess": rows[1][1], "auc_RLsuccess": rows[1][2]}

@@ -198,22 +198,6 @@ def test_c13_parts_follow_the_stated_rules():
     assert list(P.c13_evidence(result(), low, 2, True, 0.5)["parts"].values())[0] is False
 
 
-def test_claim_values_name_failed_preconditions():
-    c = {"verdict": "inconclusive", "measured": "m", "parts": {"a": True, "b": False},
-         "inconclusive_because": ["the learner is competent"]}
-    v = P.claim_values("c13", c)
-    assert v == {"c13_verdict": "inconclusive (failed preconditions: the learner is competent)",
-                 "c13_measured": "m", "c13_parts": "a: yes; b: no"}
-    assert P.claim_values("c8", {**c, "inconclusive_because": []})["c8_verdict"] == "inconclusive"
-
-
-def test_key_and_interval():
-    assert [P.key(m) for m in METHODS] == ["RL", "RLsuccess", "IRL", "TSC_Endpoints", "HIRL"]
-    i = P.interval([1.0, 2.0, 3.0])
-    c = mean_ci(np.array([1.0, 2.0, 3.0]))
-    assert i == {"mean": 2.0, "ci": [float(c.low), float(c.high)]} and i["ci"][0] < 2.0 < i["ci"][1]
-
-
 def test_the_table_figure_marks_each_transition_by_whether_it_falls_at_a_collision(fake_tsc):
     import matplotlib
 

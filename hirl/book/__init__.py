@@ -35,9 +35,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ..stats import format_ci, mean_ci
+
 __all__ = ["results_dir", "json_text", "write_json", "write_csv", "read_json", "atomic_write_text", "ChapterTimer",
            "machine_description", "glue", "begin_run", "finish_run", "run_stamp", "check_current",
-           "check_claims_current", "load_manifest", "save_manifest", "MixedRunsError", "MANIFEST"]
+           "check_claims_current", "load_manifest", "save_manifest", "MixedRunsError", "MANIFEST", "method_key",
+           "paper_rows", "claim_values", "interval"]
 
 MANIFEST = "manifest.json"
 #: packages whose versions a result's provenance records
@@ -350,3 +353,39 @@ def check_claims_current(entries: list[dict], results: Path | None = None, allow
     if stale:
         raise MixedRunsError("claims.json holds entries from runs other than their chapter's latest "
                              f"complete run: {stale}. Rerun those chapters, or set HIRL_ALLOW_MIXED_RUNS=1.")
+
+
+# --- what several chapters' tables and verdicts share --------------------------------
+
+
+def method_key(method: str) -> str:
+    """The glue names' form of a method: ``"TSC+Endpoints"`` -> ``"TSC_Endpoints"``,
+    ``"RL (success)"`` -> ``"RLsuccess"``."""
+    return method.replace("+", "_").replace(" ", "").replace("(", "").replace(")", "")
+
+
+def paper_rows(met: dict, methods, paper: dict) -> tuple[list, dict]:
+    """A paper table's rows of ``methods`` (method, Max, AUC, paper Max, paper AUC): Max and
+    AUC (mean [95% CI] of ``met``, :meth:`hirl.experiments.ExperimentResult.metrics`) beside
+    the paper's values (``paper``: method -> (Max, AUC); blank where the paper has no such
+    method), and the glue values ``max_<method>`` and ``auc_<method>`` (:func:`method_key`)."""
+    rows = [[m, format_ci(met[m]["max"]), format_ci(met[m]["auc"], 2), *paper.get(m, ("", ""))] for m in methods]
+    values = {}
+    for m in methods:
+        values[f"max_{method_key(m)}"] = format_ci(met[m]["max"])
+        values[f"auc_{method_key(m)}"] = format_ci(met[m]["auc"], 2)
+    return rows, values
+
+
+def claim_values(name: str, c: dict) -> dict:
+    """A recorded claim's verdict (with the failed preconditions, if any), measurement and
+    parts as the prose quotes them: ``<name>_verdict``, ``<name>_measured``, ``<name>_parts``."""
+    why = f" (failed preconditions: {'; '.join(c['inconclusive_because'])})" if c["inconclusive_because"] else ""
+    return {f"{name}_verdict": c["verdict"] + why, f"{name}_measured": c["measured"],
+            f"{name}_parts": "; ".join(f"{k}: {'yes' if v else 'no'}" for k, v in c["parts"].items())}
+
+
+def interval(v) -> dict:
+    """A mean with its 95% interval, as the pipeline record stores it."""
+    c = mean_ci(np.asarray(v, dtype=float))
+    return {"mean": float(c.mean), "ci": [float(c.low), float(c.high)]}

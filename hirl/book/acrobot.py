@@ -31,7 +31,7 @@ from ..linear_q import CellFeatures, FourierFeatures, LinearRolloutEvaluator, Ti
 from ..stats import format_ci, mean_ci
 from ..streams import sub_seed
 # shared with the pinball chapter (the same glue names, verdict texts and pipeline records)
-from .pinball import claim_values, interval, key, paper_rows
+from . import claim_values, interval, method_key as key, paper_rows
 
 __all__ = ["GRID_HEADER", "CURVE_HEADER", "PLANNED_HEADER", "TABLE1_HEADER", "DEMOS_HEADER", "PAPER_TABLE1",
            "TABLE1_METHODS", "METHODS_B", "TILES", "TABULAR", "StepGrid", "key", "parameter_values", "model_grid",

@@ -29,11 +29,12 @@ from ..envs.pinball import PinballSimulator, draw_table, transitions_at_collisio
 from ..figures import plot_mean_ci
 from ..stats import format_ci, greater, mean_ci
 from ..streams import sub_seed
+from . import claim_values, interval, method_key, paper_rows
 
 __all__ = ["GRID_HEADER", "SEGMENTATION_HEADER", "PLANNED_HEADER", "TABLE2_HEADER", "PAPER_TABLE2", "IN_SIM_BUDGET",
-           "key", "model_grid", "segmentation_table", "plot_collisions", "simulator_rate", "learner_dev_table",
-           "planned_by_method", "competence", "plot_competence", "planned_table", "paper_rows", "table2", "plot_curves",
-           "c13_evidence", "claim_values", "interval", "pipeline_record"]
+           "model_grid", "segmentation_table", "plot_collisions", "simulator_rate", "learner_dev_table",
+           "planned_by_method", "competence", "plot_competence", "planned_table", "table2", "plot_curves",
+           "c13_evidence", "pipeline_record"]
 
 GRID_HEADER = ["bins", "cells", "planned success (mean)", "planned success (worst)"]
 SEGMENTATION_HEADER = ["seed", "transitions", "at collisions", "collisions", "fraction", "chance", "sub-goals",
@@ -44,12 +45,6 @@ TABLE2_HEADER = ["method", "Max [95% CI]", "AUC [95% CI]", "paper Max", "paper A
 PAPER_TABLE2 = {"RL": (0.481, 6.941), "IRL": (0.424, 10.904), "TSC+Endpoints": (0.793, 9.315), "HIRL": (0.722, 8.331)}
 #: simulator steps per replication and method of an in-simulator learner, the order of the acrobot budget
 IN_SIM_BUDGET = 100_000
-
-
-def key(method: str) -> str:
-    """The glue names' form of a method: ``"TSC+Endpoints"`` -> ``"TSC_Endpoints"``,
-    ``"RL (success)"`` -> ``"RLsuccess"``."""
-    return method.replace("+", "_").replace(" ", "").replace("(", "").replace(")", "")
 
 
 # --- the model grid (table) --------------------------------------------------------------
@@ -239,22 +234,9 @@ def planned_table(planned: dict, methods) -> dict:
     """Planned success of every reward (:data:`PLANNED_HEADER`): mean interval and the
     replications at 0.5 or more; ``values`` ``plan_<method>``."""
     rows = [[m, format_ci(mean_ci(planned[m])), int(np.sum(planned[m] >= 0.5))] for m in methods]
-    values = {f"plan_{key(m)}": format_ci(mean_ci(planned[m])) for m in methods}
+    values = {f"plan_{method_key(m)}": format_ci(mean_ci(planned[m])) for m in methods}
     frame = pd.DataFrame(rows, columns=["reward", "planned success [95% CI]", "replications >= 0.5"])
     return {"rows": rows, "frame": frame, "values": values}
-
-
-def paper_rows(met: dict, methods, paper: dict) -> tuple[list, dict]:
-    """A paper table's rows of ``methods`` (:data:`TABLE2_HEADER`): Max and AUC (mean [95% CI]
-    of ``met``, :meth:`hirl.experiments.ExperimentResult.metrics`) beside the paper's values
-    (``paper``: method -> (Max, AUC); blank where the paper has no such method), and the
-    glue values ``max_<method>`` and ``auc_<method>``."""
-    rows = [[m, format_ci(met[m]["max"]), format_ci(met[m]["auc"], 2), *paper.get(m, ("", ""))] for m in methods]
-    values = {}
-    for m in methods:
-        values[f"max_{key(m)}"] = format_ci(met[m]["max"])
-        values[f"auc_{key(m)}"] = format_ci(met[m]["auc"], 2)
-    return rows, values
 
 
 def table2(res, methods) -> dict:
@@ -307,20 +289,6 @@ def c13_evidence(res, segmentation: dict, tolerance: int, competent: bool, compe
                   "HIRL's AUC is below that of at least one alternative (Welch one-sided p < 0.05)":
                       any(ok for ok, _ in tests.values())},
         "preconditions": {f"the success-reward learner's mean final success >= {competence_level}": competent}}
-
-
-def claim_values(name: str, c: dict) -> dict:
-    """A recorded claim's verdict (with the failed preconditions, if any), measurement and
-    parts as the prose quotes them: ``<name>_verdict``, ``<name>_measured``, ``<name>_parts``."""
-    why = f" (failed preconditions: {'; '.join(c['inconclusive_because'])})" if c["inconclusive_because"] else ""
-    return {f"{name}_verdict": c["verdict"] + why, f"{name}_measured": c["measured"],
-            f"{name}_parts": "; ".join(f"{k}: {'yes' if v else 'no'}" for k, v in c["parts"].items())}
-
-
-def interval(v) -> dict:
-    """A mean with its 95% interval, as the pipeline record stores it."""
-    c = mean_ci(np.asarray(v, dtype=float))
-    return {"mean": float(c.mean), "ci": [float(c.low), float(c.high)]}
 
 
 def pipeline_record(res, planned: dict, comp: dict, methods, episodes: int) -> dict:
