@@ -4,68 +4,29 @@ The algorithms live in :mod:`hirl.augment` (Algorithm 3, the product MDP, the on
 wrapper), :mod:`hirl.mdp` (value iteration) and :mod:`hirl.rl` (Q-learning); this module
 composes them into what the chapter shows, one function per figure or table, each returning
 data, and a ``plot_*`` function per figure that draws onto given axes. The chapter's world
-is :func:`two_goal_world`, which the MaxEnt IRL chapter shares.
+is :func:`hirl.book.two_goals.two_goal_world`, which the MaxEnt IRL chapter shares
+(re-exported here with its map and :func:`~hirl.book.two_goals.goal_augmentation`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..augment import BoxRegion, ProgressWrapper, augment_mdp, encode_progress, grid_cell_mdp
+from ..augment import BoxRegion, ProgressWrapper, encode_progress, grid_cell_mdp
 from ..envs import GridWorldEnv
 from ..figures import draw_grid_values, plot_mean_ci
-from ..mdp import value_iteration
 from ..rl import q_learning
 from ..stats import mean_ci
 from ..validation import check_int, check_seed
+from .two_goals import CORRIDOR_COLUMNS, TWO_GOAL_MAP, goal_augmentation, two_goal_world
 
 __all__ = ["TWO_GOAL_MAP", "CORRIDOR_COLUMNS", "LEFT", "RIGHT", "two_goal_world", "plot_optimal_values",
            "history_counts", "progress_rollout", "plot_progress_rollout", "goal_augmentation",
            "augmented_model_check", "q_learning_comparison", "plot_learning_curves", "q_value_maps",
            "plot_q_value_maps"]
 
-#: The paper's two-goal grid world (S start, goal 0 in the right room, then goal 1 in the
-#: left one, # walls): its corridor is crossed rightwards before goal 0 and leftwards after,
-#: so the task is not Markov in the cell. The MaxEnt IRL chapter fits its segment features here.
-TWO_GOAL_MAP = """
-#############
-#1...###....#
-#....###....#
-#S.........0#
-#....###....#
-#....###....#
-#############
-"""
-
-#: The columns of :data:`TWO_GOAL_MAP` between the two rooms (the corridor), inclusive.
-CORRIDOR_COLUMNS = (5, 7)
 #: The grid world's actions "left" and "right" (0 up, 1 down, 2 left, 3 right).
 LEFT, RIGHT = 2, 3
-
-
-def two_goal_world(noise: float, step_reward: float, map_text: str = TWO_GOAL_MAP) -> dict:
-    """The grid world of ``map_text`` and its optimum: value iteration on the world states
-    (cell, progress j), where j counts the goals reached in order.
-
-    Returns ``env``, ``model`` (its :class:`~hirl.envs.gridworld.GridModel`), ``world`` (the
-    world MDP), ``V_opt``, ``Q_opt``, ``pi_opt`` (value iteration's, per step), ``v_opt`` (the
-    optimal expected return from the start), ``k`` (the number of goals), ``corridor`` (the
-    cell indices in :data:`CORRIDOR_COLUMNS`), ``flip`` (the fraction of non-goal cells where
-    the optimal first action differs between j = 0 and j = 1: where no policy on the cell
-    alone can be optimal) and the arguments, so that the same world can be made again.
-    """
-    env = GridWorldEnv(map_text, noise=noise, step_reward=step_reward)
-    model = env.tabular_model()          # world states (cell, progress)
-    world = model.mdp
-    V_opt, Q_opt, pi_opt = value_iteration(world, model.reward)
-    lo, hi = CORRIDOR_COLUMNS
-    goals = [model.cell_index(g) for g in env.goals]
-    flip = np.mean([pi_opt[0][c] != pi_opt[0][model.n_cells + c] for c in range(model.n_cells)
-                    if c not in goals])
-    return {"env": env, "model": model, "world": world, "V_opt": V_opt, "Q_opt": Q_opt, "pi_opt": pi_opt,
-            "v_opt": float(world.initial @ V_opt[0]), "k": len(env.goals),
-            "corridor": [model.cell_index(rc) for rc in model.cells if lo <= rc[1] <= hi], "flip": flip,
-            "noise": noise, "step_reward": step_reward, "map_text": map_text}
 
 
 def plot_optimal_values(axes, tg: dict) -> None:
@@ -153,18 +114,6 @@ def plot_progress_rollout(ax, tg: dict, rollout: dict) -> None:
     ax.set_xticks([])
     ax.set_yticks([])
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.02), ncol=3, fontsize=8)
-
-
-def goal_augmentation(tg: dict):
-    """``(base, aug)``: the ``(x, y)`` MDP of the cells (no terminal state) and its product
-    with the progress values (:func:`~hirl.augment.augment_mdp`), the sub-goal regions being
-    the goal cells and the episode ending when the last one is reached."""
-    env, model = tg["env"], tg["model"]
-    base = grid_cell_mdp(model)                       # (x, y): no terminal state
-    in_region = np.zeros((tg["k"], base.n_states), dtype=bool)
-    for i, g in enumerate(env.goals):
-        in_region[i, model.cell_index(g)] = True
-    return base, augment_mdp(base, in_region, terminal_on_completion=True)
 
 
 def augmented_model_check(tg: dict) -> dict:

@@ -20,7 +20,7 @@ from ..maxent_checks import (brute_force_maxent, cliff_corridor, cliff_walker, d
 from ..mdp import TabularMDP, expected_return, sample_trajectories, value_iteration
 from ..stats import mean_ci
 from ..validation import check_int, check_real, check_seed, check_seed_block
-from .augmentation import TWO_GOAL_MAP, goal_augmentation, two_goal_world
+from .two_goals import TWO_GOAL_MAP, goal_augmentation, two_goal_world
 
 __all__ = ["GRADIENT_OBJECTIVES", "gradient_points", "plot_gradient_points", "deterministic_enumeration",
            "brute_force_table", "plot_brute_force_example", "peer_comparison", "plot_peer_comparison",

@@ -5,7 +5,7 @@ Two-Rooms through :func:`hirl.experiments.run_grid_experiment`, exactly as
 ``book/motion_planning.md`` does on 2D-MP-1 and 2D-MP-2. The tables the two chapters
 share (sub-goals found, planned success, Max and AUC, the learning curves, the
 pipeline's links) are built by the same functions, re-exported here from
-:mod:`hirl.book.motion_planning` so that neither chapter carries a copy. What is this
+:mod:`hirl.book.grid_tables` so that neither chapter carries a copy. What is this
 chapter's own: the snapping table on Two-Rooms alone, the maps of Fig. 8 and the
 verdicts C11 (the Maze), C12 (Two-Rooms) and C15 (both) with their preconditions.
 The same arguments give the same data.
@@ -22,9 +22,9 @@ from ..experiments import ExperimentResult, SNAPPING_HEADER, run_grid_experiment
 from ..figures import draw_grid_map
 from ..stats import format_ci, mean_ci
 from ..streams import demonstration_rng
-from . import motion_planning as _mp
-from .motion_planning import (SUBGOALS_HEADER, Tables, key, max_ratio, metrics_frame, pipeline_links,
-                              planned_tables, plot_learning_curves, prefix, subgoal_tables)
+from . import grid_tables
+from .grid_tables import (SUBGOALS_HEADER, Tables, key, learns_task, max_ratio, metrics_frame, pipeline_links,
+                          planned_tables, plot_learning_curves, prefix, subgoal_tables)
 
 __all__ = ["DOMAINS", "SHOWN", "TABLE_METHODS", "SUBGOALS_HEADER", "Tables", "prefix", "key", "subgoal_tables",
            "planned_tables", "metrics_frame", "plot_learning_curves", "pipeline_links", "max_ratio",
@@ -91,7 +91,7 @@ def plot_maps(axes, maps: dict) -> None:
 def learns(res: ExperimentResult, method: str) -> bool:
     """A method learns the task if its Max interval lies above the number of the domain's
     goals minus 1/2: every goal collected in order, whatever the step costs."""
-    return float(mean_ci(res.max_reward(method)).low) > len(make_domain(res.domain).goals) - 0.5
+    return learns_task(res, method, len(make_domain(res.domain).goals))
 
 
 def c11_evidence(maze: ExperimentResult) -> dict:
@@ -132,9 +132,9 @@ def c12_evidence(rooms: ExperimentResult) -> dict:
 def c15_evidence(res: ExperimentResult) -> dict:
     """C15 in one domain: HIRL's mean Max is at least 90% of the Oracle's (the same IRL
     with the true goals as sub-goals, :func:`max_ratio`). Precondition: the Oracle learns
-    the task. The rule is :func:`hirl.book.motion_planning.c15_evidence`'s; only the
+    the task. The rule is :func:`hirl.book.grid_tables.c15_evidence`'s; only the
     precondition's wording is this chapter's (without the threshold, as its claims were
     recorded), so that its claims file stays what it was."""
-    ev = _mp.c15_evidence(res, len(make_domain(res.domain).goals))
+    ev = grid_tables.c15_evidence(res, len(make_domain(res.domain).goals))
     (held,) = ev["preconditions"].values()
     return {**ev, "preconditions": {"the Oracle learns the task": held}}

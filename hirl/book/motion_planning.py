@@ -7,12 +7,11 @@ runs (and the methods of :mod:`hirl.methods`) into one table, figure or verdict 
 chapter; each ``plot_*`` function draws one figure onto axes it is given. A table comes
 as its rows (what the chapter writes to ``_build/results``), the named numbers the prose
 quotes (``values``: glue name -> number or text) and, where the chapter shows it, the
-frame it displays.
+frame it displays. The tables, figure and C15 rule it shares with the Maze and Two-Rooms
+chapter are :mod:`hirl.book.grid_tables`' (re-exported here for the chapter).
 """
 
 from __future__ import annotations
-
-from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -21,12 +20,14 @@ from .. import methods as M
 from ..claims import highest_auc
 from ..demonstrations import grid_demonstrations
 from ..envs.gridworlds import make_domain
-from ..experiments import (ExperimentResult, planned_path, planned_rows, planned_success, run_grid_experiment,
-                           snapping_rows, subgoal_rows)
-from ..figures import draw_grid_map, draw_grid_values, plot_mean_ci
+from ..experiments import ExperimentResult, planned_path, planned_success, run_grid_experiment, snapping_rows
+from ..figures import draw_grid_map, draw_grid_values
 from ..rl import q_learning
 from ..stats import format_ci, greater, mean_ci
 from ..streams import demonstration_rng
+# the tables, figure and C15 rule this chapter shares with the Maze and Two-Rooms chapter
+from .grid_tables import (SUBGOALS_HEADER, Tables, c15_evidence, key, learns_task, max_ratio, metrics_frame,
+                          pipeline_links, planned_tables, plot_learning_curves, prefix, subgoal_tables)
 
 __all__ = ["DOMAINS", "RULE_DOMAINS", "DIAGNOSIS_PANELS", "SUBGOALS_HEADER", "Tables", "prefix", "key",
            "region_diagnosis", "plot_region_diagnosis", "rule_of_choice", "DEV_QUOTES", "region_rule_values",
@@ -41,25 +42,6 @@ RULE_DOMAINS = ["2D-MP-1", "2D-MP-2", "Two-Rooms"]
 #: the diagnosis figure's panels, (region rule, value of the sequence's end), left to right:
 #: last session's rule, the turning points, the turning points with absorbing ends
 DIAGNOSIS_PANELS = [("zalpha+transitions", "zero"), ("zalpha+turns", "zero"), ("zalpha+turns", "absorbing")]
-SUBGOALS_HEADER = ["seed", "goals_in_order", "n_regions", "region_sizes"]
-
-
-class Tables(NamedTuple):
-    """Per-domain rows as written (``rows``: domain -> rows), the numbers the prose quotes
-    (``values``) and the frame the chapter shows (``frame``)."""
-    rows: dict
-    values: dict
-    frame: pd.DataFrame
-
-
-def prefix(domain: str) -> str:
-    """The results files' prefix of a domain: ``"2D-MP-1"`` -> ``"2dmp1"``."""
-    return domain.lower().replace("-", "")
-
-
-def key(domain: str) -> str:
-    """The glue names' form of a domain: ``"2D-MP-1"`` -> ``"2DMP1"``."""
-    return domain.replace("-", "")
 
 
 # --- from regions to reward: the diagnosis on a development seed (figure) --------------
@@ -263,43 +245,6 @@ def plot_domain_example(axes, example: dict) -> None:
 
 # --- the held-out tables ---------------------------------------------------------------
 
-def subgoal_tables(results: dict) -> Tables:
-    """Per domain and seed (:func:`hirl.experiments.subgoal_rows`): whether the learned
-    regions contain every true goal in order, how many regions, their sizes. Values per
-    domain: the fraction and number of seeds in order (``goals_frac_<prefix>``,
-    ``goals_n_<prefix>``) and the median region size, end cell excluded (``region_median_<prefix>``)."""
-    rows, values, frames = {}, {}, {}
-    for domain, res in results.items():
-        r = subgoal_rows(res)
-        k = prefix(domain)
-        ok = np.array([x[1] for x in r], dtype=float)
-        values[f"goals_frac_{k}"] = float(ok.mean())
-        values[f"goals_n_{k}"] = int(ok.sum())
-        sizes = np.concatenate([x[3][:-1] for x in r if len(x[3]) > 1] or [np.array([0])])
-        values[f"region_median_{k}"] = float(np.median(sizes))
-        rows[domain] = r
-        frames[domain] = pd.DataFrame(r, columns=["seed", "goals in order", "regions", "sizes [cells]"])
-    frame = pd.concat(frames, names=["domain"]).droplevel(1).set_index("seed", append=True)
-    return Tables(rows, values, frame)
-
-
-def planned_tables(results: dict, methods=M.METHODS) -> Tables:
-    """Per domain (:func:`hirl.experiments.planned_rows`): each method's planned success
-    (the optimal policy of its reward, scored by the true reward) beside the Max of its
-    learning curves, the true reward's row first. Values: ``planned_<method>_<key>`` for
-    HIRL, the Oracle, IRL and TSC+Endpoints."""
-    rows = {domain: planned_rows(res, methods) for domain, res in results.items()}
-    by_method = {d: {r[0]: r for r in rs} for d, rs in rows.items()}
-    frame = pd.DataFrame({
-        (d, col): {r: (f"{v[1]:.2f} [{v[2]:.2f}, {v[3]:.2f}]" if col == "planned" else
-                       ("" if not np.isfinite(v[5]) else f"{v[5]:.2f} [{v[6]:.2f}, {v[7]:.2f}]"))
-                   for r, v in by_method[d].items()}
-        for d in by_method for col in ("planned", "Max")})
-    values = {f"planned_{m.replace('+', '_')}_{key(d)}": float(by_method[d][m][1])
-              for d in by_method for m in ("HIRL", "Oracle", "IRL", "TSC+Endpoints")}
-    return Tables(rows, values, frame)
-
-
 def snapping_table(results: dict, n_seeds: int, n_demos: int, settings, first_seed: int, demo_epsilon: float,
                    n_jobs: int) -> tuple[list, dict, pd.DataFrame]:
     """The authors' snapping (one well-visited cell per sub-goal) beside the regions, on
@@ -329,44 +274,7 @@ def snapping_table(results: dict, n_seeds: int, n_demos: int, settings, first_se
     return rows, values, frame
 
 
-def plot_learning_curves(axes, results: dict, shown) -> None:
-    """One panel a domain: each shown method's expected true return of its greedy
-    policy against the episode (mean and 95% interval over seeds), and the optimum."""
-    for ax, (domain, res) in zip(axes, results.items()):
-        for m in shown:
-            plot_mean_ci(ax, res.eval_episodes, res.curves[m], label=m)
-        ax.axhline(res.optimum, color="k", ls="--", lw=1, label="optimum")
-        ax.set_title(domain)
-        ax.set_xlabel("episode")
-        ax.set_ylabel("expected true return of greedy policy")
-
-
-def metrics_frame(results: dict, methods=M.METHODS) -> pd.DataFrame:
-    """Max and AUC (the authors' unnormalised sum of the evaluations) of each method,
-    mean and 95% interval over seeds, methods as rows in ``methods``' order, domains as columns."""
-    rows = []
-    for domain, res in results.items():
-        met = res.metrics()
-        for m in res.methods:
-            rows.append({"domain": domain, "method": m, "Max": format_ci(met[m]["max"]),
-                         "AUC": format_ci(met[m]["auc"], 1)})
-    return pd.DataFrame(rows).pivot(index="method", columns="domain", values=["Max", "AUC"]).reindex(methods)
-
-
 # --- verdicts ----------------------------------------------------------------------
-
-def pipeline_links(res: ExperimentResult) -> str:
-    """The pipeline's links for HIRL, named in each claim's measurement (which one broke):
-    the fraction of seeds whose regions hold every goal in order, and the planned success
-    of HIRL's and the Oracle's rewards against the optimum."""
-    ok = np.mean([bool(d["goals_in_order"]) for d in res.demos_info])
-
-    def ps(m):
-        return format_ci(mean_ci(np.array([i["planned_success"] for i in res.info[m]])))
-
-    return (f"; links: regions hold every goal in order in {ok:.1f} of seeds, planned success "
-            f"HIRL {ps('HIRL')}, Oracle {ps('Oracle')}, optimum {res.optimum:.2f}")
-
 
 def c10_evidence(res: ExperimentResult) -> dict:
     """C10 on 2D-MP-1, by rules fixed before the runs, as :func:`hirl.claims.record_claim`'s
@@ -392,35 +300,10 @@ def c10_evidence(res: ExperimentResult) -> dict:
     }
 
 
-def _learns(res: ExperimentResult, method: str, n_goals: int) -> bool:
-    """A method learns the task if its Max interval lies above n_goals - 1/2: every goal
-    collected in order, whatever the step costs."""
-    return float(mean_ci(res.max_reward(method)).low) > n_goals - 0.5
-
-
 def c14_evidence(res: ExperimentResult, n_goals: int) -> dict:
     """C14 in one domain (:func:`hirl.claims.highest_auc`): HIRL's AUC exceeds that of RL,
     IRL and TSC+Endpoints; precondition: one of the four learns the task."""
     others = ["RL", "IRL", "TSC+Endpoints"]
     return highest_auc({m: res.auc(m) for m in ["HIRL"] + others},
                        {f"one of the four methods learns the task (Max interval above {n_goals - 0.5})":
-                        any(_learns(res, m, n_goals) for m in others + ["HIRL"])}, digits=1)
-
-
-def max_ratio(res: ExperimentResult) -> float:
-    """HIRL's mean Max over the Oracle's (the same IRL with the true goals as sub-goals)."""
-    return np.mean(res.max_reward("HIRL")) / np.mean(res.max_reward("Oracle"))
-
-
-def c15_evidence(res: ExperimentResult, n_goals: int) -> dict:
-    """C15 in one domain: HIRL's mean Max is at least 90% of the Oracle's
-    (:func:`max_ratio`); precondition: the Oracle learns the task."""
-    ratio = max_ratio(res)
-    return {
-        "paper": "HIRL within 10% of the max reward of a-priori perfect segmentation",
-        "measured": (f"mean Max HIRL / Oracle = {ratio:.3f} (HIRL {format_ci(mean_ci(res.max_reward('HIRL')))}, "
-                     f"Oracle {format_ci(mean_ci(res.max_reward('Oracle')))})" + pipeline_links(res)),
-        "parts": {"HIRL's mean Max is at least 90% of the known segmentation's": ratio >= 0.9},
-        "preconditions": {f"the Oracle learns the task (Max interval above {n_goals - 0.5})":
-                          _learns(res, "Oracle", n_goals)},
-    }
+                        any(learns_task(res, m, n_goals) for m in others + ["HIRL"])}, digits=1)

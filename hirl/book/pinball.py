@@ -29,6 +29,7 @@ from ..envs.pinball import PinballSimulator, draw_table, transitions_at_collisio
 from ..figures import plot_mean_ci
 from ..stats import format_ci, greater, mean_ci
 from ..streams import sub_seed
+# claim_values too: the chapter calls it from this module (P.claim_values)
 from . import claim_values, interval, method_key, paper_rows
 
 __all__ = ["GRID_HEADER", "SEGMENTATION_HEADER", "PLANNED_HEADER", "TABLE2_HEADER", "PAPER_TABLE2", "IN_SIM_BUDGET",
