@@ -26,15 +26,19 @@ from pathlib import Path
 
 import numpy as np
 
-# the chapter's settings (book/pinball.md parameters cell)
-CANDIDATE_BINS = [(8, 8, 3, 3), (10, 10, 3, 3), (12, 12, 3, 3)]  # the chapter's grid rule, coarsest first
-GRID_DEV_SEEDS = [0]
-PLANNED_SUCCESS_MIN = 0.9
-PLAN_EPISODES = 50
-SAMPLES_PER_CELL = 8
-DISCOUNT = 0.99
-EVAL_EPISODES = 16
-COMPETENCE_LEVEL = 0.5
+from hirl.book import chapter_parameters
+
+# the chapter's settings, read from its parameters cell (book/pinball.md): one source
+CHAPTER = chapter_parameters("pinball")
+CANDIDATE_BINS = CHAPTER["candidate_bins"]              # the chapter's grid rule, coarsest first
+GRID_DEV_SEEDS = CHAPTER["dev_seeds"]
+PLANNED_SUCCESS_MIN = CHAPTER["planned_success_min"]
+PLAN_EPISODES = CHAPTER["plan_episodes"]
+SAMPLES_PER_CELL = CHAPTER["samples_per_cell"]
+DISCOUNT = CHAPTER["discount"]
+EVAL_EPISODES = CHAPTER["eval_episodes"]
+COMPETENCE_LEVEL = CHAPTER["competence_level"]
+# this measurement's own
 DEV_SEEDS = range(10)
 BUDGETS = (600, 2000, 6000, 20000)   # episodes on the model; 600 was the chapter's budget
 OUT = Path(__file__).with_suffix(".csv")

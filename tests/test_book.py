@@ -102,3 +102,37 @@ def test_paper_rows_put_each_method_beside_the_papers_values():
                      "", ""]]                                   # blank: the paper has no such method
     assert values == {"max_HIRL": rows[0][1], "auc_HIRL": rows[0][2],
                       "max_RLsuccess": rows[1][1], "auc_RLsuccess": rows[1][2]}
+
+
+HEADER = ("---\njupytext:\n  text_representation:\n    extension: .md\n    format_name: myst\nkernelspec:\n"
+          "  display_name: Python 3\n  language: python\n  name: python3\n---\n\n")
+
+
+def _chapter(tmp_path, cells):
+    body = "".join(f"```{{code-cell}} ipython3\n{tags}\n{src}\n```\n\n" for tags, src in cells)
+    (tmp_path / "toy.md").write_text(HEADER + "# Toy\n\n" + body)
+    return tmp_path
+
+
+def test_chapter_parameters_are_the_literals_of_the_parameters_cell(tmp_path):
+    from hirl.book import chapter_parameters
+
+    book = _chapter(tmp_path, [(":tags: [parameters]\n", "n = 3   # seeds\nbins = [(8, 8), (10, 10)]\nrate = 0.5"),
+                               ("", "x = n + 1")])
+    assert chapter_parameters("toy", book) == {"n": 3, "bins": [(8, 8), (10, 10)], "rate": 0.5}
+    # the pinball development measurement reads the chapter's grid settings from here
+    p = chapter_parameters("pinball")
+    assert p["candidate_bins"][0] == (8, 8, 3, 3) and p["discount"] == 0.99 and p["dev_seeds"] == [0]
+
+
+def test_chapter_parameters_refuse_what_is_not_one_cell_of_literals(tmp_path):
+    from hirl.book import chapter_parameters
+
+    with pytest.raises(FileNotFoundError, match="no chapter 'nope'"):
+        chapter_parameters("nope", tmp_path)
+    with pytest.raises(ValueError, match="parameter n is not a literal"):
+        chapter_parameters("toy", _chapter(tmp_path, [(":tags: [parameters]\n", "n = len([1])")]))
+    with pytest.raises(ValueError, match="one parameters cell, found 2"):
+        chapter_parameters("toy", _chapter(tmp_path, [(":tags: [parameters]\n", "n = 1")] * 2))
+    with pytest.raises(ValueError, match="only 'name = literal'"):
+        chapter_parameters("toy", _chapter(tmp_path, [(":tags: [parameters]\n", "import os")]))

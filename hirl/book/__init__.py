@@ -24,6 +24,7 @@ parameters, and the package the code.
 
 from __future__ import annotations
 
+import ast
 import json
 import os
 import platform
@@ -40,7 +41,7 @@ from ..stats import format_ci, mean_ci
 __all__ = ["results_dir", "json_text", "write_json", "write_csv", "read_json", "atomic_write_text", "ChapterTimer",
            "machine_description", "glue", "begin_run", "finish_run", "run_stamp", "check_current",
            "check_claims_current", "load_manifest", "save_manifest", "MixedRunsError", "MANIFEST", "method_key",
-           "paper_rows", "claim_values", "interval"]
+           "paper_rows", "claim_values", "interval", "chapter_parameters"]
 
 MANIFEST = "manifest.json"
 #: packages whose versions a result's provenance records
@@ -389,3 +390,30 @@ def interval(v) -> dict:
     """A mean with its 95% interval, as the pipeline record stores it."""
     c = mean_ci(np.asarray(v, dtype=float))
     return {"mean": float(c.mean), "ci": [float(c.low), float(c.high)]}
+
+
+def chapter_parameters(chapter: str, book: Path | None = None) -> dict:
+    """The defaults of ``book/<chapter>.md``'s parameters cell, name -> value.
+
+    For scripts outside the book that must use a chapter's settings (the development
+    measurements under ``benchmarks/``): reading them from the cell leaves one source,
+    which papermill also reads. Every assignment of the cell must be a Python literal.
+    """
+    path = Path(book or _REPO / "book") / f"{chapter}.md"
+    if not path.is_file():
+        raise FileNotFoundError(f"no chapter {chapter!r}: {path} does not exist")
+    import jupytext
+
+    cells = [c for c in jupytext.read(path).cells
+             if c.cell_type == "code" and "parameters" in c.metadata.get("tags", [])]
+    if len(cells) != 1:
+        raise ValueError(f"{path.name} must have one parameters cell, found {len(cells)}")
+    out = {}
+    for node in ast.parse(cells[0].source).body:
+        if not (isinstance(node, ast.Assign) and len(node.targets) == 1 and isinstance(node.targets[0], ast.Name)):
+            raise ValueError(f"{path.name}'s parameters cell line {node.lineno}: only 'name = literal' assignments")
+        try:
+            out[node.targets[0].id] = ast.literal_eval(node.value)
+        except ValueError:
+            raise ValueError(f"{path.name}'s parameter {node.targets[0].id} is not a literal") from None
+    return out
