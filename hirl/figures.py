@@ -15,7 +15,7 @@ import numpy as np
 
 from .stats import mean_ci
 
-__all__ = ["plot_mean_ci", "draw_grid_values", "draw_grid_map", "readable_font_size",
+__all__ = ["plot_mean_ci", "draw_grid_values", "draw_grid_map", "draw_region", "readable_font_size",
            "enforce_min_font", "book_figure_hook", "MIN_FONT_PT", "PAGE_WIDTH_IN"]
 
 #: Smallest font a reader should see at page width [pt].
@@ -135,3 +135,14 @@ def draw_grid_map(ax, env, paths=(), subgoals=(), title=None):
     ax.set_yticks([])
     if title:
         ax.set_title(title)
+
+
+def draw_region(ax, mean, cov, z, **kw) -> None:
+    """The region {x : (x - mean)' cov^-1 (x - mean) <= z^2} of the first two coordinates,
+    as an unfilled ellipse: semi-axes z sqrt(eigenvalue), along the eigenvectors. A sub-goal
+    region of Transition State Clustering, or a true target region; ``kw`` styles the line."""
+    from matplotlib.patches import Ellipse
+
+    w, V = np.linalg.eigh(cov[:2, :2])
+    ang = np.degrees(np.arctan2(V[1, 1], V[0, 1]))
+    ax.add_patch(Ellipse(mean[:2], 2 * z * np.sqrt(w[1]), 2 * z * np.sqrt(w[0]), angle=ang, fill=False, **kw))

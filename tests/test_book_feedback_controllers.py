@@ -1,8 +1,8 @@
 """The feedback controllers chapter's tables and figures (hirl.book.feedback_controllers):
 the regime table against an independent enumeration of each regime's pairs, the overlap
 of a learned region on regions whose answer is known, the scores against direct calls,
-the interval table against hirl.stats.mean_ci, and the region ellipse against its
-defining inequality."""
+and the interval table against hirl.stats.mean_ci (the region ellipse is
+hirl.figures.draw_region's, tested in test_figures.py)."""
 
 from __future__ import annotations
 
@@ -11,7 +11,6 @@ from types import SimpleNamespace
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
@@ -112,19 +111,3 @@ def test_interval_rows_leave_undefined_seeds_out_only_when_asked():
         F.interval_rows(scores, ["a"], "pm", n_seeds=4)
     with pytest.raises(ValueError, match=r"no column\(s\) \['overlap'\]"):
         F.interval_rows(scores, ["a", "overlap"], "fc")
-
-
-def test_draw_region_puts_the_ellipse_on_the_regions_boundary():
-    cov = np.array([[0.09, 0.04], [0.04, 0.04]])
-    mean, z = np.array([1.0, -2.0]), 2.0
-    fig, ax = plt.subplots()
-    F.draw_region(ax, mean, cov, z, color="C3")
-    (patch,) = ax.patches
-    # the end point of each Bezier segment lies on the ellipse (its control points do not)
-    boundary = np.array([v[-2:] for v, code in patch.get_path().iter_segments(patch.get_patch_transform())
-                         if code != matplotlib.path.Path.CLOSEPOLY])
-    assert len(boundary) >= 8
-    e = boundary - mean
-    np.testing.assert_allclose(np.einsum("ni,ij,nj->n", e, np.linalg.inv(cov), e), z**2, rtol=1e-6)
-    assert not patch.get_fill()
-    plt.close(fig)

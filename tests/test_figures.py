@@ -74,3 +74,21 @@ def test_the_scorecard_links_each_claim_to_its_chapters():
     assert table[2] == "| C1 | {bdg-warning}`partly` | a | {doc}`parking` |"
     assert table[3].startswith("| C2 | {bdg-light}`not tested`")
     assert len(V.scorecard_table(rows, show_untested=False).splitlines()) == 3
+
+
+def test_draw_region_puts_the_ellipse_on_the_regions_boundary():
+    import numpy as np
+
+    cov = np.array([[0.09, 0.04], [0.04, 0.04]])
+    mean, z = np.array([1.0, -2.0]), 2.0
+    fig, ax = plt.subplots()
+    F.draw_region(ax, mean, cov, z, color="C3")
+    (patch,) = ax.patches
+    # the end point of each Bezier segment lies on the ellipse (its control points do not)
+    boundary = np.array([v[-2:] for v, code in patch.get_path().iter_segments(patch.get_patch_transform())
+                         if code != matplotlib.path.Path.CLOSEPOLY])
+    assert len(boundary) >= 8
+    e = boundary - mean
+    np.testing.assert_allclose(np.einsum("ni,ij,nj->n", e, np.linalg.inv(cov), e), z**2, rtol=1e-6)
+    assert not patch.get_fill()
+    plt.close(fig)

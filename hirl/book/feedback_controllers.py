@@ -17,12 +17,13 @@ import numpy as np
 import pandas as pd
 from joblib import Parallel, delayed
 
+from ..figures import draw_region
 from ..segmentation import TransitionStateClustering, least_squares_dynamics
 from ..stats import mean_ci
 from ..synthetic import agent, evaluate_segmentation, feedback_controllers, point_mass_controllers, segment_and_score
 
 __all__ = ["REGIMES_HEADER", "SCORES_HEADER", "METRICS", "POINT_MASS_METRICS", "example", "regime_recovery",
-           "draw_region", "plot_example", "learned_region_overlap", "data_set_scores", "score_data_sets",
+           "plot_example", "learned_region_overlap", "data_set_scores", "score_data_sets",
            "score_point_mass", "interval_rows", "point_mass_example", "plot_point_mass"]
 
 REGIMES_HEADER = ["regime", "n_pairs", "error_A_minus_BC", "error_offset"]
@@ -66,16 +67,6 @@ def regime_recovery(data) -> tuple[list, dict]:
         rows.append([i + 1, len(X), float(np.linalg.norm(K - (A - B @ C))),
                      float(np.linalg.norm(c - B @ C @ data.targets[i]))])
     return rows, {"max_err_A": max(r[2] for r in rows), "norm_A": float(np.linalg.norm(A - B @ C))}
-
-
-def draw_region(ax, mean, cov, z, **kw) -> None:
-    """The region {x : (x - mean)' cov^-1 (x - mean) <= z^2} of the first two coordinates,
-    as an unfilled ellipse: semi-axes z sqrt(eigenvalue), along the eigenvectors."""
-    from matplotlib.patches import Ellipse
-
-    w, V = np.linalg.eigh(cov[:2, :2])
-    ang = np.degrees(np.arctan2(V[1, 1], V[0, 1]))
-    ax.add_patch(Ellipse(mean[:2], 2 * z * np.sqrt(w[1]), 2 * z * np.sqrt(w[0]), angle=ang, fill=False, **kw))
 
 
 def plot_example(axes, ex: dict) -> None:

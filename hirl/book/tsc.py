@@ -23,6 +23,7 @@ from .. import methods as M
 from .. import synthetic
 from ..demonstrations import grid_demonstrations
 from ..envs.gridworlds import make_domain
+from ..figures import draw_region
 from ..segmentation import TransitionStateClustering
 from ..stats import mean_ci
 from ..streams import demonstration_rng
@@ -154,8 +155,6 @@ def plot_vehicle_example(ax, example: dict) -> None:
     """The demonstrations' paths, the transition states coloured by stage-2 cluster
     (grey crosses: pruned clusters), each sub-goal region rho_i as its z_alpha ellipse in
     the position plane, and the true sub-goals."""
-    from matplotlib.patches import Ellipse
-
     data, tsc = example["data"], example["tsc"]
     for x in data.demonstrations:
         ax.plot(*x[:, :2].T, "-", color="0.75", lw=0.8)
@@ -166,10 +165,7 @@ def plot_vehicle_example(ax, example: dict) -> None:
                 color=f"C{int(c) % 10}" if kept else "0.3",
                 label=f"cluster {int(c)}: {example['demos_per_cluster'][int(c)]} demos" + ("" if kept else " (pruned)"))
     for k, g in enumerate(tsc.subgoals_):
-        # the ellipse of the 2-D marginal: semi-axes z_alpha sqrt(eigenvalue), along the eigenvectors
-        w, V = np.linalg.eigh(g.covariance[:2, :2])
-        ax.add_patch(Ellipse(g.mean[:2], 2 * g.z_alpha * np.sqrt(w[1]), 2 * g.z_alpha * np.sqrt(w[0]),
-                             angle=np.degrees(np.arctan2(V[1, 1], V[0, 1])), fill=False, color="k", ls="--"))
+        draw_region(ax, g.mean, g.covariance, g.z_alpha, color="k", ls="--")   # its 2-D marginal
         ax.annotate(f"$\\rho_{k + 1}$", g.mean[:2], xytext=(10, -14), textcoords="offset points")
     ax.plot(*data.subgoals[:, :2].T, "k*", ms=10, label="true sub-goals")
     ax.set_aspect("equal")
