@@ -1,12 +1,18 @@
 """The package's layers, read from its source with ``ast`` (issue 17).
 
-Two rules:
+Four rules:
 
 (a) an environment (a module under ``hirl/envs``) is a leaf of the experiment code: it
     imports none of the experiment layer (the discretizer, the learners, the IRL, the
     segmentation, the harnesses, the book helpers), at module level or inside a function;
 (b) no module imports another module's private (underscore) name: what is shared is
-    public, so a reader can tell a module's interface from its internals.
+    public, so a reader can tell a module's interface from its internals;
+(c) no module of ``hirl/book`` imports a chapter's module (``hirl/book/<name>.py`` with a
+    ``book/<name>.md``) other than its own: what two chapters share lives in a module of
+    its own (``hirl.book``, ``hirl.book.grid_tables``, ``hirl.book.two_goals``), so a
+    change to one chapter cannot move another's numbers;
+(d) one module defines the demonstration types: no class named for a demonstration is
+    defined outside ``hirl.demonstrations``.
 
 The scan is a pure function of the source text, tested here on small written-out
 modules, then applied to every module of ``hirl/``.
@@ -20,6 +26,7 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "hirl"
+BOOK = PACKAGE.parent / "book"
 
 #: Modules of the experiment layer, which an environment must not import.
 EXPERIMENT_LAYER = ("discretize", "continuous", "experiments", "parking", "methods", "irl", "segmentation",
@@ -81,6 +88,29 @@ def violations(sources: dict[str, tuple[str, bool]], package: str = "hirl") -> l
     return found
 
 
+def chapter_violations(sources: dict[str, tuple[str, bool]], chapters, package: str = "hirl") -> list[str]:
+    """Rule (c): imports of a chapter's module ``hirl.book.<chapter>`` by another module of ``hirl.book``."""
+    modules = {f"{package}.book.{c}" for c in chapters}
+    found = []
+    for name, (source, is_pkg) in sorted(sources.items()):
+        if not name.startswith(f"{package}.book"):
+            continue
+        for line, target, alias in imports(source, name, is_pkg):
+            full = f"{target}.{alias}" if alias and f"{target}.{alias}" in sources else target
+            hit = next((m for m in modules if full == m or full.startswith(m + ".")), None)
+            msg = f"{name}:{line} imports the chapter module {hit}"
+            if hit and hit != name and msg not in found:   # one line per import statement
+                found.append(msg)
+    return found
+
+
+def demonstration_classes(sources: dict[str, tuple[str, bool]], home: str = "hirl.demonstrations") -> list[str]:
+    """Rule (d): classes named for a demonstration defined outside ``home``."""
+    return [f"{name}:{node.lineno} defines {node.name}" for name, (source, _) in sorted(sources.items())
+            if name != home for node in ast.walk(ast.parse(source))
+            if isinstance(node, ast.ClassDef) and "demonstration" in node.name.lower()]
+
+
 def package_sources(root: Path = PACKAGE) -> dict[str, tuple[str, bool]]:
     return {module_name(p, root): (p.read_text(), p.name == "__init__.py") for p in sorted(root.rglob("*.py"))}
 
@@ -132,4 +162,37 @@ def test_no_module_breaks_the_layers(capsys):
     found = violations(package_sources())
     if found:
         print(f"{len(found)} import(s) break the package's layers:\n  " + "\n  ".join(found))
+    assert not found, "\n".join(found)
+
+
+def test_a_chapter_module_importing_another_chapters_module_is_caught():
+    sources = {
+        "hirl.book": ("from ..stats import mean_ci\n", True),
+        "hirl.book.grid_tables": ("from .. import methods\n", False),
+        "hirl.book.maze": ("from . import grid_tables\nfrom .grid_tables import key\nfrom . import mp as _mp\n", False),
+        "hirl.book.mp": ("from . import key\nfrom .grid_tables import key\n\ndef f():\n    from .maze import x\n", False),
+        "hirl.book.acro": ("from hirl.book.pinball import interval\nfrom .acro import y\n", False),
+        "hirl.book.pinball": ("", False),
+        "hirl.other": ("from .book.mp import key\n", False),    # outside hirl.book: not this rule's
+    }
+    assert chapter_violations(sources, ["maze", "mp", "acro", "pinball"]) == [
+        "hirl.book.acro:1 imports the chapter module hirl.book.pinball",
+        "hirl.book.maze:3 imports the chapter module hirl.book.mp",
+        "hirl.book.mp:5 imports the chapter module hirl.book.maze",
+    ]
+
+
+def test_no_chapter_module_imports_another_chapters():
+    chapters = sorted(p.stem for p in BOOK.glob("*.md"))
+    assert {"motion_planning", "maze_two_rooms", "pinball", "acrobot", "augmentation", "maxent_irl"} <= set(chapters)
+    found = chapter_violations(package_sources(), chapters)
+    assert not found, "\n".join(found)
+
+
+def test_demonstration_types_are_defined_in_one_module():
+    toy = {"hirl.demonstrations": ("class Demonstration: pass\nclass Demonstrations: pass\n", False),
+           "hirl.irl": ("class Demonstrations:\n    pass\nclass MaxEntIRL: pass\n", False),
+           "hirl.synthetic": ("class LabelledTrajectories: pass\n", False)}
+    assert demonstration_classes(toy) == ["hirl.irl:1 defines Demonstrations"]
+    found = demonstration_classes(package_sources())
     assert not found, "\n".join(found)
