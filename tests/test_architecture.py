@@ -66,25 +66,34 @@ def _is_private(name: str) -> bool:
     return name.startswith("_") and not (name.startswith("__") and name.endswith("__"))
 
 
+def resolved_imports(sources: dict[str, tuple[str, bool]]):
+    """Every import of every module, as (module, line, target, name or None, the module imported).
+
+    ``from hirl import book`` imports the module hirl.book: where ``target.name`` is one of
+    ``sources`` the import is of that module, else of ``target``.
+    """
+    for name, (source, is_pkg) in sorted(sources.items()):
+        for line, target, alias in imports(source, name, is_pkg):
+            full = f"{target}.{alias}" if alias and f"{target}.{alias}" in sources else target
+            yield name, line, target, alias, full
+
+
 def violations(sources: dict[str, tuple[str, bool]], package: str = "hirl") -> list[str]:
-    """The broken rules of modules ``name -> (source, is_package)``, one readable line each."""
+    """The broken rules (a) and (b) of modules ``name -> (source, is_package)``, one readable line each."""
     layer = {f"{package}.{m}" for m in EXPERIMENT_LAYER}
     found = []
-    for name, (source, is_pkg) in sorted(sources.items()):
+    for name, line, target, alias, full in resolved_imports(sources):
         in_envs = name.startswith(f"{package}.envs.") or name == f"{package}.envs"
-        for line, target, alias in imports(source, name, is_pkg):
-            # ``from hirl import book`` imports the module hirl.book
-            full = f"{target}.{alias}" if alias and f"{target}.{alias}" in sources else target
-            if in_envs and any(full == m or full.startswith(m + ".") for m in layer):
-                found.append(f"{name}:{line} (an environment) imports the experiment layer: {full}")
-            if not (target == package or target.startswith(package + ".")):
-                continue  # another package's private names are its own business
-            private = [p for p in full.split(".") if _is_private(p)]
-            if alias and full == target and _is_private(alias):
-                private.append(alias)
-            if private and full != name:
-                found.append(f"{name}:{line} imports a private name of another module: "
-                             f"{target}{'.' + alias if alias else ''}")
+        if in_envs and any(full == m or full.startswith(m + ".") for m in layer):
+            found.append(f"{name}:{line} (an environment) imports the experiment layer: {full}")
+        if not (target == package or target.startswith(package + ".")):
+            continue  # another package's private names are its own business
+        private = [p for p in full.split(".") if _is_private(p)]
+        if alias and full == target and _is_private(alias):
+            private.append(alias)
+        if private and full != name:
+            found.append(f"{name}:{line} imports a private name of another module: "
+                         f"{target}{'.' + alias if alias else ''}")
     return found
 
 
@@ -92,15 +101,11 @@ def chapter_violations(sources: dict[str, tuple[str, bool]], chapters, package: 
     """Rule (c): imports of a chapter's module ``hirl.book.<chapter>`` by another module of ``hirl.book``."""
     modules = {f"{package}.book.{c}" for c in chapters}
     found = []
-    for name, (source, is_pkg) in sorted(sources.items()):
-        if not name.startswith(f"{package}.book"):
-            continue
-        for line, target, alias in imports(source, name, is_pkg):
-            full = f"{target}.{alias}" if alias and f"{target}.{alias}" in sources else target
-            hit = next((m for m in modules if full == m or full.startswith(m + ".")), None)
-            msg = f"{name}:{line} imports the chapter module {hit}"
-            if hit and hit != name and msg not in found:   # one line per import statement
-                found.append(msg)
+    for name, line, _, _, full in resolved_imports(sources):
+        hit = next((m for m in modules if full == m or full.startswith(m + ".")), None)
+        msg = f"{name}:{line} imports the chapter module {hit}"
+        if name.startswith(f"{package}.book") and hit and hit != name and msg not in found:
+            found.append(msg)   # one line per import statement
     return found
 
 
