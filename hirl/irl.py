@@ -79,8 +79,9 @@ Reward is collected at every decision ``t < T`` from a non-terminal state; enter
 terminal state ends the episode with soft value 0 (plus ``u(s)`` under
 ``ends="absorbing"``). Demonstrations are ``states``
 (N, T+1) and ``actions`` (N, T) integer arrays padded with -1 (as returned by
-:func:`hirl.mdp.sample_trajectories`); a demonstration that ends before the horizon in a
-non-terminal state is a *prefix* and is scored as such. Transitions stay sparse
+:func:`hirl.mdp.sample_trajectories`), checked on the MDP as one
+:class:`hirl.demonstrations.Demonstrations`; a demonstration that ends before the horizon
+in a non-terminal state is a *prefix* and is scored as such. Transitions stay sparse
 (CSR of shape (S*A, S)); every pass costs O(T * nnz(P)), so 10^5 states are feasible.
 The finite-horizon passes keep the soft values (T+1, S) in memory (8 (T+1) S bytes).
 """
