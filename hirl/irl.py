@@ -200,23 +200,40 @@ def _lse(q):
 
 
 @nb.njit(cache=True)
-def _backward_kernel(indptr, indices, data, alive, r, g, T, mode, V):
-    """Fill V[0..T-1] (V[T] given). Returns t_s: V_t is the same array for all t <= t_s
-    (-1 if the recursion never reaches an exact fixed point).
+def _backward_kernel(indptr, indices, data, alive, r, g, T, mode, V, order, count):
+    """Fill V[0..T-1] (V[T] given) on the states ``order[:count[t]]`` of each step t.
+    Returns t_s: V_t is the same array for all t <= t_s (-1 if the recursion never
+    reaches an exact fixed point).
+
+    ``order``/``count`` are nested state sets N_0 <= N_1 <= ... <= N_T whose successors
+    stay inside the next one (:func:`_needed_states`; every state at every step for the
+    full pass): V_t(s) for s in N_t reads V_{t+1} on N_{t+1} only, so the entries it
+    computes are the full pass's bit for bit, and the others are never read by a pass
+    that only looks at N_t (they stay as they were).
 
     Once V_t equals V_{t+1} bit for bit, every earlier step repeats the same arithmetic on
     the same numbers: the remaining steps are copies, exactly. With a terminal state and
     a long horizon this happens after a few dozen steps (the values converge
-    geometrically), which saves most of the work without any approximation.
+    geometrically), which saves most of the work without any approximation. With
+    restricted sets the shortcut needs N_t = N_{t+1} as well, so that the equal entries
+    are all that the successors of N_t read (and the earlier, smaller sets read no
+    other).
     """
     S, A = r.shape
     Vm = np.empty(S)
     q = np.empty(A)
+    first = np.full(S, T + 1, dtype=np.int64)  # the step each state enters the sets
+    for t in range(T, -1, -1):
+        for i in range(count[t]):
+            first[order[i]] = t
     for t in range(T - 1, -1, -1):
-        for s in range(S):
+        # in state order, skipping what is not needed: memory is read in sequence
+        for s in range(S):  # the successors of N_t lie in N_{t+1}
             Vm[s] = V[t + 1, s] if alive[s] else 0.0
-        same = True
+        same = count[t] == count[t + 1]
         for s in range(S):
+            if first[s] > t:
+                continue
             _q_row(indptr, indices, data, Vm, r, g, mode, s, q)
             v = _lse(q)
             V[t, s] = v
@@ -228,6 +245,42 @@ def _backward_kernel(indptr, indices, data, alive, r, g, T, mode, V):
                     V[u, s] = V[t, s]
             return t
     return -1
+
+
+@nb.njit(cache=True)
+def _needed_kernel(indptr, indices, alive, A, T, src_indptr, src_indices):
+    """Nested sets N_t (t = 0..T) of the states a forward pass from the sources can reach:
+    N_0 the sources entering at step 0, N_{t+1} = N_t, its live states' successors and the
+    sources entering at t + 1. Returns ``(order, count)``: N_t is ``order[:count[t]]``."""
+    S = alive.shape[0]
+    seen = np.zeros(S, dtype=np.bool_)
+    order = np.empty(S, dtype=np.int64)
+    count = np.empty(T + 1, dtype=np.int64)
+    n = 0
+    done = 0  # order[done:n] are the states whose successors are still to be added
+    for t in range(T + 1):
+        if t > 0:
+            stop = n
+            for i in range(done, stop):
+                s = order[i]
+                if not alive[s]:
+                    continue
+                for row in range(s * A, s * A + A):
+                    for k in range(indptr[row], indptr[row + 1]):
+                        j = indices[k]
+                        if not seen[j]:
+                            seen[j] = True
+                            order[n] = j
+                            n += 1
+            done = stop
+        for k in range(src_indptr[t], src_indptr[t + 1]):
+            j = src_indices[k]
+            if not seen[j]:
+                seen[j] = True
+                order[n] = j
+                n += 1
+        count[t] = n
+    return order, count
 
 
 @nb.njit(cache=True)
@@ -543,11 +596,33 @@ def _soft_policy_iteration(prob: _Problem, r: np.ndarray, tol: float, max_iter: 
     raise RuntimeError(f"soft policy iteration did not converge in {max_iter} iterations")
 
 
+def _needed_states(prob: _Problem, src) -> tuple[np.ndarray, np.ndarray]:
+    """The states a fit's passes need, per step (finite horizon): ``(order, count)`` with
+    N_t = ``order[:count[t]]`` the states a forward pass from the sources ``src`` (sparse
+    (T+1, S)) can reach by step t (:func:`_needed_kernel`). Computed once per fit: it
+    depends only on where the transitions go and where the sources enter.
+
+    The forward pass never has mass outside N_t, and the likelihood and its sources read
+    V_t inside N_t only, so a backward pass on these sets gives the full pass's value and
+    gradient bit for bit. On parking's models the forward pass reaches about half the
+    state-steps (most of the augmented states' progress copies are unreachable early)."""
+    src = sp.csr_array(src)
+    return _needed_kernel(prob.kernel_args[0], prob.cols, prob.alive, prob.A, prob.T,
+                          src.indptr.astype(np.int64), src.indices.astype(np.int64))
+
+
+def _all_states(prob: _Problem) -> tuple[np.ndarray, np.ndarray]:
+    """``(order, count)`` of the full pass: every state at every step."""
+    return np.arange(prob.S, dtype=np.int64), np.full(prob.T + 1, prob.S, dtype=np.int64)
+
+
 def _backward(prob: _Problem, r: np.ndarray, tol: float = 1e-12, max_iter: int = 1000,
-              demo_at=None) -> tuple[SoftValues, float]:
+              demo_at=None, needed=None) -> tuple[SoftValues, float]:
     """Soft backward pass. With ``demo_at`` (per-step decisions of demonstrations and
     their weights) also returns sum_t w (Q_t(s_t,a_t) - V_t(s_t)), the causal
-    log-likelihood."""
+    log-likelihood. ``needed`` (finite horizon): the :func:`_needed_states` of the
+    sources; V is then computed on those states only (the others stay 0), for callers
+    that only read it there (:func:`_objective`)."""
     S, A, T = prob.S, prob.A, prob.T
     ll = 0.0
     if T is None:
@@ -560,7 +635,8 @@ def _backward(prob: _Problem, r: np.ndarray, tol: float = 1e-12, max_iter: int =
             ll = float(np.sum(w * (Q[s, a] - V[s])))
         return SoftValues(V, prob.variant, r, prob, Q=Q, n_iter=it), ll
     V = np.zeros((T + 1, S))
-    t_s = _backward_kernel(*prob.kernel_args, r, prob.g, T, prob.mode, V)
+    order, count = _all_states(prob) if needed is None else needed
+    t_s = _backward_kernel(*prob.kernel_args, r, prob.g, T, prob.mode, V, order, count)
     if demo_at is not None:
         dt, ds, da, w = demo_at
         ll = _demo_log_policy(*prob.kernel_args, r, prob.g, prob.mode, V, dt, ds, da, w)
@@ -890,8 +966,11 @@ def _sources(prob: _Problem, demos: Demonstrations, objective: str):
 
 
 def _objective(prob: _Problem, r: np.ndarray, demos: Demonstrations, objective: str,
-               tol: float = 1e-10, src=None):
-    """(mean log-likelihood or dual value, its gradient w.r.t. r (S, A), soft values)."""
+               tol: float = 1e-10, src=None, needed=None):
+    """(mean log-likelihood or dual value, its gradient w.r.t. r (S, A)).
+
+    ``src`` (:func:`_sources`) and ``needed`` (:func:`_needed_states` of ``src``) do not
+    depend on the reward: a fit computes them once and passes them in."""
     if prob.variant == "2008":
         raise ValueError(
             "variant '2008' (the published forward pass under stochastic dynamics) is the "
@@ -905,9 +984,11 @@ def _objective(prob: _Problem, r: np.ndarray, demos: Demonstrations, objective: 
     causal_ll = objective == "likelihood" and prob.variant == "causal"
     demo_at = demos.decisions() if causal_ll else None
     r_raw, r = r, prob.fold(r)
-    sv, ll = _backward(prob, r, tol, demo_at=demo_at)
     if src is None:
         src = _sources(prob, demos, objective)
+    if needed is None and prob.T is not None:
+        needed = _needed_states(prob, src)
+    sv, ll = _backward(prob, r, tol, demo_at=demo_at, needed=needed)
     if causal_ll:
         emp = demos.counts(prob.S, prob.A)
         value = ll
@@ -922,7 +1003,7 @@ def _objective(prob: _Problem, r: np.ndarray, demos: Demonstrations, objective: 
             VL = np.where(prob.alive[demos.last_states[inc]], VL, 0.0)
             value += float(np.sum(prob.g ** L * VL)) / demos.n
     rho, _, _ = _forward(sv, src, discounted=True)
-    return value, prob.unfold_grad(emp - rho, r_raw), sv
+    return value, prob.unfold_grad(emp - rho, r_raw)
 
 
 def log_likelihood(mdp: TabularMDP, reward, states, actions, *, variant: str = "causal",
@@ -941,7 +1022,7 @@ def log_likelihood(mdp: TabularMDP, reward, states, actions, *, variant: str = "
     prob = _Problem(mdp, variant, ends, failure_states)
     r = as_state_action_reward(mdp, reward)
     demos = Demonstrations.from_arrays(mdp, states, actions)
-    value, grad, _ = _objective(prob, r, demos, objective)
+    value, grad = _objective(prob, r, demos, objective)
     return (value, grad) if return_grad else value
 
 
@@ -1188,12 +1269,16 @@ class MaxEntIRL(BaseEstimator):
         n_evals = 0
         if self.variant == "2008":
             _objective(prob, feats.reward(theta0), demos, self.objective)  # raises, naming why
-        src = _sources(prob, demos, self.objective)  # independent of theta: computed once
+        # independent of theta: computed once
+        src = _sources(prob, demos, self.objective)
+        needed = None if prob.T is None else _needed_states(prob, src)
+        last = {}  # the latest evaluation: L-BFGS-B returns its point, so the end needs no new pass
 
         def fun(theta):
             nonlocal n_evals
             n_evals += 1
-            value, g_r, _ = _objective(prob, feats.reward(theta), demos, self.objective, src=src)
+            value, g_r = _objective(prob, feats.reward(theta), demos, self.objective, src=src, needed=needed)
+            last.update(theta=theta.copy(), value=value, g_r=g_r)
             g = feats.pull_back(g_r)
             f = -value + 0.5 * l2 * float(theta @ theta)
             return f, -g + l2 * theta
@@ -1206,7 +1291,10 @@ class MaxEntIRL(BaseEstimator):
                            options={"maxiter": int(self.max_iter), "gtol": float(self.tol),
                                     "ftol": 1e-12})
         self.theta_ = res.x
-        value, g_r, _ = _objective(prob, feats.reward(res.x), demos, self.objective)
+        if last["theta"].tobytes() == res.x.tobytes():  # the same numbers a new pass would give
+            value, g_r = last["value"], last["g_r"]
+        else:
+            value, g_r = _objective(prob, feats.reward(res.x), demos, self.objective, src=src, needed=needed)
         emp = demos.counts(prob.S, prob.A, 1.0 if (self.objective == "likelihood" and self.variant == "causal")
                            else prob.g)
         r = feats.reward(res.x)

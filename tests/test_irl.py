@@ -540,3 +540,84 @@ def test_bad_ends_are_named():
         log_likelihood(mdp.with_horizon(30, 1.0), np.zeros(mdp.n_states), st, ac, ends="absorbing")
     with pytest.raises(ValueError, match="every success state must be terminal"):
         planned_outcomes(mdp, np.zeros(mdp.n_states), [0], discount=0.9, horizon=5)
+
+
+# --- the fit's passes on the reachable states only ---------------------------------
+
+
+def _fit_pieces(mdp, states, actions, variant="causal", objective="likelihood", ends="zero"):
+    import hirl.irl as I
+
+    prob = I._Problem(mdp, variant, ends)
+    demos = I.Demonstrations.from_arrays(mdp, states, actions)
+    return I, prob, demos, I._sources(prob, demos, objective)
+
+
+def test_needed_states_are_the_sets_a_forward_pass_can_reach():
+    """N_0 = the states where sources enter at step 0, N_{t+1} = N_t, the live successors'
+    targets and the sources entering at t + 1: written out with dense matrices here."""
+    mdp, _, _ = cliff_corridor(n_cells=20, slip=0.1, horizon=12)
+    rng = np.random.default_rng(0)
+    st, ac, _ = sample_trajectories(mdp, cliff_walker(mdp.n_states, 0.3), 4, rng=rng)
+    I, prob, demos, src = _fit_pieces(mdp, st, ac)
+    order, count = I._needed_states(prob, src)
+    reach = (mdp.dense().sum(axis=1) > 0) & ~mdp.terminal[:, None]  # (S, S'): s -> s' by some action
+    S, T = mdp.n_states, mdp.horizon
+    entering = src.toarray() != 0
+    N = entering[0].copy()
+    for t in range(T + 1):
+        if t > 0:
+            N = N | (N @ reach) | entering[t]
+        assert set(order[:count[t]].tolist()) == set(np.flatnonzero(N).tolist()), t
+    assert count[0] < count[T] < S  # the corridor is long: the sets are partial, and grow
+    # every state the forward pass puts mass on is in the set of its step
+    sv, _ = I._backward(prob, prob.fold(np.zeros((S, 3))))
+    D_t = I._forward(sv, src, per_step=True)[2]
+    for t in range(T + 1):
+        assert set(np.flatnonzero(D_t[t]).tolist()) <= set(order[:count[t]].tolist())
+
+
+@pytest.mark.parametrize("variant, objective, ends, horizon", [
+    ("causal", "likelihood", "absorbing", 12),
+    ("causal", "feature_matching", "zero", 12),
+    ("trajectory", "likelihood", "zero", 12),
+    ("causal", "likelihood", "zero", 200),   # long: the fixed-point shortcut fires on the sets
+    ("trajectory", "likelihood", "zero", 200),
+])
+def test_fit_objective_on_the_needed_states_equals_the_full_pass_bit_for_bit(variant, objective, ends, horizon):
+    """The fit's backward pass computes V on the reachable sets only; its value and
+    gradient must be the full pass's, bit for bit (not merely close)."""
+    discount = 1.0 if variant == "trajectory" or ends == "zero" and horizon == 200 else 0.9
+    mdp, _, _ = cliff_corridor(n_cells=20, slip=0.1, horizon=horizon, discount=discount)
+    rng = np.random.default_rng(1)
+    st, ac, _ = sample_trajectories(mdp, cliff_walker(mdp.n_states, 0.3), 5, rng=rng, horizon=min(horizon, 15))
+    st[0, 4:], ac[0, 3:] = -1, -1  # one demonstration cut short
+    I, prob, demos, src = _fit_pieces(mdp, st, ac, variant, objective, ends)
+    r = rng.normal(size=(mdp.n_states, 3)) - 2.0  # costly: values converge (and the shortcut fires) when long
+    needed = I._needed_states(prob, src)
+    full = I._all_states(prob)
+    assert needed[1][0] < mdp.n_states  # the restriction is real
+    v_n, g_n = I._objective(prob, r, demos, objective, src=src, needed=needed)
+    v_f, g_f = I._objective(prob, r, demos, objective, src=src, needed=full)
+    assert np.float64(v_n).tobytes() == np.float64(v_f).tobytes()
+    assert g_n.tobytes() == g_f.tobytes()
+    sv, _ = I._backward(prob, prob.fold(r), needed=needed)
+    sv_f, _ = I._backward(prob, prob.fold(r), needed=full)
+    if horizon == 200:
+        assert 0 <= sv.stationary_until and 0 <= sv_f.stationary_until
+    inside = np.zeros_like(sv.V, dtype=bool)  # V agrees wherever it was computed
+    for t in range(horizon + 1):
+        inside[t, needed[0][:needed[1][t]]] = True
+    assert sv.V[inside].tobytes() == sv_f.V[inside].tobytes()
+
+
+def test_fit_attributes_equal_a_fresh_evaluation_at_the_fitted_theta():
+    """The fit reuses its last evaluation at the optimum instead of a new pass: the
+    attributes must be what a new pass at theta_ gives."""
+    mdp, F, theta = room_problem(0.1)
+    rng = np.random.default_rng(3)
+    st, ac, _ = sample_trajectories(mdp, soft_policy(mdp, F @ theta), 20, rng=rng)
+    est = MaxEntIRL(l2=0.01).fit(mdp, F, st, ac)
+    value, g_r = log_likelihood(mdp, est.reward_, st, ac, return_grad=True)
+    assert np.float64(value).tobytes() == np.float64(est.log_likelihood_).tobytes()
+    np.testing.assert_array_equal(est.empirical_features_ - F.T @ g_r.sum(axis=1), est.expected_features_)
