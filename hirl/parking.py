@@ -68,7 +68,8 @@ from .envs.parking import (
 __all__ = ["goal_centre", "distance_reward", "distance_problem", "parking_features", "learner_features", "planned_successes",
            "PARKING_METHODS", "DEFAULT_METHODS", "LEARNERS", "demonstrate",
            "demonstrator_actions", "parking_discretizer", "ParkingCondition", "run_parking_condition",
-           "run_parking_sweep", "svm_success", "PHASES"]
+           "run_parking_sweep", "REPLICATION_KEYS", "replication_seeds", "run_parking_replication",
+           "run_parking_replications", "svm_success", "PHASES"]
 
 PHASES = ("pull up", "reverse, right lock", "reverse, left lock", "align and stop")
 
@@ -687,6 +688,58 @@ def run_parking_sweep(settings, *, n_jobs: int = 1, **common) -> list[ParkingCon
         raise ValueError("settings must be a non-empty list of dicts of run_parking_condition arguments")
     return map_tasks(run_parking_condition, [{**s, "keep_q": False} for s in settings], common=common,
                      n_jobs=n_jobs)
+
+
+#: purposes of a replication seed's derived seeds (:func:`hirl.streams.sub_seed` keys, as
+#: :mod:`hirl.continuous` numbers them): its demonstrations (and TSC), its learner
+REPLICATION_KEYS = {"demo_seed": 1, "learner_seed": 3}
+
+
+def replication_seeds(seed: int) -> dict:
+    """``{"demo_seed", "learner_seed"}`` of replication ``seed``: ``sub_seed(seed, key)``
+    for the keys of :data:`REPLICATION_KEYS`, so a replication's demonstrations and its
+    learner are independent of each other and of every other replication's."""
+    from .streams import sub_seed
+
+    seed = check_seed("seed", seed)
+    return {name: sub_seed(seed, key) for name, key in REPLICATION_KEYS.items()}
+
+
+def run_parking_replication(seed: int, **condition) -> ParkingCondition:
+    """One full replication of the parking experiment: its own demonstrations, TSC
+    segmentation, reward fits and ONE learner seed, all drawn from ``seed``.
+
+    :func:`run_parking_condition` with ``demo_seed`` and ``seeds=[learner_seed]`` of
+    :func:`replication_seeds` and the other arguments ``condition`` (``demo_seed`` and
+    ``seeds`` are not among them: the replication seed sets both). The estimated model
+    is not part of a replication: pass ``model`` to share one (else each estimates the
+    same model, seed 0, as :func:`run_parking_condition` does).
+    """
+    derived = ("demo_seed", "seeds")
+    given = sorted(set(condition) & set(derived))
+    if given:
+        raise TypeError(f"run_parking_replication derives {given} from the replication seed: do not pass them")
+    s = replication_seeds(seed)
+    return run_parking_condition(demo_seed=s["demo_seed"], seeds=[s["learner_seed"]], **condition)
+
+
+def run_parking_replications(seeds, *, n_jobs: int = 1, **condition) -> list[ParkingCondition]:
+    """:func:`run_parking_replication` for every replication seed of ``seeds``, through
+    :func:`hirl.runner.map_tasks` (``n_jobs`` local processes, or the dask cluster that
+    ``$HIRL_DASK_SCHEDULER`` names). Each replication depends only on its own seed and
+    ``condition``, so the results do not depend on where or beside what they ran.
+    ``keep_q`` defaults to False (the learners' final tables are dropped). Returns one
+    :class:`ParkingCondition` per seed, in the order of ``seeds``.
+    """
+    from .runner import map_tasks
+
+    seeds = check_seeds("seeds", seeds)
+    if len(set(seeds.tolist())) != seeds.size:
+        raise ValueError(f"replication seeds must be distinct (a repeated seed is the same replication): {seeds.tolist()}")
+    if "demo_seed" in condition or "seeds" in condition:
+        raise TypeError("the replication seeds set each replication's demo_seed and learner seed: do not pass them")
+    condition.setdefault("keep_q", False)
+    return map_tasks(run_parking_replication, [(int(s),) for s in seeds], common=condition, n_jobs=n_jobs)
 
 
 def svm_success(kernel: str, observe_velocity: bool, n_demos: int, *, gap: float = GAP, noise: float = NOISE,
