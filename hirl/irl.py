@@ -81,7 +81,9 @@ terminal state ends the episode with soft value 0 (plus ``u(s)`` under
 (N, T+1) and ``actions`` (N, T) integer arrays padded with -1 (as returned by
 :func:`hirl.mdp.sample_trajectories`); a demonstration that ends before the horizon in a
 non-terminal state is a *prefix* and is scored as such. Transitions stay sparse
-(CSR of shape (S*A, S)); every pass costs O(T * nnz(P)), so 10^5 states are feasible.
+(CSR of shape (S*A, S)); every pass costs O(T * nnz(P)), so 10^5 states are feasible. A
+fit's finite-horizon backward pass visits, at each step, only the states that its forward
+pass from the demonstrations can reach by then (the same value and gradient, bit for bit).
 The finite-horizon passes keep the soft values (T+1, S) in memory (8 (T+1) S bytes).
 """
 
@@ -247,6 +249,16 @@ def _backward_kernel(indptr, indices, data, alive, r, g, T, mode, V, order, coun
     return -1
 
 
+@nb.njit(cache=True, inline="always")
+def _enter(j, seen, order, n):
+    """Append state j to the first n entries of ``order`` unless it is there; the new n."""
+    if not seen[j]:
+        seen[j] = True
+        order[n] = j
+        n += 1
+    return n
+
+
 @nb.njit(cache=True)
 def _needed_kernel(indptr, indices, alive, A, T, src_indptr, src_indices):
     """Nested sets N_t (t = 0..T) of the states a forward pass from the sources can reach:
@@ -265,20 +277,11 @@ def _needed_kernel(indptr, indices, alive, A, T, src_indptr, src_indices):
                 s = order[i]
                 if not alive[s]:
                     continue
-                for row in range(s * A, s * A + A):
-                    for k in range(indptr[row], indptr[row + 1]):
-                        j = indices[k]
-                        if not seen[j]:
-                            seen[j] = True
-                            order[n] = j
-                            n += 1
+                for k in range(indptr[s * A], indptr[s * A + A]):  # the rows of s's actions, in a run
+                    n = _enter(indices[k], seen, order, n)
             done = stop
         for k in range(src_indptr[t], src_indptr[t + 1]):
-            j = src_indices[k]
-            if not seen[j]:
-                seen[j] = True
-                order[n] = j
-                n += 1
+            n = _enter(src_indices[k], seen, order, n)
         count[t] = n
     return order, count
 
