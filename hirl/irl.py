@@ -229,11 +229,12 @@ def _backward_kernel(indptr, indices, data, alive, r, g, T, mode, V, order, coun
         for i in range(count[t]):
             first[order[i]] = t
     for t in range(T - 1, -1, -1):
-        # in state order, skipping what is not needed: memory is read in sequence
-        for s in range(S):  # the successors of N_t lie in N_{t+1}
+        # every state, in order: N_t's successors lie in N_{t+1}, but a full sweep reads
+        # memory in sequence and costs little beside the states' Q below
+        for s in range(S):
             Vm[s] = V[t + 1, s] if alive[s] else 0.0
         same = count[t] == count[t + 1]
-        for s in range(S):
+        for s in range(S):  # N_t in state order (not the sets' order): memory read in sequence
             if first[s] > t:
                 continue
             _q_row(indptr, indices, data, Vm, r, g, mode, s, q)
