@@ -95,7 +95,8 @@ import numpy as np
 from .discretize import RolloutResult, UniformDiscretizer
 from .rl import check_learner_settings
 from .simulated_rl import CompiledDomain, cell_index, reward_table  # shared with the tabular learner
-from .streams import epsilon_greedy, next_uniform, seed_streams
+from .streams import epsilon_greedy, next_uniform, seed_streams, sub_seed
+from .validation import check_int, check_real
 
 __all__ = ["FeatureMap", "RBFFeatures", "CellFeatures", "TileFeatures", "FourierFeatures", "LinearQResult", "linear_q_learning",
            "LinearRolloutEvaluator"]
@@ -848,7 +849,11 @@ def _learn(step, coords, feat, params, ip, fp, iwork, fwork, starts, e1, target_
 
 @nb.njit(cache=True)
 def _rollout(step, coords, feat, params, ip, fp, iwork, fwork, W, starts, ep_streams, use_adv, advance,
-             low, width, bins, periodic, strides, coord_dim, max_active, T, success, failure, steps):
+             low, width, bins, periodic, strides, coord_dim, max_active, T, success, failure, steps,
+             want_ret, use_cells, reward, r_succ, r_fail, gamma, ret):
+    # want_ret: ret[i, e] is the episode's discounted return of the reward a learner is paid
+    # (_learn's r: reward[j, c] of the state a step leaves, plus r_succ / r_fail on the step
+    # that ends so); use_cells: c is that state's cell (else 0, a (P, 1) reward table)
     n, P, F, A = W.shape
     E, D = starts.shape
     s = np.empty(D)
@@ -865,10 +870,15 @@ def _rollout(step, coords, feat, params, ip, fp, iwork, fwork, W, starts, ep_str
             st[0] = ep_streams[e]
             coords(s, params, x)
             m = feat(x, ip, fp, iwork, fwork, idx, val)
+            c = 0
+            if use_adv or use_cells:
+                c = cell_index(x, low, width, bins, periodic, strides)
             j = 0
             if use_adv:
-                j = advance[0, cell_index(x, low, width, bins, periodic, strides)]
+                j = advance[0, c]
             t = 0
+            G = 0.0
+            g = 1.0
             while t < T:
                 _qvals(W[i, j], idx, val, m, q)
                 a = 0
@@ -880,6 +890,14 @@ def _rollout(step, coords, feat, params, ip, fp, iwork, fwork, W, starts, ep_str
                 u = next_uniform(st, 0)
                 status = step(s, a, u, params, s2)
                 t += 1
+                if want_ret:  # the learner's order of sums: (step reward + end reward), times gamma^t
+                    r = reward[j, c]
+                    if status == 1:
+                        r = r + r_succ
+                    elif status == 2:
+                        r = r + r_fail
+                    G += g * r
+                    g *= gamma
                 if status == 1:
                     success[i, e] = True
                     break
@@ -890,9 +908,12 @@ def _rollout(step, coords, feat, params, ip, fp, iwork, fwork, W, starts, ep_str
                     s[d] = s2[d]
                 coords(s, params, x)
                 m = feat(x, ip, fp, iwork, fwork, idx, val)
+                if use_adv or use_cells:
+                    c = cell_index(x, low, width, bins, periodic, strides)
                 if use_adv:
-                    j = advance[j, cell_index(x, low, width, bins, periodic, strides)]
+                    j = advance[j, c]
             steps[i, e] = t
+            ret[i, e] = G
 
 
 # --- validation helpers -------------------------------------------------------------
@@ -1004,19 +1025,46 @@ class LinearRolloutEvaluator:
             raise ValueError(f"weights must have shape (n, {self.n_progress}, {F}, {A}), got {np.shape(weights)}")
         return np.ascontiguousarray(w)
 
-    def rollout(self, weights) -> RolloutResult:
-        """(n, episodes) success, failure and steps of the greedy policies of ``weights``."""
+    def _run(self, weights, ret_args=None):
+        # ret_args None: success, failure and steps only; else (reward (P, C), r_succ, r_fail, gamma)
         w = self._check_weights(weights)
         n, E = w.shape[0], self.episodes
         success = np.zeros((n, E), dtype=bool)
         failure = np.zeros((n, E), dtype=bool)
         steps = np.zeros((n, E), dtype=np.int64)
+        ret = np.zeros((n, E))
         f, dom = self.features, self.domain
         iw, fw, _, _ = f._buffers()
+        use_cells = ret_args is not None and self.discretizer is not None
+        grid = _grid_arrays(self.discretizer) if use_cells else self._grid
+        R, rs, rf, gamma = (np.zeros((1, 1)), 0.0, 0.0, 1.0) if ret_args is None else ret_args
         _rollout(dom.step, dom.coordinates, f.kernel, dom.params, f.ip, f.fp, iw, fw, w, self.starts, self.noise,
-                 self.use_adv, self.advance, *self._grid, int(dom.coord_dim), int(f.max_active), self.horizon,
-                 success, failure, steps)
-        return RolloutResult(success, failure, steps)
+                 self.use_adv, self.advance, *grid, int(dom.coord_dim), int(f.max_active), self.horizon,
+                 success, failure, steps, ret_args is not None, use_cells, R, rs, rf, gamma, ret)
+        return RolloutResult(success, failure, steps), ret
+
+    def rollout(self, weights) -> RolloutResult:
+        """(n, episodes) success, failure and steps of the greedy policies of ``weights``."""
+        return self._run(weights)[0]
+
+    def returns(self, weights, reward=None, *, success_reward: float = 1.0, failure_reward: float = 0.0,
+                discount: float = 1.0) -> np.ndarray:
+        """(n, episodes) discounted returns of the greedy policies of ``weights``, of a reward paid
+        as :func:`linear_q_learning` pays it: per step ``reward[j, c]`` of the (progress, cell) of
+        the state the step leaves, plus ``success_reward`` / ``failure_reward`` on the step that
+        ends the episode so; the ``t``-th step (t = 0, 1, ...) weighted ``discount**t``, and a
+        time-out adds nothing beyond its steps. ``reward``: None (zeros), (C,) or (P, C) over the
+        cells of the evaluator's ``discretizer`` (required for a reward over cells)."""
+        for name, v in (("success_reward", success_reward), ("failure_reward", failure_reward)):
+            check_real(name, v)
+        g = check_real("discount", discount, low=0.0, high=1.0)
+        if reward is not None and self.discretizer is None:
+            raise ValueError("a reward over cells needs the evaluator's discretizer")
+        if self.discretizer is not None:
+            _check_discretizer(self.discretizer, self.domain)
+        C = 1 if self.discretizer is None else self.discretizer.n_cells
+        R = reward_table(reward, self.n_progress, C)
+        return self._run(weights, (R, float(success_reward), float(failure_reward), g))[1]
 
     def __call__(self, weights) -> np.ndarray:
         return self.rollout(weights).success_rate
@@ -1034,7 +1082,10 @@ class LinearQResult:
     whose ``steps`` budget ended first). check_steps, check_episodes :
     (n_seeds, n_checks) each seed's cumulative simulator steps and episodes at
     each check: the x axis of a curve against time-steps. budget : "episodes" or
-    "steps".
+    "steps". With ``keep_best``: weights are the kept weights, curve the kept policies'
+    scores, selection (n_seeds, n_checks) each check's greedy policy's score on the
+    selection episodes, kept_check (n_seeds, n_checks) the index of the check whose
+    policy is kept at each check (None without ``keep_best``).
     """
 
     weights: np.ndarray
@@ -1045,6 +1096,8 @@ class LinearQResult:
     check_steps: np.ndarray | None = None
     check_episodes: np.ndarray | None = None
     budget: str = "episodes"
+    selection: np.ndarray | None = None
+    kept_check: np.ndarray | None = None
 
     @property
     def checks(self) -> np.ndarray:
@@ -1094,6 +1147,7 @@ def linear_q_learning(domain: CompiledDomain, features, *, seeds, episodes: int 
                       eval_episodes: int = 100, eval_seed: int = 12345, evaluator=None, q_init: float = 0.0,
                       trace_decay: float = 0.0, trace_tol: float = 1e-6, steps: int | None = None,
                       eval_every_steps: int | None = None, rate_decay: float | None = None,
+                      keep_best: int | None = None, select_seed: int | None = None,
                       progress: bool = False) -> LinearQResult:
     """Epsilon-greedy linear (semi-gradient) Q-learning stepping the real simulator, one car per seed.
 
@@ -1128,6 +1182,21 @@ def linear_q_learning(domain: CompiledDomain, features, *, seeds, episodes: int 
         ``N0 = 100``), ``learning_rate (N0 + 1) / (N0 + e^1.1)`` in a seed's ``e``-th
         learning episode (1, 2, ...), so the greedy policy settles instead of moving
         with every late update.
+    keep_best : None (default): the policy of a check is the learner's greedy policy then,
+        and ``weights`` are the final ones. An integer ``K >= 1``: keep the best greedy
+        policy seen so far. At every check each seed's greedy policy is also rolled out on
+        ``K`` *selection* episodes (their own start states and noise, from ``select_seed``)
+        and scored by the mean discounted return, at ``discount``, of the reward it learns
+        from (``reward``, ``success_reward``, ``failure_reward``, paid as in learning:
+        :meth:`LinearRolloutEvaluator.returns`), never by the task's success, so a learned
+        reward's learner is held to the same rule. A seed keeps the weights of its
+        best-scoring check so far (ties keep the earlier check); its curve at a check is the
+        evaluator's score of the kept weights (evaluated when they are kept: the evaluator
+        must score each row on its own, as the default does), and ``weights`` are the kept
+        weights at the end. Learning itself is unchanged. Costs ``K`` greedy episodes per
+        seed and check. The scores and the kept check are in ``selection`` and ``kept_check``.
+    select_seed : the seed of the selection episodes (default ``sub_seed(eval_seed, 3)``);
+        must differ from ``eval_seed``, whose episodes are the reported ones.
     progress : show a progress bar over the checks.
     """
     _check_domain_features(domain, features)
@@ -1158,6 +1227,14 @@ def linear_q_learning(domain: CompiledDomain, features, *, seeds, episodes: int 
                                    or not np.isfinite(rate_decay) or rate_decay <= 0):
         raise ValueError(f"rate_decay (Boyan's N0) must be None or a finite number > 0, got {rate_decay!r}")
     n0 = -1.0 if rate_decay is None else float(rate_decay)
+    if keep_best is not None:
+        keep_best = check_int("keep_best (selection episodes per check)", keep_best, low=1)
+        select_seed = sub_seed(int(eval_seed), 3) if select_seed is None else check_int("select_seed", select_seed, low=0)
+        if select_seed == int(eval_seed):
+            raise ValueError(f"select_seed must differ from eval_seed ({eval_seed}): the policy kept must not be "
+                             "chosen on the episodes it is reported on")
+    elif select_seed is not None:
+        raise ValueError("select_seed is the seed of keep_best's selection episodes: give keep_best too")
     if (reward is not None or advance is not None) and discretizer is None:
         raise ValueError("reward and advance are indexed by cell: pass the discretizer")
     if discretizer is not None:
@@ -1211,9 +1288,26 @@ def linear_q_learning(domain: CompiledDomain, features, *, seeds, episodes: int 
     if progress:
         from tqdm.auto import tqdm
         bar = tqdm(total=checks_n, desc="checks", leave=False)
+    if keep_best is not None:
+        selector = LinearRolloutEvaluator(domain, features, episodes=keep_best, seed=select_seed,
+                                          discretizer=discretizer, advance=advance)
+        selection = np.zeros((n, checks_n))
+        kept_check = np.zeros((n, checks_n), dtype=np.int64)
+        W_kept = W.copy()
     for k, (e1, target) in enumerate(schedule):
         learn(e1, target)
-        curve[:, k] = np.asarray(evaluator(W), dtype=np.float64)
+        if keep_best is None:
+            curve[:, k] = np.asarray(evaluator(W), dtype=np.float64)
+        else:  # score the greedy policy on the selection episodes; keep it if it beats every earlier check
+            selection[:, k] = selector.returns(W, R if use_cells else None, success_reward=float(success_reward),
+                                               failure_reward=float(failure_reward),
+                                               discount=float(discount)).mean(axis=1)
+            better = selection[:, k] > selection[:, :k].max(axis=1) if k else np.ones(n, dtype=bool)
+            kept_check[:, k] = np.where(better, k, kept_check[:, k - 1] if k else 0)
+            W_kept[better] = W[better]
+            curve[:, k] = curve[:, k - 1] if k else 0.0
+            if better.any():  # the kept policy of the other seeds was scored when it was kept
+                curve[better, k] = np.asarray(evaluator(W_kept[better]), dtype=np.float64)
         check_steps[:, k] = cum
         check_eps[:, k] = ep_next
         if bar is not None:
@@ -1233,5 +1327,8 @@ def linear_q_learning(domain: CompiledDomain, features, *, seeds, episodes: int 
         eval_eps = np.round(check_eps.mean(axis=0)).astype(np.int64)
     else:
         eval_eps = np.array([e1 for e1, _ in schedule], dtype=np.int64)
+    if keep_best is not None:
+        return LinearQResult(W_kept, curve, eval_eps, steps_ep, outcome, check_steps, check_eps,
+                             "episodes" if steps is None else "steps", selection, kept_check)
     return LinearQResult(W, curve, eval_eps, steps_ep, outcome, check_steps, check_eps,
                          "episodes" if steps is None else "steps")

@@ -507,7 +507,8 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
                           keep_q: bool = True, learner: str = "tabular", n_tilings: int = 8,
                           steps: int | None = None, eval_every_steps: int | None = None,
                           trace_decay: float = 0.0, q_init: float = 0.0,
-                          rate_decay: float | None = None, ends: str = "zero") -> ParkingCondition:
+                          rate_decay: float | None = None, keep_best: int | None = None,
+                          ends: str = "zero") -> ParkingCondition:
     """Every method of the parking chapter on one task setting, in the real simulator.
 
     Methods: "Success" (1 on parking, nothing else: the true reward, the competence
@@ -526,8 +527,10 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
     body-centre (x, y, theta) of the demonstrations and hold for every speed, so the PO
     learner is not handed the speed it must not see. ``keep_q=False`` drops the final Q
     tables / weights. ``trace_decay`` (Watkins's lambda), ``q_init`` (initial Q) and
-    ``rate_decay`` (Boyan's N0 of a decayed rate, None: constant) are the linear learners'
-    (:func:`hirl.linear_q.linear_q_learning`). ``ends`` is how the learned
+    ``rate_decay`` (Boyan's N0 of a decayed rate, None: constant) and ``keep_best`` (None:
+    each check's greedy policy; K: the best greedy policy so far by its discounted return of
+    the method's own reward on K selection episodes) are the linear learners'
+    (:func:`hirl.linear_q.linear_q_learning`), applied alike to every method. ``ends`` is how the learned
     rewards end an episode (:func:`hirl.continuous.irl_problem`): "zero" (default),
     "absorbing" or "worst_failure"; TSC+Endpoints takes it as
     :func:`hirl.continuous.tsc_endpoints_problem` does.
@@ -573,8 +576,12 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
     q_init = check_real("q_init", q_init)
     if rate_decay is not None:
         rate_decay = check_real("rate_decay", rate_decay, low=0.0, low_open=True)
-    if learner == "tabular" and (trace_decay != 0.0 or q_init != 0.0 or rate_decay is not None):
-        raise ValueError("trace_decay, q_init and rate_decay are options of the linear learners ('tiles' or 'rbf')")
+    if keep_best is not None:
+        keep_best = check_int("keep_best (selection episodes per check)", keep_best, low=1)
+    if learner == "tabular" and (trace_decay != 0.0 or q_init != 0.0 or rate_decay is not None
+                                 or keep_best is not None):
+        raise ValueError("trace_decay, q_init, rate_decay and keep_best are options of the linear learners "
+                         "('tiles' or 'rbf')")
     seeds = np.atleast_1d(np.asarray(list(seeds) if not isinstance(seeds, np.ndarray) else seeds))
     if seeds.size == 0 or seeds.dtype.kind not in "iu":
         raise ValueError("seeds must be a non-empty sequence of integers")
@@ -650,7 +657,8 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
                 runs[o, m] = linear_q_learning(dom, feats, discretizer=disc, episodes=episodes,
                                                eval_every=eval_every, steps=steps,
                                                eval_every_steps=eval_every_steps, trace_decay=trace_decay,
-                                               q_init=q_init, rate_decay=rate_decay, **common)
+                                               q_init=q_init, rate_decay=rate_decay, keep_best=keep_best,
+                                               **common)
                 if not keep_q:
                     runs[o, m].weights = None
     svm = {}

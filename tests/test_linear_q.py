@@ -676,3 +676,138 @@ def test_training_successes_counts_wins_and_the_step_of_the_first():
     bad = LinearQResult(np.zeros((3, 1, 1, 1)), np.zeros((3, 1)), np.array([4]), steps[:, :3], outcome)
     with pytest.raises(ValueError, match="one shape"):
         bad.training_successes()
+
+
+# --- keep_best: the best greedy policy so far, chosen on selection episodes ---------------
+
+def _returns_written_out(dom, feats, disc, adv, reward, r_succ, r_fail, gamma, weights, episodes, seed):
+    """The discounted return of each greedy episode, stepped one car at a time in Python."""
+    from hirl.streams import next_uniform
+
+    ev = LinearRolloutEvaluator(dom, feats, episodes=episodes, seed=seed, discretizer=disc, advance=adv)
+    out = np.zeros(episodes)
+    for e in range(episodes):
+        s, st = ev.starts[e].copy(), np.array([ev.noise[e]], dtype=np.uint64)
+        x = dom.simulator.coordinates(s[None])[0]
+        c = int(disc.transform(x[None])[0])
+        j = int(adv[0, c])
+        for t in range(dom.max_steps):
+            a = int(np.argmax(feats.transform(x[None])[0] @ weights[j]))
+            s2 = np.empty_like(s)
+            status = dom.step(s, a, next_uniform(st, 0), dom.params, s2)
+            r = reward[j, c] + (r_succ if status == 1 else r_fail if status == 2 else 0.0)
+            out[e] += gamma ** t * r
+            if status != 0:
+                break
+            s = s2
+            x = dom.simulator.coordinates(s[None])[0]
+            c = int(disc.transform(x[None])[0])
+            j = int(adv[j, c])
+    return out
+
+
+def test_returns_are_the_learners_reward_summed_along_a_written_out_rollout():
+    adv, reward = _augmented_setup(2)
+    feats = CellFeatures(DISC)
+    W = np.random.default_rng(5).normal(size=(1, adv.shape[0], feats.n_features, 9))
+    ev = LinearRolloutEvaluator(DOM, feats, episodes=6, seed=3, discretizer=DISC, advance=adv)
+    got = ev.returns(W, reward, success_reward=2.0, failure_reward=-0.5, discount=0.9)
+    ref = _returns_written_out(DOM, feats, DISC, adv, reward, 2.0, -0.5, 0.9, W[0], 6, 3)
+    np.testing.assert_allclose(got[0], ref, rtol=1e-12)
+    assert np.unique(np.round(ref, 9)).size > 1  # the episodes differ: a wrong sum would show
+    # the success rate read alongside is the rollout's, unchanged by the return's bookkeeping
+    np.testing.assert_array_equal(ev.rollout(W).success, ev._run(W, (reward, 2.0, -0.5, 0.9))[0].success)
+    with pytest.raises(ValueError, match="discount"):
+        ev.returns(W, reward, discount=1.5)
+    with pytest.raises(ValueError, match="reward must have shape"):
+        ev.returns(W, reward[:, :5])
+    with pytest.raises(ValueError, match="needs the evaluator's discretizer"):
+        LinearRolloutEvaluator(DOM, feats, episodes=2).returns(W[:, :1], reward[0])
+
+
+def _keep_best_setup():
+    adv, reward = _augmented_setup(3)
+    kw = dict(seeds=[0, 4, 7], episodes=240, eval_every=20, eval_episodes=12, eval_seed=11, epsilon=0.3,
+              learning_rate=0.1, discount=0.9, q_init=1.0, reward=reward, success_reward=2.0,
+              failure_reward=-0.5, discretizer=DISC, advance=adv)
+    return CellFeatures(DISC), adv, kw
+
+
+def test_keep_best_keeps_the_argmax_of_the_selection_scores_and_reports_its_evaluation():
+    """A learner without keep_best records its weights at every check; the kept policy at check k
+    is the first argmax of the selection returns of checks 0..k (ties: the earliest), the curve
+    is the evaluator's score of those kept weights, and learning itself is unchanged. (The
+    evaluator scores mean episode length: on this short budget no policy parks, and a success
+    curve of zeros could not tell which weights it was given.)"""
+    from hirl.streams import sub_seed
+
+    feats, adv, kw = _keep_best_setup()
+    ev = LinearRolloutEvaluator(DOM, feats, episodes=12, seed=11, discretizer=DISC, advance=adv)
+    score = lambda W: ev.rollout(W).steps.mean(axis=1)  # noqa: E731
+    seen = []
+
+    def recording(W):
+        seen.append(W.copy())
+        return score(W)
+
+    plain = linear_q_learning(DOM, feats, evaluator=recording, **kw)
+    kept = linear_q_learning(DOM, feats, keep_best=15, evaluator=score, **kw)
+    np.testing.assert_array_equal(kept.steps, plain.steps)      # the option changes no update
+    np.testing.assert_array_equal(kept.outcome, plain.outcome)
+    sel = LinearRolloutEvaluator(DOM, feats, episodes=15, seed=sub_seed(11, 3), discretizer=DISC, advance=adv)
+    scores = np.stack([sel.returns(W, kw["reward"], success_reward=2.0, failure_reward=-0.5,
+                                   discount=0.9).mean(axis=1) for W in seen], axis=1)
+    np.testing.assert_array_equal(kept.selection, scores)
+    K = len(seen)
+    for i in range(3):
+        for k in range(K):
+            best = int(np.argmax(scores[i, :k + 1]))  # np.argmax returns the first of equal maxima
+            assert kept.kept_check[i, k] == best
+            assert kept.curve[i, k] == score(seen[best][i:i + 1])[0]
+        np.testing.assert_array_equal(kept.weights[i], seen[kept.kept_check[i, -1]][i])
+    # not trivial: some seed keeps an earlier policy than the latest, and the kept curve differs
+    assert np.any(kept.kept_check != np.arange(K)[None, :])
+    assert np.any(kept.kept_check[:, -1] > 0)
+    assert not np.array_equal(kept.curve, plain.curve)
+
+
+def test_keep_best_ties_keep_the_earliest_check():
+    """One action on the track: every check's greedy policy scores the same, so the first is kept
+    for the whole run (its weights, not the final ones)."""
+    f = RBFFeatures([0.0], [2.0], [2], cutoff=None)
+    kw = dict(seeds=[0], episodes=4, learning_rate=0.1, discount=0.9, epsilon=0.0, eval_every=1, eval_episodes=1)
+    first = linear_q_learning(_track(10), f, **{**kw, "episodes": 1})
+    res = linear_q_learning(_track(10), f, keep_best=2, **kw)
+    final = linear_q_learning(_track(10), f, **kw)
+    np.testing.assert_array_equal(res.selection, np.full((1, 4), 0.9))  # success on the 2nd step: gamma * 1
+    np.testing.assert_array_equal(res.kept_check, [[0, 0, 0, 0]])
+    np.testing.assert_array_equal(res.weights, first.weights)
+    assert not np.array_equal(res.weights, final.weights)
+
+
+def test_keep_best_selection_episodes_are_not_the_evaluation_episodes():
+    """The default selection seed draws other start states and other noise than eval_seed's
+    episodes; choosing it equal to eval_seed is refused."""
+    from hirl.streams import sub_seed
+
+    dom = parking_domain(ParkingSimulator(init_sigma=0.05))  # varied start states
+    feats = CellFeatures(DISC)
+    ev = LinearRolloutEvaluator(dom, feats, episodes=50, seed=11)
+    sel = LinearRolloutEvaluator(dom, feats, episodes=50, seed=sub_seed(11, 3))
+    assert not np.isin(sel.noise, ev.noise).any()
+    assert not (sel.starts[:, None, :] == ev.starts[None, :, :]).all(axis=2).any()
+    with pytest.raises(ValueError, match="select_seed must differ from eval_seed"):
+        linear_q_learning(DOM, feats, seeds=[0], episodes=5, eval_every=5, eval_seed=11, keep_best=3,
+                          select_seed=11)
+
+
+def test_keep_best_rejects_bad_values():
+    f = CellFeatures(DISC)
+    for bad in (0, -2):
+        with pytest.raises(ValueError, match="keep_best .*must be a positive integer"):
+            linear_q_learning(DOM, f, seeds=[0], episodes=5, eval_every=5, keep_best=bad)
+    for bad in (2.5, "20", True, np.nan):
+        with pytest.raises(TypeError, match="keep_best .*must be an integer"):
+            linear_q_learning(DOM, f, seeds=[0], episodes=5, eval_every=5, keep_best=bad)
+    with pytest.raises(ValueError, match="give keep_best too"):
+        linear_q_learning(DOM, f, seeds=[0], episodes=5, eval_every=5, select_seed=3)

@@ -412,6 +412,12 @@ def test_condition_runner_names_bad_arguments():
         run_parking_condition(learner="tabular", trace_decay=0.9)
     with pytest.raises(ValueError, match="ends must be one of"):
         run_parking_condition(ends="pinned")
+    with pytest.raises(ValueError, match="linear learners"):
+        run_parking_condition(learner="tabular", keep_best=20)
+    with pytest.raises(ValueError, match="keep_best .*positive integer"):
+        run_parking_condition(learner="tiles", keep_best=0)
+    with pytest.raises(TypeError, match="keep_best .*integer"):
+        run_parking_condition(learner="tiles", keep_best=2.5)
 
 
 def test_condition_runner_hands_its_ends_to_the_learned_rewards_and_their_learners(monkeypatch):
@@ -489,3 +495,27 @@ def test_distance_reward_is_the_squared_distance_to_the_slot_centre():
     assert fail == pytest.approx(r.min() / 0.1) and fail < r.min() / (1 - 0.9) + 1e-12
     with pytest.raises(ValueError, match="discount"):
         distance_reward(sim, disc, 1.0)
+
+
+def test_keep_best_reaches_every_methods_learner_with_its_own_reward():
+    """keep_best applies to each method alike: the true reward's and the distance reward's
+    learners keep their best policy by their own reward's return, as linear_q_learning does
+    when called directly with that reward."""
+    from hirl.envs.parking import ParkingSimulator, parking_domain
+    from hirl.linear_q import TileFeatures, linear_q_learning
+    from hirl.parking import parking_discretizer, run_parking_condition
+
+    grid = dict(x_width=0.3, heading_bins_in_tolerance=1, speed_levels=2, y_top=-0.4)
+    kw = dict(seeds=[3, 5], steps=900, episodes=80, eval_every_steps=150, eval_episodes=5)
+    c = run_parking_condition(methods=("Success", "RL"), observations=("FO",), svm_kernels=(), grid=grid,
+                              learner="tiles", trace_decay=0.9, keep_best=4, **kw)
+    dom, disc = parking_domain(ParkingSimulator()), parking_discretizer(**grid)
+    for m in ("Success", "RL"):
+        r, succ, adv, fail = c.rewards[m]
+        e = linear_q_learning(dom, TileFeatures(disc, 8), eval_seed=2016, discretizer=disc, trace_decay=0.9,
+                              keep_best=4, reward=r, success_reward=succ, failure_reward=fail, advance=adv, **kw)
+        got = c.runs["FO", m]
+        for name in ("weights", "curve", "selection", "kept_check"):
+            np.testing.assert_array_equal(getattr(got, name), getattr(e, name))
+    # the distance reward's return is not the success reward's: each learner is scored by its own
+    assert not np.array_equal(c.runs["FO", "RL"].selection, c.runs["FO", "Success"].selection)
