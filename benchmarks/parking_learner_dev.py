@@ -1,6 +1,6 @@
 """The development measurement that chose parking's declared learner (not a benchmark).
 
-Run: ``.venv/bin/python benchmarks/parking_learner_dev.py`` (about 8 min on an idle
+Run: ``.venv/bin/python benchmarks/parking_learner_dev.py`` (about 3 min on an idle
 2-core machine). The tile learner of ``book/parking.md`` (8 tilings, epsilon 0.3, rate
 0.1, discount 0.9, the authors' 1M steps per seed) trained on the success reward
 only, on DEVELOPMENT seeds 0-9 and 10-19, with the exploration options of
@@ -38,8 +38,12 @@ rollouts per seed, as many as the 100 evaluation episodes do. No learned reward 
 held-out seed is looked at.
 
 ``--reuse`` keeps the rows already in the CSV and runs only the settings missing from
-it (how the kept-best rows were added; the old rows' code path is unchanged, and a full
-run rewrites them byte-identically: checked for the declared row, seeds 0-9).
+it (how the kept-best rows were first added). A full run afterwards rewrote the whole
+file byte for byte, old rows included (the default ``keep_best=None`` changes nothing).
+
+Result: the kept-best learner parks 0.929 (K = 20) and 0.9335 (K = 100) over the 20
+development seeds, against 0.877 for the final policy, so K = 100 is declared
+(``book/parking.md`` reads this file and refuses a setting that is not its best row).
 """
 
 from __future__ import annotations

@@ -47,13 +47,46 @@ def runs():
 
 def test_learner_dev_table_is_the_declared_rows_of_the_benchmark():
     dev = pd.read_csv(PK.BENCHMARKS / "parking_learner_dev.csv")
-    got = PK.learner_dev_table(0.9, 0.0, None)
-    rows = dev[(dev.observation == "FO") & (dev.trace_decay == 0.9) & (dev.q_init == 0.0) & dev.rate_decay.isna()]
-    assert len(rows) >= 1
+    got = PK.learner_dev_table(0.9, 0.0, None, 100)
+    fo = dev[(dev.observation == "FO") & (dev.trace_decay == 0.9) & (dev.q_init == 0.0) & dev.rate_decay.isna()]
+    rows = fo[fo.keep_best == 100]
+    assert len(rows) == 2
     assert got["values"]["dev_chosen_20"] == f"{rows['mean'].mean():.3f}"
+    assert got["values"]["dev_final_20"] == f"{fo[fo.keep_best.isna()]['mean'].mean():.3f}"
     assert len(got["table"]) == len(dev)
+    assert list(got["table"]["policy reported"]).count("K = 100") == 2
     with pytest.raises(ValueError, match="not a row"):
         PK.learner_dev_table(0.37, 0.0, None)
+    with pytest.raises(ValueError, match="not a row"):
+        PK.learner_dev_table(0.9, 0.0, None, 7)
+    # measured, but not the rule's winner: the final-policy learner lost to the kept best
+    with pytest.raises(ValueError, match="not the development measurement's best"):
+        PK.learner_dev_table(0.9, 0.0, None)
+
+
+def _dev_file(tmp_path, rows):
+    head = ["setting", "q_init", "trace_decay", "rate_decay", "keep_best", "observation", "seeds", "mean"]
+    pd.DataFrame(rows, columns=head).assign(seed_0=0.0).to_csv(tmp_path / "dev.csv", index=False)
+    return tmp_path / "dev.csv"
+
+
+def test_learner_dev_rule_is_the_best_twenty_seed_mean_and_a_tie_keeps_the_earlier_setting(tmp_path):
+    """A written-out development file: the declared setting must have the best FO mean over both
+    blocks; a setting run on one block only, however good, or a PO row cannot win; on a tie the
+    earlier row (the setting declared before) stays."""
+    nan = float("nan")
+    rows = [["final", 0.0, 0.9, nan, nan, "FO", "0-9", 0.8], ["final", 0.0, 0.9, nan, nan, "FO", "10-19", 0.9],
+            ["kept", 0.0, 0.9, nan, 50, "FO", "0-9", 0.9], ["kept", 0.0, 0.9, nan, 50, "FO", "10-19", 0.8],
+            ["one block", 0.0, 0.5, nan, nan, "FO", "0-9", 1.0], ["po", 0.0, 0.9, nan, nan, "PO", "0-9", 1.0]]
+    path = _dev_file(tmp_path, rows)
+    assert PK.learner_dev_table(0.9, 0.0, None, None, path=path)["values"]["dev_kept"] == "0.850 with K = 50"
+    with pytest.raises(ValueError, match="not the development measurement's best"):
+        PK.learner_dev_table(0.9, 0.0, None, 50, path=path)
+    rows[3][-1] = 0.81  # now the kept setting is better by 0.005
+    path = _dev_file(tmp_path, rows)
+    assert PK.learner_dev_table(0.9, 0.0, None, 50, path=path)["values"]["dev_chosen_20"] == "0.855"
+    with pytest.raises(ValueError, match="not the development measurement's best"):
+        PK.learner_dev_table(0.9, 0.0, None, None, path=path)
 
 
 def test_reward_dev_table_refuses_an_ends_it_did_not_choose():
@@ -76,6 +109,25 @@ def test_competence_counts_each_seed_by_hand(runs):
     assert v["comp_early_final"] == "0.90 (1 seeds)" and v["comp_late_final"] == f"{(0.6 + 0.01) / 2:.2f} (2 seeds)"
     assert v["comp_never_high"].startswith("seed 101 (best check 0.60, 1 parked") and "seed 102" in v["comp_never_high"]
     assert got["rows"][0][:2] == ["FO", float(np.mean([0.9, 0.6, 0.01]))] and got["rows"][0][4] == 0.97
+
+
+def test_competence_with_the_final_policy_learners_reads_their_greedy_checks(runs):
+    """With the same learners reporting every check's greedy policy, a seed's best check is the
+    best of those, the extra column is their last check, and the kept policy (the reported curve)
+    is compared with it seed by seed."""
+    greedy = {("FO", "Success"): run([[0.1, 1.0, 0.9, 0.95, 0.7], [0.0, 0.0, 0.0, 0.2, 0.6], [0.0, 0.3, 0.0, 0.0, 0.02]]),
+              ("PO", "Success"): run([[0.5, 0.5, 0.5, 0.5, 0.4], [0.1, 0.1, 0.1, 0.1, 0.2], [0.0] * 5])}
+    got = PK.competence(runs, {"Success": 0.97}, SEEDS, final_runs=greedy)
+    v = got["values"]
+    assert got["seed_header"] == PK.COMPETENCE_SEEDS_HEADER + ["final check, final policy (FO)"]
+    assert got["seed_rows"] == [[100, 2, 20, 1.0, 0.9, 0.7], [101, 1, 40, 0.6, 0.6, 0.6],
+                                [102, 0, "never", 0.3, 0.01, 0.02]]
+    assert v["comp_final_policy"] == format_ci(mean_ci(np.array([0.7, 0.6, 0.02])))
+    assert v["comp_po_final_policy"] == format_ci(mean_ci(np.array([0.4, 0.2, 0.0])))
+    assert (v["comp_n_lifted"], v["comp_n_lowered"], v["comp_n_final_policy_high"]) == (1, 1, 0)
+    assert (v["comp_n_best_high"], v["comp_n_final_high"]) == (1, 1)
+    assert "seed 102 (best check 0.30" in v["comp_never_high"]
+    assert got["final"]["FO"].mean == pytest.approx(np.mean([0.9, 0.6, 0.01]))  # the reported curve decides
 
 
 def test_table1_rows_are_direct_reductions_of_the_curves(runs):
@@ -121,3 +173,23 @@ def test_robustness_verdict_reads_hirl_at_the_middle_sigma(runs, tmp_path, monke
     assert list(got["claim"]["parts"].values()) == [True, False]
     assert len(got["rows"]) == 2 * 4 * 3
     assert got["rows"][1] == ["init", "HIRL", 0.05, pytest.approx(0.85), pytest.approx(0.85), pytest.approx(0.85)]
+
+
+def test_learner_ablation_gives_the_declared_options_to_the_tile_learner_only(monkeypatch):
+    """The table and the RBF learner are the earlier one-step learners reporting their final
+    policy; only the declared tile learner gets trace_decay and keep_best."""
+    from types import SimpleNamespace
+
+    from hirl import parking as HP
+
+    seen = {}
+
+    def recorder(**kw):
+        seen[kw["learner"]] = (kw["trace_decay"], kw["keep_best"])
+        r = run([[0.0, 0.5]], outcome=[[1, 0]], steps=[[5, 5]])
+        return SimpleNamespace(runs={("FO", "Success"): r})
+
+    monkeypatch.setattr(HP, "run_parking_condition", recorder)
+    PK.learner_ablation(SEEDS[:1], episodes=2, eval_every=1, grid={}, discount=0.9, epsilon=0.3, learning_rate=0.1,
+                        eval_episodes=1, eval_seed=0, n_tilings=8, trace_decay=0.9, keep_best=100)
+    assert seen == {"tabular": (0.0, None), "rbf": (0.0, None), "tiles": (0.9, 100)}

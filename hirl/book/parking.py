@@ -34,34 +34,54 @@ BENCHMARKS = Path(__file__).resolve().parents[2] / "benchmarks"
 COLORS = {"RL": "tab:gray", "IRL": "tab:blue", "TSC+Endpoints": "tab:green", "HIRL": "tab:red", "Success": "black"}
 
 COMPETENCE_SEEDS_HEADER = ["seed", "learning episodes that parked", "steps at the first parking", "best check (FO)",
-                           "final check (FO)"]
+                           "final check (FO)"]  # final: the reported (kept) policy's
 METRICS_HEADER = ["method", "max_mean", "max_ci_low", "max_ci_high", "auc_mean", "auc_ci_low", "auc_ci_high",
                   "n_seeds"]
 ROBUSTNESS_HEADER = ["perturbation", "method", "sigma", "mean", "ci_low", "ci_high"]
 
 
-def learner_dev_table(trace_decay: float, q_init: float, rate_decay, path: Path | None = None) -> dict:
+def learner_dev_table(trace_decay: float, q_init: float, rate_decay, keep_best=None, path: Path | None = None) -> dict:
     """The learner's development measurement (``benchmarks/parking_learner_dev.csv``, seeds 0-19):
     ``dev`` the file as read, ``table`` the chapter's display of it, and ``values`` the declared
-    setting's means (``dev_chosen``, ``dev_chosen_20``) and the decayed rates' (``dev_decayed``).
+    setting's means (``dev_chosen``, ``dev_chosen_20``), the decayed rates' (``dev_decayed``),
+    the final-policy learner's (``dev_final_20``: the declared learner without ``keep_best``) and
+    the kept-best candidates' (``dev_kept``), each over the 20 development seeds.
 
-    Raises ``ValueError`` if the declared setting (``trace_decay``, ``q_init``, ``rate_decay``)
-    was not measured: a learner is declared only after its development run.
+    Raises ``ValueError`` if the declared setting (``trace_decay``, ``q_init``, ``rate_decay``,
+    ``keep_best``) was not measured, or is not the FO setting with the highest mean over the
+    20 development seeds (both blocks; a tie goes to the earlier row, the setting declared
+    before): a learner is declared only after its development run, and only by that rule.
     """
     dev = pd.read_csv(path or BENCHMARKS / "parking_learner_dev.csv")
-    dev_tab = dev[["setting", "observation", "seeds", "mean"]].copy()
+    dev_tab = dev[["setting", "keep_best", "observation", "seeds", "mean"]].copy()
+    dev_tab["keep_best"] = dev_tab["keep_best"].map(lambda k: "final policy" if pd.isna(k) else f"K = {k:.0f}")
+    dev_tab = dev_tab.rename(columns={"keep_best": "policy reported"})
     dev_tab["seeds that park > 0.5"] = (dev.filter(like="seed_") > 0.5).sum(axis=1).astype(str) + " / 10"
     dev_tab["mean"] = dev_tab["mean"].map(lambda v: f"{v:.3f}")
     fo = dev[dev.observation == "FO"]
-    same_rate = fo.rate_decay.isna() if rate_decay is None else fo.rate_decay == rate_decay
-    chosen = fo[(fo.trace_decay == trace_decay) & (fo.q_init == q_init) & same_rate]
+
+    def same(col, v):
+        return fo[col].isna() if v is None else fo[col] == v
+
+    base = fo[(fo.trace_decay == trace_decay) & (fo.q_init == q_init) & same("rate_decay", rate_decay)]
+    chosen = base[same("keep_best", keep_best).loc[base.index]]
     if chosen.empty:
         raise ValueError("these learner settings are not a row of benchmarks/parking_learner_dev.csv: "
                          "measure them on the development seeds first")
+    both = fo.groupby("setting", sort=False).filter(lambda g: set(g.seeds) == {"0-9", "10-19"})
+    means20 = both.groupby("setting", sort=False)["mean"].mean()
+    best = means20.index[int(np.argmax(means20.to_numpy()))]  # the first of equal maxima
+    if chosen.setting.iloc[0] != best:
+        raise ValueError(f"the declared learner ({chosen.setting.iloc[0]!r}) is not the development measurement's "
+                         f"best FO setting over seeds 0-19 ({best!r}, {means20[best]:.4f}): declare that one")
     decayed = fo[fo.rate_decay.notna()].groupby("rate_decay")["mean"].mean()
+    final = base[base.keep_best.isna()]
+    kept = base[base.keep_best.notna()].groupby("keep_best")["mean"].mean()
     values = {"dev_chosen": " and ".join(f"{m:.2f} (seeds {sd})" for m, sd in zip(chosen["mean"], chosen["seeds"])),
               "dev_chosen_20": f"{chosen['mean'].mean():.3f}",
-              "dev_decayed": ", ".join(f"{m:.3f} with N0 = {n0:.0f}" for n0, m in decayed.items())}
+              "dev_decayed": ", ".join(f"{m:.3f} with N0 = {n0:.0f}" for n0, m in decayed.items()),
+              "dev_final_20": f"{final['mean'].mean():.3f}" if not final.empty else "not measured",
+              "dev_kept": ", ".join(f"{m:.3f} with K = {k:.0f}" for k, m in kept.items()) or "not measured"}
     return {"dev": dev, "table": dev_tab.rename(columns={"mean": "mean final success (1M steps)"}), "values": values}
 
 
@@ -104,13 +124,22 @@ def plot_demonstrations(ax, sim, disc, demos, tsc, regions, n_demos: int) -> Non
     ax.set_title(f"{n_demos} demonstrations and the learned sub-goals")
 
 
-def competence(runs: dict, planned: dict, seeds) -> dict:
+def competence(runs: dict, planned: dict, seeds, final_runs: dict | None = None) -> dict:
     """The competence check: the declared learner on the true (success) reward, FO and PO.
 
     Returns ``final`` (observation -> mean interval of the final check), ``competent`` (FO final
     mean >= 0.8, the precondition of every verdict), ``rows`` (``parking_competence.csv``),
-    ``seed_rows`` (:data:`COMPETENCE_SEEDS_HEADER`: per seed, when it first parked while
-    learning and its best and final checks) and the glue ``values``.
+    ``seed_rows`` (``seed_header``, :data:`COMPETENCE_SEEDS_HEADER`: per seed, when it first
+    parked while learning, its best greedy check and its final (reported) check) and the glue
+    ``values``.
+
+    ``final_runs``: the same learners reporting every check's greedy policy (the declared
+    learner without ``keep_best``: the same learning, bit for bit). If given, a seed's "best
+    check" is the best of those greedy policies (what a kept policy can at most reach), each
+    row also has the final greedy policy's last check (``final check, final policy (FO)``),
+    and ``values`` has those means (``comp_final_policy``, ``comp_po_final_policy``), how many
+    seeds reach 0.8 with the final policy (``comp_n_final_policy_high``), and how many the
+    kept policy ends above / below the final one (``comp_n_lifted``, ``comp_n_lowered``).
     """
     comp, comp_po = runs["FO", "Success"], runs["PO", "Success"]
     comp_final = mean_ci(comp.curve[:, -1])
@@ -123,15 +152,28 @@ def competence(runs: dict, planned: dict, seeds) -> dict:
          "comp_n_zero": int((comp.curve.max(axis=1) < 0.05).sum())}
     rows = [[o, float(c.mean), float(c.low), float(c.high), planned["Success"]]
             for o, c in (("FO", comp_final), ("PO", comp_po_final))]
-    # why the bar is missed: when each seed first parked while learning, and its best and final greedy checks
+    # what the final check rests on: when each seed first parked while learning, and its best
+    # greedy check (every check's greedy policy) against its reported final check
+    greedy = comp.curve if final_runs is None else final_runs["FO", "Success"].curve
     wins, first_win = comp.training_successes()
     seed_rows = [[int(s), int(w), (int(t) if np.isfinite(t) else "never"), float(b), float(f)]
-                 for s, w, t, b, f in zip(seeds, wins, first_win, comp.curve.max(axis=1), comp.curve[:, -1])]
-    v["comp_n_best_high"] = int((comp.curve.max(axis=1) >= 0.8).sum())
+                 for s, w, t, b, f in zip(seeds, wins, first_win, greedy.max(axis=1), comp.curve[:, -1])]
+    header = list(COMPETENCE_SEEDS_HEADER)
+    if final_runs is not None:
+        last = greedy[:, -1]
+        for row, x in zip(seed_rows, last):
+            row.append(float(x))
+        header.append("final check, final policy (FO)")
+        v["comp_final_policy"] = format_ci(mean_ci(last))
+        v["comp_po_final_policy"] = format_ci(mean_ci(final_runs["PO", "Success"].curve[:, -1]))
+        v["comp_n_final_policy_high"] = int((last >= 0.8).sum())
+        v["comp_n_lifted"] = int((comp.curve[:, -1] > last).sum())
+        v["comp_n_lowered"] = int((comp.curve[:, -1] < last).sum())
+    v["comp_n_best_high"] = int((greedy.max(axis=1) >= 0.8).sum())
     v["comp_n_final_high"] = int((comp.curve[:, -1] >= 0.8).sum())
-    never_high = comp.curve.max(axis=1) < 0.8
+    never_high = greedy.max(axis=1) < 0.8
     v["comp_never_high"] = ", ".join(f"seed {int(s)} (best check {b:.2f}, {int(w)} parked learning episodes)"
-                                     for s, b, w in zip(seeds[never_high], comp.curve.max(axis=1)[never_high],
+                                     for s, b, w in zip(seeds[never_high], greedy.max(axis=1)[never_high],
                                                         wins[never_high])) or "none"
     late = np.isfinite(first_win) & (first_win > 0.5 * comp.total_steps())
     v["comp_n_never_parked"] = int(np.sum(~np.isfinite(first_win)))
@@ -144,7 +186,7 @@ def competence(runs: dict, planned: dict, seeds) -> dict:
     v["comp_median_first"] = (f"{np.median(first_win[np.isfinite(first_win)]):,.0f}" if np.isfinite(first_win).any()
                               else "never")
     return {"final": {"FO": comp_final, "PO": comp_po_final}, "competent": competent, "rows": rows,
-            "seed_rows": seed_rows, "values": v}
+            "seed_rows": seed_rows, "seed_header": header, "values": v}
 
 
 def plot_competence(ax, runs: dict, planned: dict) -> None:
@@ -321,9 +363,11 @@ def robustness_verdict(rob: dict, sigmas, sig_mid: float, runs: dict, upstream: 
 
 def learner_ablation(seeds, *, episodes: int, eval_every: int, grid: dict, discount: float, epsilon: float,
                      learning_rate: float, eval_episodes: int, eval_seed: int, n_tilings: int,
-                     trace_decay: float) -> dict:
+                     trace_decay: float, keep_best: int | None = None) -> dict:
     """The learner ablation on the success reward (FO): tabular Q-learning on the cells, linear
-    Q-learning on RBF features and the declared tile coding, ``episodes`` each.
+    Q-learning on RBF features and the declared tile coding, ``episodes`` each. The declared
+    learner's options (``trace_decay``, ``keep_best``) go to the tile learner only: the table and
+    the RBF learner are the earlier, one-step learners, reporting their final policies.
 
     Returns ``curves`` (learner -> (n_seeds, n_checks) success), ``checks`` (the episodes of the
     checks), ``rate`` (learner -> simulator steps per second, evaluations included: measured, so
@@ -341,7 +385,8 @@ def learner_ablation(seeds, *, episodes: int, eval_every: int, grid: dict, disco
                                    discount=discount, epsilon=epsilon, learning_rate=learning_rate,
                                    eval_episodes=eval_episodes, eval_seed=eval_seed, learner=lrn,
                                    n_tilings=n_tilings, keep_q=False,
-                                   trace_decay=trace_decay if lrn == "tiles" else 0.0)
+                                   trace_decay=trace_decay if lrn == "tiles" else 0.0,
+                                   keep_best=keep_best if lrn == "tiles" else None)
         abl[lrn] = c_.runs["FO", "Success"].curve
         abl_rate[lrn] = c_.runs["FO", "Success"].steps.sum() / (time.time() - t1)
     rows = [[lrn, format_ci(mean_ci(v[:, -1])), format_ci(mean_ci(v.max(axis=1)))] for lrn, v in abl.items()]
