@@ -1193,8 +1193,8 @@ def linear_q_learning(domain: CompiledDomain, features, *, seeds, episodes: int 
         best-scoring check so far (ties keep the earlier check); its curve at a check is the
         evaluator's score of the kept weights (evaluated when they are kept: the evaluator
         must score each row on its own, as the default does), and ``weights`` are the kept
-        weights at the end. Learning itself is unchanged. Costs ``K`` greedy episodes per
-        seed and check. The scores and the kept check are in ``selection`` and ``kept_check``.
+        weights at the end (episodes learned after the last check are never scored, so never
+        kept). Learning itself is unchanged. Costs ``K`` greedy episodes per seed and check. The scores and the kept check are in ``selection`` and ``kept_check``.
     select_seed : the seed of the selection episodes (default ``sub_seed(eval_seed, 3)``);
         must differ from ``eval_seed``, whose episodes are the reported ones.
     progress : show a progress bar over the checks.
@@ -1229,7 +1229,8 @@ def linear_q_learning(domain: CompiledDomain, features, *, seeds, episodes: int 
     n0 = -1.0 if rate_decay is None else float(rate_decay)
     if keep_best is not None:
         keep_best = check_int("keep_best (selection episodes per check)", keep_best, low=1)
-        select_seed = sub_seed(int(eval_seed), 3) if select_seed is None else check_int("select_seed", select_seed, low=0)
+        select_seed = (sub_seed(int(eval_seed), 3) if select_seed is None
+                       else check_int("select_seed", select_seed, low=0))
         if select_seed == int(eval_seed):
             raise ValueError(f"select_seed must differ from eval_seed ({eval_seed}): the policy kept must not be "
                              "chosen on the episodes it is reported on")

@@ -115,7 +115,8 @@ def test_competence_with_the_final_policy_learners_reads_their_greedy_checks(run
     """With the same learners reporting every check's greedy policy, a seed's best check is the
     best of those, the extra column is their last check, and the kept policy (the reported curve)
     is compared with it seed by seed."""
-    greedy = {("FO", "Success"): run([[0.1, 1.0, 0.9, 0.95, 0.7], [0.0, 0.0, 0.0, 0.2, 0.6], [0.0, 0.3, 0.0, 0.0, 0.02]]),
+    greedy = {("FO", "Success"): run([[0.1, 1.0, 0.9, 0.95, 0.7], [0.0, 0.0, 0.0, 0.2, 0.6],
+                                      [0.0, 0.3, 0.0, 0.0, 0.02]]),
               ("PO", "Success"): run([[0.5, 0.5, 0.5, 0.5, 0.4], [0.1, 0.1, 0.1, 0.1, 0.2], [0.0] * 5])}
     got = PK.competence(runs, {"Success": 0.97}, SEEDS, final_runs=greedy)
     v = got["values"]
