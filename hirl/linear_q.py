@@ -97,6 +97,8 @@ from .rl import check_learner_settings
 from .simulated_rl import CompiledDomain, cell_index, reward_table  # shared with the tabular learner
 from .streams import epsilon_greedy, next_uniform, seed_streams
 
+U = np.uint64  # an index known to be >= 0 (see _fourier_kernel)
+
 __all__ = ["FeatureMap", "RBFFeatures", "CellFeatures", "TileFeatures", "FourierFeatures", "LinearQResult", "linear_q_learning",
            "LinearRolloutEvaluator"]
 
@@ -258,7 +260,7 @@ def _tile_kernel(x, ip, fp, iwork, fwork, idx, val):
 
 @nb.njit(cache=True)
 def _fourier_kernel(x, ip, fp, iwork, fwork, idx, val):
-    # ip: [D, dims(D), periodic(D), K, n, grid index of feature k (K), takes sin (K)];
+    # ip: [D, dims(D), periodic(D), K, n, position in fwork of feature k's grid value (K)];
     # fp: [low(D), span(D), frequency unit (D: pi bounded, 2 pi periodic), scale(K)].
     # Feature k = scale_k cos(sum_d c_kd w_d) (or sin), w_d = unit_d u_d, u the point scaled
     # to [0, 1]. Why by products: cos/sin of the sum is the real/imaginary part of
@@ -267,11 +269,12 @@ def _fourier_kernel(x, ip, fp, iwork, fwork, idx, val):
     # c are built one dimension at a time (a product per grid point, the cos and the sin
     # of a c share one), so a point costs about one complex product per grid point
     # instead of one cos per feature (equal to the sum's cos up to rounding).
+    # Every computed index into fwork is cast to unsigned (U): a signed index costs a test
+    # for Python's negative indexing on every access, which was half of this kernel's time.
     D = ip[0]
     K = ip[1 + 2 * D]
     n = ip[2 + 2 * D]
-    g0 = 3 + 2 * D
-    s0 = g0 + K
+    p0 = 3 + 2 * D
     # fwork: per dimension its exp(i c w_d) (re, im) from its lowest c up, then the grid
     t = 0
     for d in range(D):
@@ -285,16 +288,16 @@ def _fourier_kernel(x, ip, fp, iwork, fwork, idx, val):
             u = 1.0
         w = fp[2 * D + d] * u
         z = t + 2 * n if per else t  # where c = 0 sits
-        fwork[z] = 1.0
-        fwork[z + 1] = 0.0
+        fwork[U(z)] = 1.0
+        fwork[U(z + 1)] = 0.0
         for c in range(1, n + 1):
             cr = np.cos(c * w)
             ci = np.sin(c * w)
-            fwork[z + 2 * c] = cr
-            fwork[z + 2 * c + 1] = ci
+            fwork[U(z + 2 * c)] = cr
+            fwork[U(z + 2 * c + 1)] = ci
             if per:
-                fwork[z - 2 * c] = cr
-                fwork[z - 2 * c + 1] = -ci
+                fwork[U(z - 2 * c)] = cr
+                fwork[U(z - 2 * c + 1)] = -ci
         t += 2 * (2 * n + 1) if per else 2 * (n + 1)
     G = t  # the grid starts here; grid point (c_0, ..., c_{D-1}), last dimension fastest
     size = 0
@@ -303,25 +306,25 @@ def _fourier_kernel(x, ip, fp, iwork, fwork, idx, val):
         L = 2 * n + 1 if ip[1 + D + d] != 0 else n + 1
         if d == 0:
             for c in range(L):
-                fwork[G + 2 * c] = fwork[2 * c]
-                fwork[G + 2 * c + 1] = fwork[2 * c + 1]
+                fwork[U(G + 2 * c)] = fwork[U(2 * c)]
+                fwork[U(G + 2 * c + 1)] = fwork[U(2 * c + 1)]
             size = L
         else:  # in place, from the top: point p * L + c = point p times exp(i c w_d)
             for p in range(size - 1, -1, -1):
-                gr = fwork[G + 2 * p]
-                gi = fwork[G + 2 * p + 1]
+                gr = fwork[U(G + 2 * p)]
+                gi = fwork[U(G + 2 * p + 1)]
                 for c in range(L - 1, -1, -1):
-                    ar = fwork[e + 2 * c]
-                    ai = fwork[e + 2 * c + 1]
+                    ar = fwork[U(e + 2 * c)]
+                    ai = fwork[U(e + 2 * c + 1)]
                     q = G + 2 * (p * L + c)
-                    fwork[q] = gr * ar - gi * ai
-                    fwork[q + 1] = gr * ai + gi * ar
+                    fwork[U(q)] = gr * ar - gi * ai
+                    fwork[U(q + 1)] = gr * ai + gi * ar
             size *= L
         e += 2 * L
     f0 = 3 * D
     for k in range(K):
         idx[k] = k
-        val[k] = fp[f0 + k] * fwork[G + 2 * ip[g0 + k] + ip[s0 + k]]
+        val[k] = fp[U(f0 + k)] * fwork[U(ip[U(p0 + k)])]
     return K
 
 
@@ -350,6 +353,9 @@ class FeatureMap:
     n_inputs: int      # length of the coordinate vector the map reads
     n_features: int    # F
     max_active: int    # an upper bound on the active features of a point
+    #: every point has all F features active, as indices 0..F-1 in order (the Fourier basis):
+    #: the learner then keeps its traces by progress block, not entry by entry
+    dense: bool = False
     iwork_size: int
     fwork_size: int
 
@@ -678,11 +684,14 @@ class FourierFeatures(FeatureMap):
         L = np.where(pp, 2 * n + 1, n + 1)
         strides = np.concatenate([np.cumprod(L[::-1])[::-1][1:], [1]])
         grid_index = ((C + np.where(pp, n, 0)) * strides).sum(axis=1)
-        self.ip = np.concatenate([[D], dims, pp.astype(np.int64), [K, n], grid_index,
-                                  (self.phase != 0).astype(np.int64)]).astype(np.int64)
+        # the kernel's fwork: exp(i c w_d) of every dimension (2 L_d numbers each), then the
+        # grid (re, im per point); feature k reads its point's re (cos) or im (sin)
+        position = 2 * L.sum() + 2 * grid_index + (self.phase != 0)
+        self.ip = np.concatenate([[D], dims, pp.astype(np.int64), [K, n], position]).astype(np.int64)
         self.fp = np.concatenate([low[dims], high[dims] - low[dims], np.where(pp, 2 * np.pi, np.pi),
                                   scale]).astype(np.float64)
         self.n_features = self.max_active = K
+        self.dense = True  # the kernel writes idx[k] = k for every k < K
         self.iwork_size, self.fwork_size = 1, int(2 * L.sum() + 2 * np.prod(L))
 
     def initial_weights(self, q_init: float) -> np.ndarray:
@@ -700,11 +709,27 @@ class FourierFeatures(FeatureMap):
 
 @nb.njit(cache=True, inline="always")
 def _qvals(Wb, idx, val, m, q):
+    # q[a] = sum_k val[k] Wb[idx[k], a], summed in the order of k (every path below adds the same
+    # products in the same order, so all give the same bits)
     A = q.shape[0]
+    if A == 3:  # the acrobot's torques: three sums in registers, not in q (which the compiler
+        q0 = 0.0  # must re-store every step, as q might alias Wb); the Fourier map's 1504 features
+        q1 = 0.0  # made this loop a third of a learning step
+        q2 = 0.0
+        for k in range(m):
+            r = U(idx[k])
+            f = val[k]
+            q0 += f * Wb[r, 0]
+            q1 += f * Wb[r, 1]
+            q2 += f * Wb[r, 2]
+        q[0] = q0
+        q[1] = q1
+        q[2] = q2
+        return
     for a in range(A):
         q[a] = 0.0
     for k in range(m):
-        r = idx[k]
+        r = U(idx[k])
         f = val[k]
         for a in range(A):
             q[a] += f * Wb[r, a]
@@ -718,13 +743,73 @@ def _qval(Wb, idx, val, m, a):
     return q
 
 
+@nb.njit(cache=True, inline="always")
+def _traced_block(Wflat, z, off, F, A, g, gl, trace_tol, val2, q, fuse):
+    # One block (progress value) of dense traces, z[off:off + F A] in the (F, A) order of the
+    # weights: every entry with a trace moves by g z and its trace decays by gamma lambda (dropped
+    # at trace_tol or below), as the sparse path does entry by entry (an entry without a trace,
+    # z == 0, is not touched). fuse: the block is that of the next state, whose Q values
+    # (features val2, all F of them, in order) are summed here from the updated weights, in
+    # the order of _qvals (feature by feature), instead of in a second pass over the block.
+    # Returns the number of entries whose trace is still live.
+    live = 0
+    if A == 3 and fuse:
+        q0 = 0.0
+        q1 = 0.0
+        q2 = 0.0
+        for f in range(F):
+            for b in range(3):
+                pos = U(off + 3 * f + b)
+                zp = z[pos]
+                if zp != 0.0:
+                    Wflat[pos] += g * zp
+                    v = zp * gl
+                    if abs(v) <= trace_tol:
+                        z[pos] = 0.0
+                    else:
+                        z[pos] = v
+                        live += 1
+            h = val2[f]
+            pos = U(off + 3 * f)
+            q0 += h * Wflat[pos]
+            q1 += h * Wflat[U(off + 3 * f + 1)]
+            q2 += h * Wflat[U(off + 3 * f + 2)]
+        q[0] = q0
+        q[1] = q1
+        q[2] = q2
+        return live
+    if fuse:
+        for b in range(A):
+            q[b] = 0.0
+    for f in range(F):
+        for b in range(A):
+            pos = U(off + A * f + b)
+            zp = z[pos]
+            if zp != 0.0:
+                Wflat[pos] += g * zp
+                v = zp * gl
+                if abs(v) <= trace_tol:
+                    z[pos] = 0.0
+                else:
+                    z[pos] = v
+                    live += 1
+        if fuse:
+            h = val2[f]
+            for b in range(A):
+                q[b] += h * Wflat[U(off + A * f + b)]
+    return live
+
+
 @nb.njit(cache=True)
 def _learn(step, coords, feat, params, ip, fp, iwork, fwork, starts, e1, target_steps, ep_next, cum, W, qbuf,
            streams, use_cells, advance, reward, r_succ, r_fail, epsilon, alpha0, rate_n0, gamma, lam, trace_tol, z,
-           zpos, T, low, width, bins, periodic, strides, coord_dim, max_active, steps_out, outcome_out):
+           zpos, T, low, width, bins, periodic, strides, coord_dim, max_active, dense, steps_out, outcome_out):
     # Seed i runs whole episodes from ep_next[i] while ep_next[i] < e1 and (target_steps < 0 or
     # its cumulative steps cum[i] < target_steps). lam > 0: Watkins Q(lambda) with accumulating
     # traces z (flat over (P, F, A), zero outside the zpos[:nz] list of live entries).
+    # dense (a map whose every point has all F features active, in order: the Fourier basis):
+    # the list holds live progress *blocks* instead, each updated as a whole (_traced_block),
+    # the same arithmetic entry by entry, without an index per entry.
     n, P, F, A = W.shape
     D = starts.shape[2]
     s = np.empty(D)
@@ -736,6 +821,7 @@ def _learn(step, coords, feat, params, ip, fp, iwork, fwork, starts, e1, target_
     val2 = np.empty(max_active)
     q2 = np.empty(A)
     gl = gamma * lam
+    FA = F * A
     for i in range(n):
         q = qbuf[i, 0]
         Wflat = W[i].reshape(P * F * A)
@@ -765,16 +851,31 @@ def _learn(step, coords, feat, params, ip, fp, iwork, fwork, starts, e1, target_
                             mx = q[b]
                     # the decay by gamma lambda was done with the last update (one pass over the traces)
                     if q[a] < mx:  # exploratory: Watkins cuts the traces
-                        for p in range(nz):
-                            z[zpos[p]] = 0.0
+                        if dense:
+                            for p in range(nz):
+                                z[zpos[p] * FA:(zpos[p] + 1) * FA] = 0.0
+                        else:
+                            for p in range(nz):
+                                z[zpos[p]] = 0.0
                         nz = 0
-                    base = j * F * A + a
-                    for k in range(m):
-                        pos = base + idx[k] * A
-                        if z[pos] == 0.0:
-                            zpos[nz] = pos
+                    base = j * FA + a
+                    if dense:
+                        for k in range(m):
+                            z[U(base + idx[k] * A)] += val[k]
+                        listed = False
+                        for p in range(nz):
+                            if zpos[p] == j:
+                                listed = True
+                        if not listed:
+                            zpos[nz] = j
                             nz += 1
-                        z[pos] += val[k]
+                    else:
+                        for k in range(m):
+                            pos = base + idx[k] * A
+                            if z[pos] == 0.0:
+                                zpos[nz] = pos
+                                nz += 1
+                            z[pos] += val[k]
                 u = next_uniform(streams, i)
                 status = step(s, a, u, params, s2)
                 r = reward[j, c]
@@ -800,7 +901,18 @@ def _learn(step, coords, feat, params, ip, fp, iwork, fwork, starts, e1, target_
                     target = r + gamma * mx
                 # semi-gradient step: w[j, :, a] += alpha * (target - Q(s, j, a)) * phi(s)  (or * z)
                 g = alpha * (target - q[a])
-                if lam > 0.0:
+                fused = False  # q already holds Q(s', j', .) of the updated weights
+                if lam > 0.0 and dense:
+                    k2 = 0
+                    for p in range(nz):
+                        jb = zpos[p]
+                        fuse = status == 0 and jb == j2
+                        if _traced_block(Wflat, z, jb * FA, F, A, g, gl, trace_tol, val2, q, fuse) > 0:
+                            zpos[k2] = jb
+                            k2 += 1
+                        fused = fused or fuse
+                    nz = k2
+                elif lam > 0.0:
                     # and the next step's decay, the same values as decaying there: entries at
                     # trace_tol or below are dropped
                     k2 = 0
@@ -825,12 +937,12 @@ def _learn(step, coords, feat, params, ip, fp, iwork, fwork, starts, e1, target_
                     break
                 for d in range(D):
                     s[d] = s2[d]
-                for k in range(m2):
-                    idx[k] = idx2[k]
-                    val[k] = val2[k]
+                idx, idx2 = idx2, idx  # s' is the next step's s: its features, without a copy
+                val, val2 = val2, val
                 m = m2
                 if lam > 0.0:  # the traced update may have moved every Q(s', j', .)
-                    _qvals(W[i, j2], idx, val, m, q)
+                    if not fused:
+                        _qvals(W[i, j2], idx, val, m, q)
                 else:
                     for b in range(A):
                         q[b] = q2[b]
@@ -838,8 +950,12 @@ def _learn(step, coords, feat, params, ip, fp, iwork, fwork, starts, e1, target_
                         q[a] = _qval(W[i, j], idx, val, m, a)
                 c = c2
                 j = j2
-            for p in range(nz):
-                z[zpos[p]] = 0.0
+            if dense:
+                for p in range(nz):
+                    z[zpos[p] * FA:(zpos[p] + 1) * FA] = 0.0
+            else:
+                for p in range(nz):
+                    z[zpos[p]] = 0.0
             steps_out[i, e] = t
             outcome_out[i, e] = outcome
             cum[i] += t
@@ -1205,7 +1321,7 @@ def linear_q_learning(domain: CompiledDomain, features, *, seeds, episodes: int 
                starts, e1, target, ep_next, cum, W, qbuf, streams, use_cells, adv, R, float(success_reward),
                float(failure_reward), float(epsilon), float(learning_rate), n0, float(discount), lam,
                float(trace_tol), z, zpos, int(domain.max_steps), *grid, int(domain.coord_dim),
-               int(features.max_active), steps_ep, outcome)
+               int(features.max_active), bool(features.dense), steps_ep, outcome)
 
     bar = None
     if progress:

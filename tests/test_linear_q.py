@@ -676,3 +676,61 @@ def test_training_successes_counts_wins_and_the_step_of_the_first():
     bad = LinearQResult(np.zeros((3, 1, 1, 1)), np.zeros((3, 1)), np.array([4]), steps[:, :3], outcome)
     with pytest.raises(ValueError, match="one shape"):
         bad.training_successes()
+
+
+# --- the Fourier learner's fast paths give the same bits as the general ones ---------------
+
+@pytest.mark.parametrize("domain", ["acrobot", "parking"])
+def test_dense_traces_of_the_fourier_map_are_the_entry_list_traces_bit_for_bit(domain):
+    # FourierFeatures.dense makes the learner keep its traces by progress block (and sum the
+    # next state's Q values while it updates); the entry-list path (dense off) is the
+    # reference. The acrobot (3 actions) takes the three-register path, parking (9) the
+    # general one; progress blocks make several blocks live at once.
+    from hirl.continuous import acrobot_discretizer, acrobot_domain
+    from hirl.envs.acrobot import AcrobotSimulator
+    from hirl.linear_q import FourierFeatures
+
+    if domain == "acrobot":
+        dom, disc = acrobot_domain(AcrobotSimulator()), acrobot_discretizer((4, 4, 4, 4))
+        feats = FourierFeatures(AcrobotSimulator.coordinate_low, AcrobotSimulator.coordinate_high, 2,
+                                [True, True, False, False])
+    else:
+        dom, disc = DOM, DISC
+        feats = FourierFeatures([-1.6, -1.0, -np.pi, -0.3], [1.6, 0.2, np.pi, 0.3], 2, [False, False, True, False])
+    rng = np.random.default_rng(2)
+    adv = region_advance(rng.random((2, disc.n_cells)) < 0.3)
+    reward = rng.normal(0.0, 0.05, size=(adv.shape[0], disc.n_cells))
+    kw = dict(seeds=[1, 6], episodes=8, eval_every=4, eval_episodes=5, q_init=0.8, epsilon=0.2,
+              learning_rate=0.1, discount=0.99, trace_decay=0.9, reward=reward, discretizer=disc, advance=adv,
+              success_reward=1.0)
+    assert feats.dense
+    fast = linear_q_learning(dom, feats, **kw)
+    feats.dense = False
+    slow = linear_q_learning(dom, feats, **kw)
+    np.testing.assert_array_equal(fast.weights, slow.weights)
+    np.testing.assert_array_equal(fast.curve, slow.curve)
+    np.testing.assert_array_equal(fast.steps, slow.steps)
+    # not trivial: more than one progress block was learned in, and the traces mattered
+    w0 = feats.initial_weights(0.8)[None, None, :, None]
+    assert np.any(fast.weights[:, 1:] != w0)
+    one_step = linear_q_learning(dom, feats, **{**kw, "trace_decay": 0.0})
+    assert not np.array_equal(one_step.weights, fast.weights)
+
+
+@pytest.mark.parametrize("A", [3, 9])
+def test_q_values_are_the_ordered_sums_of_their_products(A):
+    # _qvals keeps three sums in registers when there are three actions; both paths must add
+    # val[k] * W[idx[k], a] in the order of k, from 0.0, as written out here in Python floats
+    from hirl.linear_q import _qvals
+
+    rng = np.random.default_rng(A)
+    Wb = rng.normal(size=(50, A)) * 10.0 ** rng.integers(-8, 8, size=(50, A))
+    idx = rng.permutation(50)[:37].astype(np.int64)
+    val = rng.normal(size=37)
+    q = np.empty(A)
+    _qvals(Wb, idx, val, 37, q)
+    for a in range(A):
+        ref = 0.0
+        for k in range(37):
+            ref += float(val[k]) * float(Wb[idx[k], a])
+        assert q[a] == ref
