@@ -878,6 +878,12 @@ class SimulatedLearner:
     epsilon, learning_rate, discount : the usual.
     trace_decay : lambda of Watkins's Q(lambda) (0: one-step Q-learning).
     name : how the chapter names it.
+    steps, eval_every_steps : a budget in simulator steps per replication instead
+        (``linear_q_learning(steps=...)``): whole episodes until the steps reach
+        ``steps``, the greedy policy scored each time they reach a multiple of
+        ``eval_every_steps`` and at the end (:meth:`check_budgets`); ``episodes`` is
+        then only a cap (a run that reaches it first is warned about) and
+        ``eval_every`` is unused.
     """
 
     features: Any
@@ -889,12 +895,27 @@ class SimulatedLearner:
     discount: float = 0.99
     trace_decay: float = 0.0
     name: str = "linear Q-learning"
+    steps: int | None = None
+    eval_every_steps: int | None = None
 
     def __post_init__(self):
-        for k in ("episodes", "eval_every", "eval_episodes"):
+        for k in ("episodes", "eval_every", "eval_episodes", "steps", "eval_every_steps"):
             v = getattr(self, k)
+            if v is None and k in ("steps", "eval_every_steps"):
+                continue
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
                 raise ValueError(f"{k} must be a positive integer, got {v!r}")
+        if (self.steps is None) != (self.eval_every_steps is None):
+            raise ValueError("a steps budget needs both steps and eval_every_steps (or neither)")
+
+    def check_budgets(self) -> np.ndarray | None:
+        """The step budgets at which a steps-budget run is scored: every multiple of
+        ``eval_every_steps`` below ``steps``, then ``steps`` (the schedule of
+        :func:`hirl.linear_q.linear_q_learning`); None for an episode budget."""
+        if self.steps is None:
+            return None
+        return np.array(list(range(self.eval_every_steps, self.steps, self.eval_every_steps)) + [self.steps],
+                        dtype=np.int64)
 
     def run(self, domain, seeds, *, eval_seed: int, reward=None, success_reward: float = 1.0,
             failure_reward: float = 0.0, discretizer=None, advance=None, q_init: float = 0.0):
@@ -902,6 +923,8 @@ class SimulatedLearner:
         from .linear_q import linear_q_learning
 
         traces = {"trace_decay": float(self.trace_decay)} if self.trace_decay else {}
+        if self.steps is not None:
+            traces.update(steps=int(self.steps), eval_every_steps=int(self.eval_every_steps))
         return linear_q_learning(domain, self.features, seeds=seeds, episodes=int(self.episodes), reward=reward,
                                  success_reward=success_reward, failure_reward=failure_reward,
                                  discretizer=discretizer, advance=advance, epsilon=self.epsilon,
@@ -912,6 +935,10 @@ class SimulatedLearner:
 
 def checked_steps(result) -> np.ndarray:
     """(n_seeds, n_checks) simulator steps each learner had taken at each of its checks."""
+    if getattr(result, "check_steps", None) is not None:
+        # each seed's own count (with a steps budget, seeds check after different episodes;
+        # with an episode budget this equals the sum below)
+        return np.asarray(result.check_steps)
     cum = np.cumsum(np.asarray(result.steps), axis=1)
     return cum[:, np.asarray(result.eval_episodes) - 1]
 
@@ -1169,7 +1196,9 @@ def run_simulated_experiment(setup: ContinuousSetup, learner: SimulatedLearner, 
     final = {m: np.array([r[0][m]["final"] for r in results]) for m in methods}
     planned = {m: np.array([r[0][m]["info"]["planned"] for r in results]) for m in learned}
     info = {m: [r[0][m]["info"] for r in results] for m in methods}
-    checks = np.arange(learner.eval_every, learner.episodes + 1, learner.eval_every)
+    checks = learner.check_budgets()
+    if checks is None:
+        checks = np.arange(learner.eval_every, learner.episodes + 1, learner.eval_every)
     return SimulatedExperiment(setup.name, methods, seeds, checks, curves, steps, final, planned, info,
                                [r[1] for r in results])
 

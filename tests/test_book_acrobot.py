@@ -60,9 +60,31 @@ def fake_run(min_last_step=3000):
     return grid, SimpleNamespace(curves=curves, steps=steps, final=final)
 
 
+def test_step_curves_read_a_steps_budget_check_at_its_budget_and_refuse_one_taken_early():
+    # a steps-budget learner checks on reaching each budget, its episode completed: the
+    # check is read at the budget it was scheduled at, not at the steps it happened to reach
+    curves = np.array([[0.1, 0.5, 0.9], [0.3, 0.2, 0.4]])
+    steps = np.array([[1040, 2003, 3990], [1000, 2500, 3000]])
+    budgets = np.array([1000, 2000, 3000])
+    grid = np.array([500, 1000, 2000, 3000])
+    got = P.step_curves(curves, steps, grid, budgets)
+    for c, row in zip(curves, got):
+        assert row.tolist() == brute_force_on_grid(c, budgets, grid)
+    assert got[0].tolist() == [0.0, 0.1, 0.5, 0.9]   # read at the budgets, though taken past them
+    # without budgets the first run's checks (1040, 2003, 3990 steps) would be read one budget late
+    assert P.step_curves(curves, steps, grid)[0].tolist() == [0.0, 0.0, 0.1, 0.5]
+    early = steps.copy()
+    early[1, 2] = 2990   # ran out of episodes before its last budget
+    with pytest.raises(ValueError, match="run 1 was checked at 2,990 steps, before its budget of 3,000"):
+        P.step_curves(curves, early, grid, budgets)
+    with pytest.raises(ValueError, match=r"must be \(n, 2\) for 2 check budgets"):
+        P.step_curves(curves, steps, grid, budgets[:2])
+
+
 def test_on_step_curves_repeat_a_cloned_policy_and_refuse_a_run_short_of_the_budget():
     grid, res = fake_run()
-    on = P.on_step_curves(res, METHODS, grid, step_budget=2000)
+    learner = SimpleNamespace(check_budgets=lambda: np.arange(1, 6) * 600)   # the fake runs check every 600 steps
+    on = P.on_step_curves(res, METHODS, grid, learner)
     assert list(on) == METHODS
     for m in LEARNED:
         for i in range(4):
@@ -70,8 +92,8 @@ def test_on_step_curves_repeat_a_cloned_policy_and_refuse_a_run_short_of_the_bud
     for m in ("SVM (linear)", "SVM (RBF)"):
         assert on[m].shape == (4, grid.steps.size) and np.all(on[m] == res.final[m][:, None])
     _, short = fake_run(min_last_step=1500)
-    with pytest.raises(ValueError, match="before the budget"):
-        P.on_step_curves(short, METHODS, grid, step_budget=2000)
+    with pytest.raises(ValueError, match="before its budget"):
+        P.on_step_curves(short, METHODS, grid, learner)
 
 
 def test_curve_rows_are_the_mean_interval_at_each_budget():
@@ -167,9 +189,9 @@ def test_c14_needs_hirls_reward_learned():
 
 # --- the chapter's set-up -------------------------------------------------------------------------------------
 
-PARAMS = dict(n_seeds=10, first_seed=100, dev_seeds=list(range(10)), fourier_dev_seeds=[0, 1, 2], fourier_order=3,
-              fourier_lambda=0.9, return_episodes=10, n_demos=5, episodes=700, eval_every=30, eval_episodes=50,
-              step_budget=150_000, fixed_steps=100_000, grid_every=5_000, discount=0.99, epsilon=0.2,
+PARAMS = dict(n_seeds=10, first_seed=100, dev_seeds=list(range(10)), fourier_order=3,
+              fourier_lambda=0.9, return_episodes=10, n_demos=5, episodes=5000, eval_every_steps=10_000,
+              eval_episodes=50, step_budget=150_000, fixed_steps=100_000, grid_every=10_000, discount=0.99, epsilon=0.2,
               learning_rate=0.1, noise=1.0, max_steps=1000, demo_epsilon=0.3, irl_horizon=200, samples_per_cell=64,
               planned_success_min=0.95, competence_level=0.9, tile_bins=(6, 6, 6, 6), n_tilings=8,
               demo_counts=[5, 25], svm_c_grid={"linear": (0.01, 0.1, 1.0, 10.0), "rbf": (0.01, 100.0)})
@@ -177,8 +199,9 @@ PARAMS = dict(n_seeds=10, first_seed=100, dev_seeds=list(range(10)), fourier_dev
 
 def test_parameter_values_format_the_parameters_as_the_prose_quotes_them():
     v = P.parameter_values(PARAMS)
-    assert v["seed_range"] == "100-109" and v["dev_range"] == "0-9" and v["fourier_dev_range"] == "0-2"
-    assert v["step_budget"] == "150,000" and v["grid_every"] == "5,000" and v["planned_min"] == 0.95
+    assert v["seed_range"] == "100-109" and v["dev_range"] == "0-9" and v["episodes"] == "5,000"
+    assert v["step_budget"] == "150,000" and v["grid_every"] == "10,000" and v["planned_min"] == 0.95
+    assert v["eval_every_steps"] == "10,000"
     assert v["tile_bins"] == "(6, 6, 6, 6)" and v["demo_counts"] == "5, 25"
     assert v["c_linear"] == "0.01, 0.1, 1, 10" and v["c_rbf"] == "0.01, 100"
     with pytest.raises(KeyError):
@@ -203,12 +226,61 @@ def test_model_grid_uses_the_rules_choice_and_refuses_when_none_qualifies(monkey
                      demo_epsilon=0.3)
 
 
-def test_candidates_are_tiles_the_tabular_ablation_and_fourier_on_its_own_replications():
-    c = P.learner_candidates((4, 4, 4, 4), 2, 1, 0.9, [0, 1, 2, 3], [0, 1])
-    assert list(c)[:2] == [P.TILES, P.TABULAR] and list(c)[2] == "Fourier order 1, lambda 0.9"
+def test_candidates_are_fourier_tiles_and_the_tabular_ablation_on_the_development_replications():
+    c = P.learner_candidates((4, 4, 4, 4), 2, 1, 0.9, [0, 1, 2, 3])
+    fourier = P.fourier_name(1, 0.9)
+    assert list(c) == [fourier, P.TILES, P.TABULAR] and fourier == "Fourier order 1, lambda 0.9"
     n_tab, n_tiles = c[P.TABULAR][0].n_features, c[P.TILES][0].n_features
     assert n_tab == 4 ** 4 and n_tiles % 2 == 0 and n_tiles >= 2 * n_tab   # 2 tilings of (at least) the tabular grid
-    assert [lam for _, lam, _ in c.values()] == [0.0, 0.0, 0.9] and c[list(c)[2]][2] == [0, 1]
-    learner = P.make_learner(c, P.TABULAR, episodes=7, eval_every=3, eval_episodes=2, epsilon=0.2,
-                             learning_rate=0.1, discount=0.99)
-    assert (learner.name, learner.trace_decay, learner.episodes) == (P.TABULAR, 0.0, 7)
+    assert [lam for _, lam, _ in c.values()] == [0.9, 0.0, 0.0]
+    assert all(seeds == [0, 1, 2, 3] for _, _, seeds in c.values())   # every candidate on every replication
+    learner = P.make_learner(c, P.TABULAR, episodes=7, steps=500, eval_every_steps=200, eval_episodes=2,
+                             epsilon=0.2, learning_rate=0.1, discount=0.99)
+    assert (learner.name, learner.trace_decay, learner.episodes, learner.steps) == (P.TABULAR, 0.0, 7, 500)
+    assert learner.check_budgets().tolist() == [200, 400, 500]   # linear_q_learning's schedule
+
+
+def test_steps_budget_learner_checks_at_its_budgets_and_refuses_half_a_budget():
+    from hirl.envs.acrobot import AcrobotSimulator
+
+    c = P.learner_candidates((4, 4, 4, 4), 2, 1, 0.9, [0])
+    learner = P.make_learner(c, P.TILES, episodes=400, steps=3_000, eval_every_steps=1_000, eval_episodes=2,
+                             epsilon=0.2, learning_rate=0.1, discount=0.99)
+    r = learner.run(HC.acrobot_domain(AcrobotSimulator()), [3, 4], eval_seed=1, q_init=1.0)
+    b = learner.check_budgets()
+    assert b.tolist() == [1_000, 2_000, 3_000] and r.curve.shape == (2, 3)
+    steps = HC.checked_steps(r)   # each seed's own steps at its checks: at or past the budget, within an episode
+    assert np.all(steps >= b) and np.all(steps < b + 1000)
+    np.testing.assert_array_equal(steps[:, -1], r.steps.sum(axis=1))
+    with pytest.raises(ValueError, match="both steps and eval_every_steps"):
+        P.make_learner(c, P.TILES, episodes=4, steps=3_000, eval_episodes=2)
+    with pytest.raises(ValueError, match="eval_every_steps must be a positive integer"):
+        P.make_learner(c, P.TILES, episodes=4, steps=3_000, eval_every_steps=0, eval_episodes=2)
+
+
+def test_declared_learner_is_fourier_unless_tiles_end_higher():
+    fourier = P.fourier_name(3, 0.9)
+    dev = lambda f, t: {"curves": {fourier: np.array([[0.0, f[0]], [0.2, f[1]]]),   # noqa: E731
+                                   P.TILES: np.array([[0.9, t[0]], [0.9, t[1]]])}}
+    assert P.declared_learner(dev((1.0, 0.8), (0.9, 0.9)), fourier)["name"] == fourier   # a tie: the authors'
+    d = P.declared_learner(dev((1.0, 0.6), (0.9, 0.9)), fourier)                          # 0.8 < 0.9
+    assert d["name"] == P.TILES and d["values"]["declared"] == P.TILES
+    assert "0.900" in d["values"]["declared_why"] and "0.800" in d["values"]["declared_why"]
+    # the end of the budget decides, not the earlier checks (tiles lead at the first one)
+    assert P.declared_learner(dev((0.95, 0.95), (0.9, 0.9)), fourier)["name"] == fourier
+
+
+def test_untrained_policy_is_the_optimistic_start_of_any_map():
+    # the untrained weights give every state the value 1 (all actions tie): for tiles all
+    # weights 1, for the Fourier basis only the constant feature's
+    from hirl.envs.acrobot import AcrobotSimulator
+
+    c = P.learner_candidates((4, 4, 4, 4), 2, 2, 0.9, [0])
+    dom = HC.acrobot_domain(AcrobotSimulator())
+    for name in (P.fourier_name(2, 0.9), P.TILES):
+        f = c[name][0]
+        w = f.initial_weights(1.0)
+        X = np.random.default_rng(0).uniform(AcrobotSimulator.coordinate_low, AcrobotSimulator.coordinate_high,
+                                             (50, 4))
+        np.testing.assert_allclose(f.transform(X) @ w, 1.0, atol=1e-12)
+        assert P.untrained_success(dom, f, 100, episodes=5) == 0.0   # a constant torque never swings up

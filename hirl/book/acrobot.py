@@ -35,7 +35,7 @@ from .pinball import claim_values, interval, key, paper_rows
 
 __all__ = ["GRID_HEADER", "CURVE_HEADER", "PLANNED_HEADER", "TABLE1_HEADER", "DEMOS_HEADER", "PAPER_TABLE1",
            "TABLE1_METHODS", "METHODS_B", "TILES", "TABULAR", "StepGrid", "key", "parameter_values", "model_grid",
-           "step_grid", "step_curves", "learner_candidates", "make_learner", "learner_dev_table",
+           "step_grid", "step_curves", "learner_candidates", "make_learner", "learner_dev_table", "declared_learner",
            "untrained_success", "first_demonstrations", "plot_demonstrations", "on_step_curves", "competence",
            "plot_competence", "curve_rows", "planned_table", "reward_returns_table", "plot_curves", "table1",
            "demonstration_counts", "plot_demonstration_counts", "demonstration_rows", "c8_evidence",
@@ -52,7 +52,7 @@ PAPER_TABLE1 = {"RL": (0.944, 3.447), "IRL": (0.920, 44.111), "TSC+Endpoints": (
 TABLE1_METHODS = ["RL", "IRL", "TSC+Endpoints", "HIRL", "RL (success)"]
 #: the methods of Fig. 7 [B]
 METHODS_B = ["HIRL", "SVM (linear)", "SVM (RBF)"]
-#: the candidate learners' names: the declared one and the ablation
+#: the candidate learners' names (the Fourier learner's name carries its order and lambda)
 TILES, TABULAR = "tile coding", "tabular (one-hot cells)"
 
 
@@ -61,9 +61,8 @@ def parameter_values(p: dict) -> dict:
     prose quotes them: glue name -> number or text."""
     return {"n_seeds": p["n_seeds"], "seed_range": f"{p['first_seed']}-{p['first_seed'] + p['n_seeds'] - 1}",
             "dev_range": f"{p['dev_seeds'][0]}-{p['dev_seeds'][-1]}",
-            "fourier_dev_range": f"{p['fourier_dev_seeds'][0]}-{p['fourier_dev_seeds'][-1]}",
-            **{k: p[k] for k in ("fourier_order", "fourier_lambda", "return_episodes", "n_demos", "episodes",
-                                 "eval_every", "eval_episodes")},
+            **{k: p[k] for k in ("fourier_order", "fourier_lambda", "return_episodes", "n_demos", "eval_episodes")},
+            "episodes": f"{p['episodes']:,}", "eval_every_steps": f"{p['eval_every_steps']:,}",
             "step_budget": f"{p['step_budget']:,}", "fixed_steps": f"{p['fixed_steps']:,}",
             "grid_every": f"{p['grid_every']:,}",
             **{k: p[k] for k in ("discount", "epsilon", "learning_rate", "noise", "max_steps", "demo_epsilon",
@@ -119,82 +118,120 @@ def step_grid(grid_every: int, step_budget: int, fixed_steps: int) -> StepGrid:
     return StepGrid(grid, k_fixed)
 
 
-def step_curves(curves, steps, grid) -> np.ndarray:
+def step_curves(curves, steps, grid, budgets=None) -> np.ndarray:
     """(n, len(grid)) success within each step budget; before a run's first check, 0 (the
-    untrained greedy policy, all values equal, applies a constant torque and never swings up)."""
+    untrained greedy policy, all values equal, applies a constant torque and never swings up).
+
+    ``steps`` (n, n_checks): the steps each run had taken at its checks. ``budgets``
+    (n_checks,), for a steps-budget learner (:meth:`hirl.continuous.SimulatedLearner.check_budgets`):
+    the budget each check was scheduled at; a check is then read at its budget (the
+    learner had taken at least that many steps, its episode in progress completed).
+    Raises ``ValueError`` if a run's check came before its budget (the run ran out of
+    episodes: raise the episode cap).
+    """
+    if budgets is not None:
+        S, b = np.asarray(steps), np.asarray(budgets)
+        if S.ndim != 2 or S.shape[1] != b.size:
+            raise ValueError(f"steps must be (n, {b.size}) for {b.size} check budgets, got {S.shape}")
+        short = np.argwhere(S < b[None, :])
+        if short.size:
+            i, k = short[0]
+            raise ValueError(f"run {i} was checked at {int(S[i, k]):,} steps, before its budget of "
+                             f"{int(b[k]):,}: it ran out of episodes")
+        steps = np.broadcast_to(b, S.shape)
     return np.nan_to_num(HC.on_step_grid(curves, steps, grid), nan=0.0)
 
 
 # --- the learner (table) -----------------------------------------------------------------------
 
-def learner_candidates(tile_bins, n_tilings: int, fourier_order: int, fourier_lambda: float, dev_seeds,
-                       fourier_dev_seeds) -> dict:
+def learner_candidates(tile_bins, n_tilings: int, fourier_order: int, fourier_lambda: float, dev_seeds) -> dict:
     """The candidate learners: name -> (feature map, lambda, development replications).
 
-    Tile coding (``n_tilings`` offset copies of a ``tile_bins`` grid of the raw state),
-    the tabular ablation (one-hot cells of that grid) and the authors' Fourier basis of
-    ``fourier_order`` (coupled, the two angles periodic) with Watkins Q(lambda), which is
-    slow and so measured on ``fourier_dev_seeds`` only.
+    The authors' Fourier basis of ``fourier_order`` (coupled, the two angles periodic)
+    with Watkins Q(lambda) (first: the issue's rule declares it unless tiles learn
+    better, :func:`declared_learner`), tile coding (``n_tilings`` offset copies of a
+    ``tile_bins`` grid of the raw state) and the tabular ablation (one-hot cells of that
+    grid), each measured on all of ``dev_seeds``.
     """
     lo, hi = AcrobotSimulator.coordinate_low, AcrobotSimulator.coordinate_high
     return {
-        TILES: (TileFeatures(acrobot_discretizer(tile_bins), n_tilings), 0.0, dev_seeds),
-        TABULAR: (CellFeatures(acrobot_discretizer(tile_bins)), 0.0, dev_seeds),
-        f"Fourier order {fourier_order}, lambda {fourier_lambda}":
-            (FourierFeatures(lo, hi, fourier_order, [True, True, False, False]), fourier_lambda, fourier_dev_seeds),
+        fourier_name(fourier_order, fourier_lambda):
+            (FourierFeatures(lo, hi, fourier_order, [True, True, False, False]), fourier_lambda, list(dev_seeds)),
+        TILES: (TileFeatures(acrobot_discretizer(tile_bins), n_tilings), 0.0, list(dev_seeds)),
+        TABULAR: (CellFeatures(acrobot_discretizer(tile_bins)), 0.0, list(dev_seeds)),
     }
 
 
+def fourier_name(order, lam) -> str:
+    """The Fourier candidate's name in the tables."""
+    return f"Fourier order {order}, lambda {lam}"
+
+
 def make_learner(candidates: dict, name: str, **settings) -> HC.SimulatedLearner:
-    """The candidate ``name``'s learner with the chapter's ``settings`` (episodes,
-    eval_every, eval_episodes, epsilon, learning_rate, discount)."""
+    """The candidate ``name``'s learner with the chapter's ``settings`` (episodes (a cap),
+    steps, eval_every_steps, eval_episodes, epsilon, learning_rate, discount; see
+    :class:`hirl.continuous.SimulatedLearner`)."""
+    settings = {"eval_every": 1, **settings}  # unused under a steps budget, but a field of the learner
     f, lam, _ = candidates[name]
     return HC.SimulatedLearner(f, **settings, trace_decay=lam, name=name)
 
 
-def learner_dev_table(candidates: dict, domain, grid: StepGrid, settings: dict, *, n_seeds: int,
-                      fixed_steps: int, step_budget: int) -> dict:
+def learner_dev_table(candidates: dict, domain, grid: StepGrid, settings: dict, *, fixed_steps: int,
+                      step_budget: int) -> dict:
     """The development measurement of the feature map: each candidate learns the success
-    reward (optimistic start, q_init 1) on its development replications; its success at
-    ``fixed_steps`` and ``step_budget`` steps, and its speed in simulator steps per second
-    (learning and checks, after a one-episode run that compiles the kernels).
+    reward (optimistic start, q_init 1) on its development replications, with the
+    chapter's ``settings`` (a steps budget); its success at ``fixed_steps`` and
+    ``step_budget`` steps, and its speed in simulator steps per second (learning and
+    checks, after a one-episode run that compiles the kernels).
 
-    ``values`` holds the numbers the prose quotes, among them ``fourier_cost``: the
-    seconds of learning the Fourier learner would need for this chapter's five learned
-    rewards over ``n_seeds`` replications at ``step_budget`` steps each.
+    ``values`` holds the numbers the prose quotes: ``dev_<key>_fixed`` and
+    ``dev_<key>_final`` (``key``: "fourier", "tiles", "tabular"), ``<key>_rate``, and
+    ``learning_steps``, the steps the candidates learned from (the same for all: the
+    budget).
     """
-    rows, curves, rates = [], {}, {}
+    rows, curves, rates, keys = [], {}, {}, {}
     for name, (f, lam, seeds) in candidates.items():
+        keys[name] = "tiles" if name == TILES else "tabular" if name == TABULAR else "fourier"
         HC.SimulatedLearner(f, episodes=1, eval_every=1, eval_episodes=1, trace_decay=lam).run(
             domain, seeds[:1], eval_seed=12345, q_init=1.0)  # compiles outside the timing
+        learner = make_learner(candidates, name, **settings)
         t0 = time.perf_counter()
-        r = make_learner(candidates, name, **settings).run(domain, seeds, eval_seed=12345, q_init=1.0)
+        r = learner.run(domain, seeds, eval_seed=12345, q_init=1.0)
         rates[name] = float(r.steps.sum() / (time.perf_counter() - t0))
-        curves[name] = c = step_curves(r.curve, HC.checked_steps(r), grid.steps)
+        curves[name] = c = step_curves(r.curve, HC.checked_steps(r), grid.steps, learner.check_budgets())
         rows.append([name, f.n_features, len(seeds), format_ci(mean_ci(c[:, grid.k_fixed])),
                      format_ci(mean_ci(c[:, -1])), f"{rates[name]:,.0f}"])
     cols = ["learner", "features", "replications", f"success at {fixed_steps:,} steps",
             f"success at {step_budget:,} steps", "steps/s (learning and checks)"]
-    fourier = list(candidates)[2]
-    n_fourier = len(candidates[fourier][2])
-    tiles_final, fourier_final = curves[TILES][:, -1], curves[fourier][:, -1]
-    values = {"fourier_rate": f"{rates[fourier]:,.0f}", "tiles_rate": f"{rates[TILES]:,.0f}",
-              "fourier_cost": f"{5 * n_seeds * step_budget / rates[fourier]:,.0f}",
-              "dev_final": format_ci(mean_ci(tiles_final)),
-              "dev_tab_final": format_ci(mean_ci(curves[TABULAR][:, -1])),
-              "dev_fourier_final": format_ci(mean_ci(fourier_final)),
-              # tile coding on the Fourier learner's replications (the first ones of the development list)
-              "dev_tiles_same": format_ci(mean_ci(tiles_final[:n_fourier])),
-              "fourier_vs_tiles": "higher than" if fourier_final.mean() > tiles_final[:n_fourier].mean()
-              else "not higher than"}
+    values = {}
+    for name, k in keys.items():
+        values[f"dev_{k}_fixed"] = format_ci(mean_ci(curves[name][:, grid.k_fixed]))
+        values[f"dev_{k}_final"] = format_ci(mean_ci(curves[name][:, -1]))
+        values[f"{k}_rate"] = f"{rates[name]:,.0f}"
     return {"rows": rows, "cols": cols, "curves": curves, "rates": rates, "values": values,
             "frame": pd.DataFrame(rows, columns=cols)}
 
 
+def declared_learner(dev: dict, fourier: str) -> dict:
+    """The issue's rule, on the development measurement ``dev`` (:func:`learner_dev_table`):
+    the authors' Fourier learner (candidate ``fourier``), unless tile coding learns the
+    task better from the true reward, i.e. its mean success at the end of the budget
+    (the competence measure) is higher. Returns the chosen name and ``values``
+    (``declared``, the name; ``declared_why``, the comparison in words)."""
+    f_final, t_final = float(dev["curves"][fourier][:, -1].mean()), float(dev["curves"][TILES][:, -1].mean())
+    name = TILES if t_final > f_final else fourier
+    why = (f"tile coding's mean success at the end of the budget, {t_final:.3f}, is higher than the Fourier "
+           f"learner's {f_final:.3f}" if name == TILES else
+           f"the Fourier learner's mean success at the end of the budget, {f_final:.3f}, is at least tile "
+           f"coding's {t_final:.3f}")
+    return {"name": name, "values": {"declared": name, "declared_why": why}}
+
+
 def untrained_success(domain, features, seed: int, episodes: int = 100) -> float:
-    """Success rate of the untrained greedy policy (all weights 1) on ``episodes`` simulator episodes."""
-    return float(LinearRolloutEvaluator(domain, features, episodes=episodes, seed=seed)(
-        np.ones((1, 1, features.n_features, 3)))[0])
+    """Success rate of the untrained greedy policy (the learner's optimistic start, every
+    value 1: all actions tie, the first is taken) on ``episodes`` simulator episodes."""
+    w = np.repeat(features.initial_weights(1.0)[:, None], 3, axis=1)
+    return float(LinearRolloutEvaluator(domain, features, episodes=episodes, seed=seed)(w[None, None])[0])
 
 
 # --- the demonstrations and the learned sub-goals (figure) --------------------------------------
@@ -235,18 +272,17 @@ def plot_demonstrations(ax, first: dict) -> None:
 
 # --- the methods' curves on the step grid ---------------------------------------------------------
 
-def on_step_curves(res, methods, grid: StepGrid, step_budget: int) -> dict:
-    """method -> (n, len(grid)) success at each step budget; a cloned policy (SVM) does not
-    learn by RL, so its final success is repeated at every budget. Raises ``ValueError`` if
-    a learned method's run stopped before ``step_budget`` (its curve would be read short)."""
+def on_step_curves(res, methods, grid: StepGrid, learner) -> dict:
+    """method -> (n, len(grid)) success at each step budget, every check read at the budget
+    it was scheduled at (``learner.check_budgets()``, :func:`step_curves`); a cloned
+    policy (SVM) does not learn by RL, so its final success is repeated at every budget.
+    Raises ``ValueError`` if a learned method's run was checked before a budget (it ran
+    out of episodes, and its curve would be read short)."""
     learned = [m for m in methods if not m.startswith("SVM")]
-    on_steps = {m: step_curves(res.curves[m], res.steps[m], grid.steps) for m in learned}
+    on_steps = {m: step_curves(res.curves[m], res.steps[m], grid.steps, learner.check_budgets()) for m in learned}
     for m in methods:
         if m.startswith("SVM"):
             on_steps[m] = np.repeat(res.final[m][:, None], grid.steps.size, axis=1)
-    min_steps = min(int(res.steps[m][:, -1].min()) for m in learned)
-    if min_steps < step_budget:
-        raise ValueError(f"a run stopped at {min_steps} steps, before the budget of {step_budget}")
     return on_steps
 
 
@@ -262,7 +298,7 @@ def competence(res, on_steps: dict, tab_learner, domain, grid: StepGrid, compete
     tab = []
     for s in res.seeds:
         r = tab_learner.run(domain, [sub_seed(int(s), 3) % 2**62], eval_seed=sub_seed(int(s), 2), q_init=1.0)
-        tab.append(step_curves(r.curve, HC.checked_steps(r), grid.steps)[0])
+        tab.append(step_curves(r.curve, HC.checked_steps(r), grid.steps, tab_learner.check_budgets())[0])
     tab = np.array(tab)
     competent = bool(comp_final.mean >= competence_level)
     planned_rl = mean_ci(res.planned["RL (success)"])
@@ -274,10 +310,10 @@ def competence(res, on_steps: dict, tab_learner, domain, grid: StepGrid, compete
             "values": values}
 
 
-def plot_competence(ax, grid: StepGrid, comp: dict, competence_level: float) -> None:
-    """The declared and the tabular learner's curves on the success reward, the planned
-    optimum (dashed) and the target (dotted)."""
-    plot_mean_ci(ax, grid.steps, comp["curves"], label="tile coding (declared), success reward")
+def plot_competence(ax, grid: StepGrid, comp: dict, competence_level: float, declared: str) -> None:
+    """The declared learner's (named ``declared``) and the tabular learner's curves on the
+    success reward, the planned optimum (dashed) and the target (dotted)."""
+    plot_mean_ci(ax, grid.steps, comp["curves"], label=f"{declared} (declared), success reward")
     plot_mean_ci(ax, grid.steps, comp["tabular"], label="tabular (ablation), success reward")
     ax.axhline(comp["planned"].mean, color="k", ls="--", lw=1, label="planned optimum of the model")
     ax.axhline(competence_level, color="grey", ls=":", lw=0.8)
@@ -364,20 +400,21 @@ def table1(res, on_steps: dict, grid: StepGrid, methods) -> dict:
 # --- Fig. 7 [B]: success against the number of demonstrations --------------------------------------------
 
 def demonstration_counts(setup, learner, on_steps: dict, grid: StepGrid, *, n_demos: int, demo_counts,
-                         n_seeds: int, first_seed: int, n_jobs: int, svm_kwargs: dict, fixed_steps: int) -> dict:
-    """n -> method of :data:`METHODS_B` -> per-replication success at ``fixed_steps``
-    steps. ``n_demos`` reuses the main run's curves (``on_steps``); every other count of
-    ``demo_counts`` runs HIRL and the SVMs on its own replications (same seeds). Raises
-    ``ValueError`` if a HIRL run stopped before ``fixed_steps``."""
+                         n_seeds: int, first_seed: int, n_jobs: int, svm_kwargs: dict) -> dict:
+    """n -> method of :data:`METHODS_B` -> per-replication success at the fixed budget
+    (``grid.k_fixed``). ``n_demos`` reuses the main run's curves (``on_steps``); every
+    other count of ``demo_counts`` runs HIRL and the SVMs on its own replications (same
+    seeds). Raises ``ValueError`` if a HIRL run was checked before a budget
+    (:func:`step_curves`)."""
     fixed = {n_demos: {m: on_steps[m][:, grid.k_fixed] for m in METHODS_B}}
     for n in demo_counts:
         if n in fixed:
             continue
         r = HC.run_simulated_experiment(setup, learner, METHODS_B, distance=goal_distance, n_seeds=n_seeds,
                                         n_demos=n, first_seed=first_seed, n_jobs=n_jobs, svm_kwargs=svm_kwargs)
-        if r.steps["HIRL"][:, -1].min() < fixed_steps:
-            raise ValueError(f"a HIRL run with {n} demonstrations stopped before the fixed budget of {fixed_steps}")
-        fixed[n] = {"HIRL": step_curves(r.curves["HIRL"], r.steps["HIRL"], grid.steps)[:, grid.k_fixed],
+        # raises if a HIRL run was checked before a budget (it ran out of episodes)
+        curve = step_curves(r.curves["HIRL"], r.steps["HIRL"], grid.steps, learner.check_budgets())
+        fixed[n] = {"HIRL": curve[:, grid.k_fixed],
                     "SVM (linear)": r.final["SVM (linear)"], "SVM (RBF)": r.final["SVM (RBF)"]}
     return fixed
 
