@@ -16,7 +16,10 @@ after a compiling warm-up. Success rates are not printed: this measures speed on
 Then the acrobot chapter's learners (book/acrobot.md: success reward, epsilon 0.2,
 rate 0.1, discount 0.99, optimistic start 1): tabular cells and tile coding (8 tilings)
 of the 6x6x6x6 grid, and the authors' Fourier basis of order 3 with Watkins lambda 0.9
-(the angles periodic), against the tabular learner of that grid.
+(the angles periodic), against the tabular learner of that grid, and the greedy-policy
+evaluator on each of those maps (10 policies x 50 episodes of a constant torque, which
+never swings up, so every episode runs its 1000 steps: the cost of scoring a failing
+run, much of the acrobot chapter) against the evaluator on one-hot cells.
 ``--full`` also times one complete 10-seed, 1M-step tile run with its evaluations.
 """
 
@@ -118,17 +121,24 @@ def acrobot(n_seeds, skip, episodes=60):
     fourier = FourierFeatures(lo, hi, 3, [True, True, False, False])
     kw = dict(seeds=np.arange(n_seeds), episodes=episodes, eval_every=episodes, q_init=1.0, epsilon=0.2,
               learning_rate=0.1, discount=0.99, evaluator=skip)
-    rates = {}
-    for name, f, lam in (("tabular (one-hot cells)", CellFeatures(disc), 0.0),
-                         ("tiles (8 tilings)", TileFeatures(disc, 8), 0.0),
-                         (f"Fourier order 3, lambda 0.9 ({fourier.n_features} features)", fourier, 0.9)):
+    rates, ev_rates = {}, {}
+    maps = (("tabular (one-hot cells)", CellFeatures(disc), 0.0), ("tiles (8 tilings)", TileFeatures(disc, 8), 0.0),
+            (f"Fourier order 3, lambda 0.9 ({fourier.n_features} features)", fourier, 0.9))
+    for name, f, lam in maps:
         r, dt = best(lambda: linear_q_learning(dom, f, trace_decay=lam, **kw))
         rates[name] = r.steps.sum() / dt
-    peer = rates["tabular (one-hot cells)"]
+        ev = LinearRolloutEvaluator(dom, f, episodes=50, seed=2016)
+        W = np.zeros((10, 1, f.n_features, 3))
+        W[..., 0] = f.initial_weights(1.0)   # Q 1 for the first torque, 0 for the others: it never swings up
+        b, dt_b = best(lambda: ev.rollout(W))
+        assert not b.success.any()
+        ev_rates[name] = b.steps.sum() / dt_b
     print(f"\nacrobot, success reward, {n_seeds} seeds x {episodes} episodes (the chapter's learners)")
     print(f"{'learner':56s} {'steps/s':>12s} {'x tabular':>10s}")
     for k, v in rates.items():
-        print(f"{k:56s} {v:12,.0f} {v / peer:10.2f}")
+        print(f"{k:56s} {v:12,.0f} {v / rates['tabular (one-hot cells)']:10.2f}")
+    for k, v in ev_rates.items():
+        print(f"{'evaluator, ' + k:56s} {v:12,.0f} {v / ev_rates['tabular (one-hot cells)']:10.2f}")
 
 
 if __name__ == "__main__":

@@ -258,8 +258,9 @@ def _tile_kernel(x, ip, fp, iwork, fwork, idx, val):
     return nt
 
 
-@nb.njit(cache=True)
-def _fourier_kernel(x, ip, fp, iwork, fwork, idx, val):
+@nb.njit(cache=True, inline="always")
+def _fourier_grid(x, ip, fp, fwork):
+    # fwork <- exp(i c w_d) of every dimension, then their products over the grid of c (below)
     # ip: [D, dims(D), periodic(D), K, n, position in fwork of feature k's grid value (K)];
     # fp: [low(D), span(D), frequency unit (D: pi bounded, 2 pi periodic), scale(K)].
     # Feature k = scale_k cos(sum_d c_kd w_d) (or sin), w_d = unit_d u_d, u the point scaled
@@ -272,9 +273,7 @@ def _fourier_kernel(x, ip, fp, iwork, fwork, idx, val):
     # Every computed index into fwork is cast to unsigned (U): a signed index costs a test
     # for Python's negative indexing on every access, which was half of this kernel's time.
     D = ip[0]
-    K = ip[1 + 2 * D]
     n = ip[2 + 2 * D]
-    p0 = 3 + 2 * D
     # fwork: per dimension its exp(i c w_d) (re, im) from its lowest c up, then the grid
     t = 0
     for d in range(D):
@@ -321,11 +320,57 @@ def _fourier_kernel(x, ip, fp, iwork, fwork, idx, val):
                     fwork[U(q + 1)] = gr * ai + gi * ar
             size *= L
         e += 2 * L
+
+
+@nb.njit(cache=True)
+def _fourier_kernel(x, ip, fp, iwork, fwork, idx, val):
+    _fourier_grid(x, ip, fp, fwork)
+    D = ip[0]
+    K = ip[1 + 2 * D]
+    p0 = 3 + 2 * D
     f0 = 3 * D
     for k in range(K):
         idx[k] = k
         val[k] = fp[U(f0 + k)] * fwork[U(ip[U(p0 + k)])]
     return K
+
+
+@nb.njit(cache=True)
+def _fourier_q(x, ip, fp, iwork, fwork, Wb, q):
+    # Q(x, .) = Wb' phi(x) without writing phi out (the evaluator's greedy choice): each
+    # feature's value is formed as in _fourier_kernel and multiplied into the sums in the
+    # order of _qvals, so the values are the same bits as the kernel followed by _qvals
+    _fourier_grid(x, ip, fp, fwork)
+    D = ip[0]
+    K = ip[1 + 2 * D]
+    p0 = 3 + 2 * D
+    f0 = 3 * D
+    A = q.shape[0]
+    if A == 3:
+        q0 = 0.0
+        q1 = 0.0
+        q2 = 0.0
+        for k in range(K):
+            v = fp[U(f0 + k)] * fwork[U(ip[U(p0 + k)])]
+            q0 += v * Wb[k, 0]
+            q1 += v * Wb[k, 1]
+            q2 += v * Wb[k, 2]
+        q[0] = q0
+        q[1] = q1
+        q[2] = q2
+        return
+    for a in range(A):
+        q[a] = 0.0
+    for k in range(K):
+        v = fp[U(f0 + k)] * fwork[U(ip[U(p0 + k)])]
+        for a in range(A):
+            q[a] += v * Wb[k, a]
+
+
+@nb.njit(cache=True)
+def _no_q(x, ip, fp, iwork, fwork, Wb, q):
+    # the q_kernel of a map without one (never called: the evaluator sums Q over the active features)
+    pass
 
 
 @nb.njit(cache=True)
@@ -356,6 +401,10 @@ class FeatureMap:
     #: every point has all F features active, as indices 0..F-1 in order (the Fourier basis):
     #: the learner then keeps its traces by progress block, not entry by entry
     dense: bool = False
+    #: optional njit ``q_kernel(x, ip, fp, iwork, fwork, Wb (F, A), q (A,))`` writing Q(x, .)
+    #: with the same bits as ``kernel`` followed by the sum over the active features (the
+    #: evaluator then calls it instead)
+    q_kernel = None
     iwork_size: int
     fwork_size: int
 
@@ -639,6 +688,7 @@ class FourierFeatures(FeatureMap):
     """
 
     kernel = staticmethod(_fourier_kernel)
+    q_kernel = staticmethod(_fourier_q)
 
     def __init__(self, low, high, order: int, periodic=None, *, dims=None):
         import itertools
@@ -744,36 +794,43 @@ def _qval(Wb, idx, val, m, a):
 
 
 @nb.njit(cache=True, inline="always")
+def _trace_entry(Wflat, z, pos, g, gl, trace_tol):
+    # one entry of the traced update: with a trace, its weight moves by g z and the trace decays
+    # by gamma lambda (dropped at trace_tol or below); returns 1 if the trace is still live
+    zp = z[pos]
+    if zp == 0.0:
+        return 0
+    Wflat[pos] += g * zp
+    v = zp * gl
+    if abs(v) <= trace_tol:
+        z[pos] = 0.0
+        return 0
+    z[pos] = v
+    return 1
+
+
+@nb.njit(cache=True, inline="always")
 def _traced_block(Wflat, z, off, F, A, g, gl, trace_tol, val2, q, fuse):
     # One block (progress value) of dense traces, z[off:off + F A] in the (F, A) order of the
-    # weights: every entry with a trace moves by g z and its trace decays by gamma lambda (dropped
-    # at trace_tol or below), as the sparse path does entry by entry (an entry without a trace,
-    # z == 0, is not touched). fuse: the block is that of the next state, whose Q values
-    # (features val2, all F of them, in order) are summed here from the updated weights, in
-    # the order of _qvals (feature by feature), instead of in a second pass over the block.
-    # Returns the number of entries whose trace is still live.
+    # weights: every entry is updated as the sparse path updates the entries of its list
+    # (_trace_entry; an entry without a trace, z == 0, is not touched). fuse: the block is
+    # that of the next state, whose Q values (features val2, all F of them, in order) are
+    # summed here from the updated weights, in the order of _qvals (feature by feature),
+    # instead of in a second pass over the block. Returns the number of live traces left.
     live = 0
-    if A == 3 and fuse:
+    if A == 3 and fuse:  # three sums in registers, as in _qvals
         q0 = 0.0
         q1 = 0.0
         q2 = 0.0
         for f in range(F):
-            for b in range(3):
-                pos = U(off + 3 * f + b)
-                zp = z[pos]
-                if zp != 0.0:
-                    Wflat[pos] += g * zp
-                    v = zp * gl
-                    if abs(v) <= trace_tol:
-                        z[pos] = 0.0
-                    else:
-                        z[pos] = v
-                        live += 1
+            p = off + 3 * f
+            live += _trace_entry(Wflat, z, U(p), g, gl, trace_tol)
+            live += _trace_entry(Wflat, z, U(p + 1), g, gl, trace_tol)
+            live += _trace_entry(Wflat, z, U(p + 2), g, gl, trace_tol)
             h = val2[f]
-            pos = U(off + 3 * f)
-            q0 += h * Wflat[pos]
-            q1 += h * Wflat[U(off + 3 * f + 1)]
-            q2 += h * Wflat[U(off + 3 * f + 2)]
+            q0 += h * Wflat[U(p)]
+            q1 += h * Wflat[U(p + 1)]
+            q2 += h * Wflat[U(p + 2)]
         q[0] = q0
         q[1] = q1
         q[2] = q2
@@ -783,16 +840,7 @@ def _traced_block(Wflat, z, off, F, A, g, gl, trace_tol, val2, q, fuse):
             q[b] = 0.0
     for f in range(F):
         for b in range(A):
-            pos = U(off + A * f + b)
-            zp = z[pos]
-            if zp != 0.0:
-                Wflat[pos] += g * zp
-                v = zp * gl
-                if abs(v) <= trace_tol:
-                    z[pos] = 0.0
-                else:
-                    z[pos] = v
-                    live += 1
+            live += _trace_entry(Wflat, z, U(off + A * f + b), g, gl, trace_tol)
         if fuse:
             h = val2[f]
             for b in range(A):
@@ -963,8 +1011,10 @@ def _learn(step, coords, feat, params, ip, fp, iwork, fwork, starts, e1, target_
 
 
 @nb.njit(cache=True)
-def _rollout(step, coords, feat, params, ip, fp, iwork, fwork, W, starts, ep_streams, use_adv, advance,
-             low, width, bins, periodic, strides, coord_dim, max_active, T, success, failure, steps):
+def _rollout(step, coords, feat, qfeat, fused, params, ip, fp, iwork, fwork, W, starts, ep_streams, use_adv,
+             advance, low, width, bins, periodic, strides, coord_dim, max_active, T, success, failure, steps):
+    # fused: the map's qfeat gives Q(x, .) directly (the Fourier basis, whose every feature is
+    # active: no list of active features to write and read back); otherwise feat, then _qvals
     n, P, F, A = W.shape
     E, D = starts.shape
     s = np.empty(D)
@@ -980,13 +1030,18 @@ def _rollout(step, coords, feat, params, ip, fp, iwork, fwork, W, starts, ep_str
                 s[d] = starts[e, d]
             st[0] = ep_streams[e]
             coords(s, params, x)
-            m = feat(x, ip, fp, iwork, fwork, idx, val)
+            m = 0
+            if not fused:
+                m = feat(x, ip, fp, iwork, fwork, idx, val)
             j = 0
             if use_adv:
                 j = advance[0, cell_index(x, low, width, bins, periodic, strides)]
             t = 0
             while t < T:
-                _qvals(W[i, j], idx, val, m, q)
+                if fused:
+                    qfeat(x, ip, fp, iwork, fwork, W[i, j], q)
+                else:
+                    _qvals(W[i, j], idx, val, m, q)
                 a = 0
                 best = q[0]
                 for b in range(1, A):
@@ -1005,7 +1060,8 @@ def _rollout(step, coords, feat, params, ip, fp, iwork, fwork, W, starts, ep_str
                 for d in range(D):
                     s[d] = s2[d]
                 coords(s, params, x)
-                m = feat(x, ip, fp, iwork, fwork, idx, val)
+                if not fused:
+                    m = feat(x, ip, fp, iwork, fwork, idx, val)
                 if use_adv:
                     j = advance[j, cell_index(x, low, width, bins, periodic, strides)]
             steps[i, e] = t
@@ -1129,9 +1185,10 @@ class LinearRolloutEvaluator:
         steps = np.zeros((n, E), dtype=np.int64)
         f, dom = self.features, self.domain
         iw, fw, _, _ = f._buffers()
-        _rollout(dom.step, dom.coordinates, f.kernel, dom.params, f.ip, f.fp, iw, fw, w, self.starts, self.noise,
-                 self.use_adv, self.advance, *self._grid, int(dom.coord_dim), int(f.max_active), self.horizon,
-                 success, failure, steps)
+        qk = f.q_kernel
+        _rollout(dom.step, dom.coordinates, f.kernel, _no_q if qk is None else qk, qk is not None, dom.params, f.ip,
+                 f.fp, iw, fw, w, self.starts, self.noise, self.use_adv, self.advance, *self._grid,
+                 int(dom.coord_dim), int(f.max_active), self.horizon, success, failure, steps)
         return RolloutResult(success, failure, steps)
 
     def __call__(self, weights) -> np.ndarray:

@@ -284,3 +284,17 @@ def test_untrained_policy_is_the_optimistic_start_of_any_map():
                                              (50, 4))
         np.testing.assert_allclose(f.transform(X) @ w, 1.0, atol=1e-12)
         assert P.untrained_success(dom, f, 100, episodes=5) == 0.0   # a constant torque never swings up
+
+
+def test_checked_steps_of_an_episode_budget_are_the_steps_summed_to_each_check():
+    # checked_steps reads each seed's own count (check_steps); under an episode budget that is
+    # the cumulative sum of the episodes' steps at every check, as it was computed before
+    from hirl.envs.acrobot import AcrobotSimulator
+
+    c = P.learner_candidates((4, 4, 4, 4), 2, 1, 0.9, [0])
+    learner = P.make_learner(c, P.TILES, episodes=9, eval_every=3, eval_episodes=2, epsilon=0.2,
+                             learning_rate=0.1, discount=0.99)
+    assert learner.check_budgets() is None
+    r = learner.run(HC.acrobot_domain(AcrobotSimulator()), [3, 4], eval_seed=1, q_init=1.0)
+    np.testing.assert_array_equal(HC.checked_steps(r), np.cumsum(r.steps, axis=1)[:, [2, 5, 8]])
+    assert np.unique(HC.checked_steps(r)[:, -1]).size == 2   # the seeds' counts differ

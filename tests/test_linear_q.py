@@ -734,3 +734,41 @@ def test_q_values_are_the_ordered_sums_of_their_products(A):
         for k in range(37):
             ref += float(val[k]) * float(Wb[idx[k], a])
         assert q[a] == ref
+
+
+def test_fourier_q_kernel_is_the_kernel_then_the_q_sums_bit_for_bit():
+    # the evaluator of a Fourier map takes Q straight from the point (q_kernel): the same bits
+    # as the features written out (kernel) and summed (_qvals), three actions (registers) or nine
+    from hirl.envs.acrobot import AcrobotSimulator
+    from hirl.linear_q import FourierFeatures, _fourier_q, _qvals
+
+    lo, hi = AcrobotSimulator.coordinate_low, AcrobotSimulator.coordinate_high
+    f = FourierFeatures(lo, hi, 3, [True, True, False, False])
+    rng = np.random.default_rng(8)
+    X = rng.uniform(np.asarray(lo) * 1.3, np.asarray(hi) * 1.3, (40, 4))
+    iw, fw, idx, val = f._buffers()
+    for A in (3, 9):
+        Wb = rng.normal(size=(f.n_features, A)) * 10.0 ** rng.integers(-6, 6, size=(f.n_features, A))
+        q, ref = np.empty(A), np.empty(A)
+        for x in X:
+            _fourier_q(x, f.ip, f.fp, iw, fw, Wb, q)
+            m = f.kernel(x, f.ip, f.fp, iw, fw, idx, val)
+            _qvals(Wb, idx, val, m, ref)
+            np.testing.assert_array_equal(q, ref)
+    # and the whole evaluator: with and without the q kernel, the same episodes step by step
+    dom = acrobot_domain_for_tests()
+    ev = LinearRolloutEvaluator(dom, f, episodes=6, seed=3)
+    W = rng.normal(size=(3, 1, f.n_features, 3)) * 0.01   # policies that switch torque often
+    fast = ev.rollout(W)
+    f.q_kernel = None
+    slow = ev.rollout(W)
+    np.testing.assert_array_equal(fast.steps, slow.steps)
+    np.testing.assert_array_equal(fast.success, slow.success)
+    assert np.unique(fast.steps).size > 3   # the episodes differ (not all capped alike)
+
+
+def acrobot_domain_for_tests():
+    from hirl.continuous import acrobot_domain
+    from hirl.envs.acrobot import AcrobotSimulator
+
+    return acrobot_domain(AcrobotSimulator())
