@@ -343,28 +343,7 @@ def _fourier_q(x, ip, fp, iwork, fwork, Wb, q):
     _fourier_grid(x, ip, fp, fwork)
     D = ip[0]
     K = ip[1 + 2 * D]
-    p0 = 3 + 2 * D
-    f0 = 3 * D
-    A = q.shape[0]
-    if A == 3:
-        q0 = 0.0
-        q1 = 0.0
-        q2 = 0.0
-        for k in range(K):
-            v = fp[U(f0 + k)] * fwork[U(ip[U(p0 + k)])]
-            q0 += v * Wb[k, 0]
-            q1 += v * Wb[k, 1]
-            q2 += v * Wb[k, 2]
-        q[0] = q0
-        q[1] = q1
-        q[2] = q2
-        return
-    for a in range(A):
-        q[a] = 0.0
-    for k in range(K):
-        v = fp[U(f0 + k)] * fwork[U(ip[U(p0 + k)])]
-        for a in range(A):
-            q[a] += v * Wb[k, a]
+    _qsum(Wb, ip[3 + 2 * D:3 + 2 * D + K], fp[3 * D:3 * D + K], K, q, fwork, True)
 
 
 @nb.njit(cache=True)
@@ -758,17 +737,25 @@ class FourierFeatures(FeatureMap):
 # --- compiled loops -----------------------------------------------------------------
 
 @nb.njit(cache=True, inline="always")
-def _qvals(Wb, idx, val, m, q):
-    # q[a] = sum_k val[k] Wb[idx[k], a], summed in the order of k (every path below adds the same
-    # products in the same order, so all give the same bits)
+def _qterm(idx, val, fw, k, grid):
+    # term k of a Q sum: (row, value); grid (the Fourier q_kernel): row k, value val[k] (the
+    # feature's scale) times its grid value fw[idx[k]], the product _fourier_kernel forms
+    if grid:
+        return U(k), val[k] * fw[U(idx[k])]
+    return U(idx[k]), val[k]
+
+
+@nb.njit(cache=True, inline="always")
+def _qsum(Wb, idx, val, m, q, fw, grid):
+    # q[a] = sum_k v_k Wb[r_k, a] over the terms of _qterm, summed in the order of k (both paths
+    # below add the same products in the same order, so both give the same bits)
     A = q.shape[0]
     if A == 3:  # the acrobot's torques: three sums in registers, not in q (which the compiler
         q0 = 0.0  # must re-store every step, as q might alias Wb); the Fourier map's 1504 features
         q1 = 0.0  # made this loop a third of a learning step
         q2 = 0.0
         for k in range(m):
-            r = U(idx[k])
-            f = val[k]
+            r, f = _qterm(idx, val, fw, k, grid)
             q0 += f * Wb[r, 0]
             q1 += f * Wb[r, 1]
             q2 += f * Wb[r, 2]
@@ -779,10 +766,15 @@ def _qvals(Wb, idx, val, m, q):
     for a in range(A):
         q[a] = 0.0
     for k in range(m):
-        r = U(idx[k])
-        f = val[k]
+        r, f = _qterm(idx, val, fw, k, grid)
         for a in range(A):
             q[a] += f * Wb[r, a]
+
+
+@nb.njit(cache=True, inline="always")
+def _qvals(Wb, idx, val, m, q):
+    # q[a] = sum_k val[k] Wb[idx[k], a], in the order of k
+    _qsum(Wb, idx, val, m, q, val, False)
 
 
 @nb.njit(cache=True, inline="always")
@@ -794,43 +786,36 @@ def _qval(Wb, idx, val, m, a):
 
 
 @nb.njit(cache=True, inline="always")
-def _trace_entry(Wflat, z, pos, g, gl, trace_tol):
-    # one entry of the traced update: with a trace, its weight moves by g z and the trace decays
-    # by gamma lambda (dropped at trace_tol or below); returns 1 if the trace is still live
-    zp = z[pos]
-    if zp == 0.0:
-        return 0
-    Wflat[pos] += g * zp
-    v = zp * gl
-    if abs(v) <= trace_tol:
-        z[pos] = 0.0
-        return 0
-    z[pos] = v
-    return 1
-
-
-@nb.njit(cache=True, inline="always")
 def _traced_block(Wflat, z, off, F, A, g, gl, trace_tol, val2, q, fuse):
     # One block (progress value) of dense traces, z[off:off + F A] in the (F, A) order of the
-    # weights: every entry is updated as the sparse path updates the entries of its list
-    # (_trace_entry; an entry without a trace, z == 0, is not touched). fuse: the block is
-    # that of the next state, whose Q values (features val2, all F of them, in order) are
-    # summed here from the updated weights, in the order of _qvals (feature by feature),
-    # instead of in a second pass over the block. Returns the number of live traces left.
+    # weights: every entry with a trace moves by g z and its trace decays by gamma lambda (dropped
+    # at trace_tol or below), as the sparse path does entry by entry (an entry without a trace,
+    # z == 0, is not touched). fuse: the block is that of the next state, whose Q values
+    # (features val2, all F of them, in order) are summed here from the updated weights, in
+    # the order of _qvals (feature by feature), instead of in a second pass over the block.
+    # Returns the number of entries whose trace is still live.
     live = 0
-    if A == 3 and fuse:  # three sums in registers, as in _qvals
+    if A == 3 and fuse:
         q0 = 0.0
         q1 = 0.0
         q2 = 0.0
         for f in range(F):
-            p = off + 3 * f
-            live += _trace_entry(Wflat, z, U(p), g, gl, trace_tol)
-            live += _trace_entry(Wflat, z, U(p + 1), g, gl, trace_tol)
-            live += _trace_entry(Wflat, z, U(p + 2), g, gl, trace_tol)
+            for b in range(3):
+                pos = U(off + 3 * f + b)
+                zp = z[pos]
+                if zp != 0.0:
+                    Wflat[pos] += g * zp
+                    v = zp * gl
+                    if abs(v) <= trace_tol:
+                        z[pos] = 0.0
+                    else:
+                        z[pos] = v
+                        live += 1
             h = val2[f]
-            q0 += h * Wflat[U(p)]
-            q1 += h * Wflat[U(p + 1)]
-            q2 += h * Wflat[U(p + 2)]
+            pos = U(off + 3 * f)
+            q0 += h * Wflat[pos]
+            q1 += h * Wflat[U(off + 3 * f + 1)]
+            q2 += h * Wflat[U(off + 3 * f + 2)]
         q[0] = q0
         q[1] = q1
         q[2] = q2
@@ -840,7 +825,16 @@ def _traced_block(Wflat, z, off, F, A, g, gl, trace_tol, val2, q, fuse):
             q[b] = 0.0
     for f in range(F):
         for b in range(A):
-            live += _trace_entry(Wflat, z, U(off + A * f + b), g, gl, trace_tol)
+            pos = U(off + A * f + b)
+            zp = z[pos]
+            if zp != 0.0:
+                Wflat[pos] += g * zp
+                v = zp * gl
+                if abs(v) <= trace_tol:
+                    z[pos] = 0.0
+                else:
+                    z[pos] = v
+                    live += 1
         if fuse:
             h = val2[f]
             for b in range(A):
