@@ -113,9 +113,6 @@ def test_no_module_derives_a_generator_by_hand():
     from pathlib import Path
 
     root = Path(__file__).resolve().parents[1] / "hirl"
-    # hirl/linear_q.py:  default_rng([int(s), 1])  for its evaluation starts belongs to another
-    # change of this session; it is exploration_rng(s)'s derivation (to be replaced there).
-    known = {("linear_q.py", "default_rng")}
     found = []
     for path in sorted(root.rglob("*.py")):
         if path.name == "streams.py":
@@ -123,7 +120,6 @@ def test_no_module_derives_a_generator_by_hand():
         for node in ast.walk(ast.parse(path.read_text())):
             if (isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)
                     and node.func.attr in ("default_rng", "SeedSequence")
-                    and node.args and isinstance(node.args[0], (ast.List, ast.Tuple))
-                    and (path.name, node.func.attr) not in known):
+                    and node.args and isinstance(node.args[0], (ast.List, ast.Tuple))):
                 found.append(f"{path.relative_to(root.parent)}:{node.lineno} {node.func.attr}([...])")
     assert not found, "derive keyed generators with hirl.streams: " + ", ".join(found)
