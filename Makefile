@@ -18,6 +18,7 @@ STAMP  := $(VENV)/.installed-stamp
 
 help:
 	@echo "make book      execute every chapter (papermill) and build _build/html"
+	@echo "make book PROFILE=paper   the same with the paper-scale parameters of tools/profiles.yml"
 	@echo "make test      run the test suite"
 	@echo "make chapter NAME=mdp PARAMS=\"-p n_seeds 3\"   rerun one chapter with other parameters"
 	@echo "make benchmark run the benchmarks (ratios against a peer, printed)"
@@ -32,8 +33,9 @@ $(STAMP): requirements.txt pyproject.toml
 	$(PY) -m pip install --quiet --no-deps -e .
 	touch $(STAMP)
 
+# PROFILE=paper: every chapter with the paper-scale parameters of tools/profiles.yml
 book: $(STAMP)
-	$(PY) tools/execute_chapters.py
+	$(PY) tools/execute_chapters.py $(if $(PROFILE),--profile $(PROFILE))
 	$(MAKE) html
 
 # Render the executed notebooks in _build/src; warnings are errors.

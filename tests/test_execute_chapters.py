@@ -229,3 +229,58 @@ def test_make_dry_run_of_a_chapter_executes_nothing(tmp_path):
     assert "tools/execute_chapters.py --render mdp -p n_seeds 2" in r.stdout
     assert "=== executing" not in r.stdout + r.stderr  # printed only when a chapter really runs
     assert list(tmp_path.iterdir()) == []
+
+
+# --- parameter profiles (tools/profiles.yml) ---------------------------------------
+
+def test_a_profile_runs_its_chapters_with_its_parameters_and_the_command_line_wins(tiny_book):
+    (tiny_book / "tools").mkdir()
+    (tiny_book / "tools" / "profiles.yml").write_text("big:\n  maze:\n    n_seeds: 7\n")
+    results = tiny_book / "_build" / "results"
+    X.main(["--root", str(tiny_book), "maze", "--profile", "big", "--no-dependents"])
+    assert json.loads((results / "maze_seeds.json").read_text())["n_seeds"] == 7
+    X.main(["--root", str(tiny_book), "maze", "--profile", "big", "-p", "n_seeds", "4", "--no-dependents"])
+    assert json.loads((results / "maze_seeds.json").read_text())["n_seeds"] == 4
+
+
+def test_bad_profiles_fail_before_anything_runs(tiny_book):
+    (tiny_book / "tools").mkdir()
+    path = tiny_book / "tools" / "profiles.yml"
+    for text, match in (("big:\n  maze:\n    n_seeds: 7\n", "no profile 'paper'"),
+                        ("paper:\n  nowhere:\n    n_seeds: 7\n", "not in _toc.yml: \\['nowhere'\\]"),
+                        ("paper:\n  maze: 7\n", "a mapping of parameters"),
+                        ("paper:\n  maze:\n    n_seed: 7\n", "has no parameter\\(s\\) \\['n_seed'\\]")):
+        path.write_text(text)
+        with pytest.raises(SystemExit, match=match):
+            X.main(["--root", str(tiny_book), "maze", "--profile", "paper", "--no-dependents"])
+        assert not (tiny_book / "_build" / "results" / "manifest.json").exists()
+
+
+def test_every_profile_parameter_is_its_chapters_parameter_of_the_same_type(tmp_path):
+    """A chapter that renames or retypes a parameter breaks the profiles: found here, not on a cluster."""
+    import ast
+
+    import jupytext
+    import papermill
+    import yaml
+
+    profiles = yaml.safe_load((REPO / "tools" / "profiles.yml").read_text())
+    assert "paper" in profiles
+    chapters = {Path(e).name: e for e in X.toc_files()}
+    for name, chapter_params in profiles.items():
+        for chapter, params in chapter_params.items():
+            assert chapter in chapters, f"profile {name}: no chapter {chapter}"
+            nb = tmp_path / f"{chapter}.ipynb"  # converted here, not in the build's _build/executing
+            jupytext.write(jupytext.read(REPO / f"{chapters[chapter]}.md"), nb, fmt="ipynb")
+            known = papermill.inspect_notebook(str(nb))
+            for k, v in params.items():
+                assert k in known, f"profile {name}: {chapter} has no parameter {k}"
+                try:
+                    d = ast.literal_eval(known[k]["default"])
+                except ValueError:
+                    continue  # a computed default (e.g. list(range(10))): the name is what can be checked
+                ok = type(v) is type(d) or (isinstance(d, float) and type(v) is int)
+                assert ok, f"profile {name}: {chapter}.{k} = {v!r}, but the default is {d!r}"
+                if isinstance(d, list) and d:
+                    kinds = {type(x) for x in d} | ({int} if float in {type(x) for x in d} else set())
+                    assert {type(x) for x in v} <= kinds, f"profile {name}: {chapter}.{k} = {v!r} against {d!r}"

@@ -3,6 +3,8 @@
     python tools/execute_chapters.py                 # every chapter in _toc.yml
     python tools/execute_chapters.py mdp -p n_seeds 3  # one chapter, other parameters,
                                                        # then the pages that summarise it
+    python tools/execute_chapters.py --profile paper   # every chapter, the paper-scale
+                                                       # parameters of tools/profiles.yml
 
 Sources are never modified: each MyST notebook ``book/X.md`` is converted to
 ipynb (jupytext) and executed by papermill (with the chapter's build directory
@@ -157,6 +159,28 @@ def prepare(entry: str) -> Path:
     nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
     jupytext.write(nb, tmp, fmt="ipynb")
     return tmp
+
+
+def load_profile(name: str, path: Path | None = None) -> dict:
+    """Chapter name -> parameters of profile ``name`` of ``tools/profiles.yml``.
+
+    An unknown profile, or a profile naming a chapter that is not in ``_toc.yml``, fails
+    before anything runs (a profile's parameters themselves are checked per chapter by
+    :func:`check_parameters`).
+    """
+    path = Path(path or REPO / "tools" / "profiles.yml")
+    profiles = yaml.safe_load(path.read_text()) if path.is_file() else {}
+    if not isinstance(profiles, dict) or name not in profiles:
+        raise SystemExit(f"no profile {name!r} in {path}; profiles: {', '.join(sorted(profiles or {})) or 'none'}")
+    chapters = {Path(e).name for e in toc_files()}
+    out = profiles[name] or {}
+    unknown = sorted(set(out) - chapters)
+    if unknown:
+        raise SystemExit(f"profile {name!r} names chapters that are not in _toc.yml: {unknown}")
+    bad = [c for c, p in out.items() if not isinstance(p, dict) or not p]
+    if bad:
+        raise SystemExit(f"profile {name!r}: give each chapter a mapping of parameters, not {bad}")
+    return out
 
 
 def check_parameters(entry: str, nb_path: Path, params: dict) -> dict:
@@ -355,6 +379,8 @@ def main(argv=None) -> int:
     ap.add_argument("chapter", nargs="?", help="one chapter (e.g. mdp or book/mdp); default: all")
     ap.add_argument("-p", "--parameter", nargs=2, action="append", default=[],
                     metavar=("NAME", "VALUE"), help="override a parameter of the chapter")
+    ap.add_argument("--profile", default=None, metavar="NAME",
+                    help="run each chapter with the parameters of this profile of tools/profiles.yml (e.g. paper)")
     ap.add_argument("--no-dependents", action="store_true",
                     help="after one chapter, do not rerun the summary and the root page")
     ap.add_argument("--render", action="store_true",
@@ -390,8 +416,12 @@ def main(argv=None) -> int:
             raise SystemExit("parameters (-p) need a chapter name")
         order = [e for e in notebooks if e not in combining] + combining
     params = parse_params(args.parameter)
-    if params:  # fail before anything runs, not after the first chapter
-        check_parameters(order[0], prepare(order[0]), params)
+    profile = load_profile(args.profile) if args.profile else {}
+    per_entry = {e: dict(profile.get(Path(e).name, {})) for e in order}
+    per_entry[order[0]].update(params)  # the command line wins over the profile
+    for entry, p in per_entry.items():  # fail before anything runs, not after the first chapter
+        if p:
+            check_parameters(entry, prepare(entry), p)
     copy_static(entries)
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, _on_signal)
@@ -399,7 +429,7 @@ def main(argv=None) -> int:
     t_all = time.perf_counter()
     try:
         for i, entry in enumerate(order):
-            timings[entry] = round(execute(entry, params if i == 0 else {}), 2)
+            timings[entry] = round(execute(entry, per_entry[entry]), 2)
             print(f"--- {entry}: {timings[entry]:.1f} s", flush=True)
     except ChapterFailed:
         record_timing(timings)
