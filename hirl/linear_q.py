@@ -1296,6 +1296,52 @@ class LinearQResult:
         first[any_won] = cum[any_won, won[any_won].argmax(axis=1)]
         return won.sum(axis=1), first
 
+    @classmethod
+    def concatenate(cls, results) -> "LinearQResult":
+        """The runs of ``results`` as one run over all their seeds, in order.
+
+        Each seed learns and is evaluated on its own streams, so this is what one
+        :func:`linear_q_learning` call over the same seeds returns (tested): per-seed arrays are
+        stacked (the episode arrays padded with episodes not run, 0 steps and outcome -1, as a
+        steps budget pads a batch), a steps budget's ``eval_episodes`` is recomputed as the
+        seeds' rounded mean, and ``weights`` is kept only if every run kept it. This is how one
+        run per replication becomes the curve over replications.
+        """
+        results = list(results)
+        if not results or not all(isinstance(r, LinearQResult) for r in results):
+            raise ValueError("concatenate needs a non-empty sequence of LinearQResult")
+        first = results[0]
+        budgets = {r.budget for r in results}
+        if len(budgets) != 1:
+            raise ValueError(f"cannot concatenate runs of different budgets: {sorted(budgets)}")
+        n_checks = {r.curve.shape[1] for r in results}
+        if len(n_checks) != 1:
+            raise ValueError(f"cannot concatenate runs with different numbers of checks: {sorted(n_checks)}")
+        if first.budget == "episodes" and not all(np.array_equal(r.eval_episodes, first.eval_episodes)
+                                                  for r in results):
+            raise ValueError("cannot concatenate episode-budget runs checked at different episodes")
+        kept = {r.selection is not None for r in results}
+        if len(kept) != 1:
+            raise ValueError("cannot concatenate runs with and without keep_best")
+        E = max(r.steps.shape[1] for r in results)
+
+        def pad(a, fill):
+            return np.concatenate([a, np.full((a.shape[0], E - a.shape[1]), fill, dtype=a.dtype)], axis=1)
+
+        stack = lambda name: (None if getattr(first, name) is None  # noqa: E731
+                              else np.concatenate([getattr(r, name) for r in results]))
+        steps = np.concatenate([pad(r.steps, 0) for r in results])
+        outcome = np.concatenate([pad(r.outcome, -1) for r in results])
+        check_eps = stack("check_episodes")
+        if first.budget == "steps":
+            eval_eps = np.round(check_eps.mean(axis=0)).astype(np.int64)
+        else:
+            eval_eps = first.eval_episodes.copy()
+        weights = (np.concatenate([r.weights for r in results]) if all(r.weights is not None for r in results)
+                   else None)
+        return cls(weights, stack("curve"), eval_eps, steps, outcome, stack("check_steps"), check_eps,
+                   first.budget, stack("selection"), stack("kept_check"))
+
     def curve_at_steps(self, grid) -> np.ndarray:
         """(n_seeds, len(grid)) each seed's score at cumulative steps ``grid``: the last
         check at or before the grid point (NaN before the first check)."""

@@ -69,6 +69,7 @@ __all__ = ["goal_centre", "distance_reward", "distance_problem", "parking_featur
            "PARKING_METHODS", "DEFAULT_METHODS", "LEARNERS", "demonstrate",
            "demonstrator_actions", "parking_discretizer", "ParkingCondition", "run_parking_condition",
            "run_parking_sweep", "REPLICATION_KEYS", "replication_seeds", "run_parking_replication",
+           "ParkingReplication", "replicate_parking", "ParkingReplications", "pose_robustness",
            "run_parking_replications", "svm_success", "PHASES"]
 
 PHASES = ("pull up", "reverse, right lock", "reverse, left lock", "align and stop")
@@ -731,13 +732,127 @@ def run_parking_replication(seed: int, **condition) -> ParkingCondition:
     return run_parking_condition(demo_seed=s["demo_seed"], seeds=[s["learner_seed"]], **condition)
 
 
-def run_parking_replications(seeds, *, n_jobs: int = 1, **condition) -> list[ParkingCondition]:
-    """:func:`run_parking_replication` for every replication seed of ``seeds``, through
+@dataclass(eq=False)
+class ParkingReplication:
+    """One full replication of the parking chapter, as :func:`replicate_parking` returns it:
+    what the chapter reads, without the model, the reward problems or the learners' weights,
+    so that it is small enough to send back from a worker process.
+
+    seed, demo_seed, learner_seed : the replication seed and the seeds derived from it
+        (:func:`replication_seeds`).
+    runs : (observation, method) -> the learner's result for the one learner seed (weights dropped).
+    svm : (observation, kernel) -> (1,) success of the direct policy learner trained on this
+        replication's demonstrations.
+    planned : method -> real-simulator success of its reward's optimal policy on the estimated
+        model (:func:`planned_successes`).
+    robustness : (kind, method) -> (len(sigmas),) success with the start pose ("init") or the
+        parked cars' poses ("obstacle") perturbed (:func:`pose_robustness`); empty without sigmas.
+    rewards, demos, tsc, regions, fit_seconds : as in :class:`ParkingCondition`.
+    """
+
+    seed: int
+    demo_seed: int
+    learner_seed: int
+    runs: dict
+    svm: dict
+    planned: dict
+    robustness: dict
+    sigmas: tuple
+    rewards: dict
+    demos: list
+    tsc: object
+    regions: np.ndarray | None
+    fit_seconds: dict
+
+
+def replicate_parking(seed: int, *, sigmas=(), robust_methods=("HIRL", "IRL", "RL"), **condition) -> ParkingReplication:
+    """One full replication from ``seed``: :func:`run_parking_replication` (its own
+    demonstrations, TSC, reward fits and one learner seed), the planned success of every
+    reward with a problem, the direct policy learners trained on the replication's own
+    demonstrations, and, for each sigma of ``sigmas``, the FO success of the final policies of
+    ``robust_methods`` and of the RBF SVM under perturbed poses (:func:`pose_robustness`).
+    ``condition`` are the other arguments of :func:`run_parking_condition`.
+    """
+    import inspect
+
+    given = sorted(set(condition) & {"demo_seed", "seeds", "keep_q"})
+    if given:
+        raise TypeError(f"replicate_parking sets {given} itself: do not pass them")
+    sigmas = tuple(check_real("sigma", s, low=0.0) for s in sigmas)
+    # the condition's settings with run_parking_condition's defaults, read from its signature
+    # so the planning and the SVMs use exactly what the learners used
+    args = inspect.signature(run_parking_condition).bind(**condition)
+    args.apply_defaults()
+    a = args.arguments
+    robust_methods = tuple(robust_methods) if sigmas else ()
+    missing = set(robust_methods) - set(a["methods"])
+    if missing or (sigmas and "FO" not in a["observations"]):
+        raise ValueError(f"pose robustness needs FO runs of {sorted(robust_methods)}; the condition has "
+                         f"methods {list(a['methods'])} and observations {list(a['observations'])}")
+    s = replication_seeds(seed)
+    kernels = tuple(a["svm_kernels"])
+    cond = run_parking_replication(seed, **{**condition, "svm_kernels": (), "keep_q": bool(sigmas)})
+    planned = planned_successes(cond, a["discount"], a["eval_episodes"], a["eval_seed"])
+    n_svm = a["n_demos"] if a["svm_demos"] is None else int(a["svm_demos"])
+    svm = {(o, k): np.array([svm_success(k, o == "FO", n_svm, gap=a["gap"], noise=a["noise"],
+                                         seed=s["learner_seed"], demo_seed=s["demo_seed"],
+                                         eval_episodes=a["eval_episodes"], eval_seed=a["eval_seed"])])
+           for o in a["observations"] for k in kernels}
+    rob = {}
+    if sigmas:
+        rob = {key: v[0] for key, v in pose_robustness(
+            cond, sigmas, methods=robust_methods, svm_demos=n_svm, svm_seeds=[s["learner_seed"]],
+            svm_demo_seeds=[s["demo_seed"]], eval_episodes=a["eval_episodes"], eval_seed=a["eval_seed"]).items()}
+    for r in cond.runs.values():
+        if hasattr(r, "weights"):
+            r.weights = None
+        else:
+            r.Q = None
+    return ParkingReplication(int(seed), s["demo_seed"], s["learner_seed"], cond.runs, svm, planned, rob, sigmas,
+                              cond.rewards, cond.demos, cond.tsc, cond.regions, cond.fit_seconds)
+
+
+@dataclass(eq=False)
+class ParkingReplications:
+    """Replications pooled: one curve per replication, as if one learner call ran them all.
+
+    replications : the :class:`ParkingReplication` of every seed, in order. Derived:
+    seeds, learner_seeds : (n,) replication and learner seeds. runs : (observation, method) ->
+    :meth:`hirl.linear_q.LinearQResult.concatenate` of the replications' runs (one row per
+    replication). svm : (observation, kernel) -> (n,). planned : method -> (n,) planned success.
+    robustness : (kind, method) -> (n, len(sigmas)). fit_seconds : method -> (n,).
+    """
+
+    replications: list
+
+    def __post_init__(self):
+        from .linear_q import LinearQResult
+
+        reps = list(self.replications)
+        if not reps:
+            raise ValueError("ParkingReplications needs at least one replication")
+        for name in ("runs", "svm", "planned", "robustness", "fit_seconds"):
+            keys = {tuple(getattr(r, name)) for r in reps}
+            if len(keys) != 1:
+                raise ValueError(f"the replications differ in their {name} keys: {sorted(keys)}")
+        if len({r.sigmas for r in reps}) != 1:
+            raise ValueError("the replications were perturbed with different sigmas")
+        self.seeds = np.array([r.seed for r in reps])
+        self.learner_seeds = np.array([r.learner_seed for r in reps])
+        self.sigmas = reps[0].sigmas
+        self.runs = {k: LinearQResult.concatenate([r.runs[k] for r in reps]) for k in reps[0].runs}
+        self.svm = {k: np.concatenate([r.svm[k] for r in reps]) for k in reps[0].svm}
+        self.planned = {m: np.array([r.planned[m] for r in reps]) for m in reps[0].planned}
+        self.robustness = {k: np.stack([r.robustness[k] for r in reps]) for k in reps[0].robustness}
+        self.fit_seconds = {m: np.array([r.fit_seconds[m] for r in reps]) for m in reps[0].fit_seconds}
+
+
+def run_parking_replications(seeds, *, n_jobs: int = 1, sigmas=(), **condition) -> ParkingReplications:
+    """:func:`replicate_parking` for every replication seed of ``seeds``, through
     :func:`hirl.runner.map_tasks` (``n_jobs`` local processes, or the dask cluster that
-    ``$HIRL_DASK_SCHEDULER`` names). Each replication depends only on its own seed and
-    ``condition``, so the results do not depend on where or beside what they ran.
-    ``keep_q`` defaults to False (the learners' final tables are dropped). Returns one
-    :class:`ParkingCondition` per seed, in the order of ``seeds``.
+    ``$HIRL_DASK_SCHEDULER`` names), pooled. Each replication depends only on its own seed and
+    ``condition``, so the results do not depend on where or beside what they ran. Pass
+    ``model`` to share one estimated model (it is not part of a replication).
     """
     from .runner import map_tasks
 
@@ -746,14 +861,60 @@ def run_parking_replications(seeds, *, n_jobs: int = 1, **condition) -> list[Par
         raise ValueError(f"replication seeds must be distinct (a repeated seed is the same replication): {seeds.tolist()}")
     if "demo_seed" in condition or "seeds" in condition:
         raise TypeError("the replication seeds set each replication's demo_seed and learner seed: do not pass them")
-    condition.setdefault("keep_q", False)
-    return map_tasks(run_parking_replication, [(int(s),) for s in seeds], common=condition, n_jobs=n_jobs)
+    reps = map_tasks(replicate_parking, [(int(s),) for s in seeds], common={**condition, "sigmas": tuple(sigmas)},
+                     n_jobs=n_jobs)
+    return ParkingReplications(reps)
+
+
+def pose_robustness(cond: ParkingCondition, sigmas, *, methods=("HIRL", "IRL", "RL"), svm_demos: int,
+                    svm_seeds, svm_demo_seeds=None, eval_episodes: int, eval_seed: int) -> dict:
+    """Fig. 6: success of the final FO policies of ``methods`` (each seed's weights in ``cond``,
+    which must keep them) and of the RBF SVM (:func:`svm_success`, one per seed of
+    ``svm_seeds``, trained on ``demonstrate(svm_demos, d)`` for ``d`` of ``svm_demo_seeds``,
+    default ``1000 + seed``) when the start pose (``"init"``) or the parked cars' poses
+    (``"obstacle"``) are perturbed with each of ``sigmas``: (kind, method) -> (n_seeds,
+    len(sigmas)) success."""
+    from .envs.parking import ParkingSimulator, parking_domain
+    from .linear_q import LinearRolloutEvaluator
+
+    svm_seeds = [int(s) for s in svm_seeds]
+    svm_demo_seeds = [None] * len(svm_seeds) if svm_demo_seeds is None else [int(d) for d in svm_demo_seeds]
+    if len(svm_demo_seeds) != len(svm_seeds):
+        raise ValueError(f"svm_demo_seeds has {len(svm_demo_seeds)} seeds for {len(svm_seeds)} svm_seeds")
+    feats_fo = cond.features.get("FO")
+    if feats_fo is None:
+        raise ValueError("pose robustness needs the FO runs of a linear learner")
+    disc = cond.setup.discretizer if cond.setup is not None else None
+    rob = {}
+    for kind in ("init", "obstacle"):
+        for m in methods:
+            r = cond.runs["FO", m]
+            if r.weights is None:
+                raise ValueError(f"the FO {m} run kept no weights (run the condition with keep_q=True)")
+            a = cond.rewards[m][2]
+            if a is not None and disc is None:
+                raise ValueError(f"{m}'s progress needs the condition's discretizer")
+            vals = []
+            for s in sigmas:
+                env = ParkingSimulator(init_sigma=s if kind == "init" else 0.0,
+                                       obstacle_sigma=s if kind == "obstacle" else 0.0)
+                ev = LinearRolloutEvaluator(parking_domain(env), feats_fo, episodes=eval_episodes, seed=eval_seed,
+                                            discretizer=disc if a is not None else None, advance=a)
+                vals.append(ev(r.weights))
+            rob[kind, m] = np.array(vals).T          # (seeds, sigmas)
+        rob[kind, "SVM (RBF)"] = np.array(
+            [[svm_success("rbf", True, svm_demos, seed=sd, demo_seed=dd, eval_episodes=eval_episodes,
+                          eval_seed=eval_seed, init_sigma=s if kind == "init" else 0.0,
+                          obstacle_sigma=s if kind == "obstacle" else 0.0)
+              for s in sigmas] for sd, dd in zip(svm_seeds, svm_demo_seeds)])
+    return rob
 
 
 def svm_success(kernel: str, observe_velocity: bool, n_demos: int, *, gap: float = GAP, noise: float = NOISE,
-                seed: int = 0, eval_episodes: int = 100, eval_seed: int = 2016, init_sigma: float = 0.0,
-                obstacle_sigma: float = 0.0) -> float:
-    """Success rate of direct policy learning (``SVC``) from ``demonstrate(n_demos, 1000 + seed)``.
+                seed: int = 0, demo_seed: int | None = None, eval_episodes: int = 100, eval_seed: int = 2016,
+                init_sigma: float = 0.0, obstacle_sigma: float = 0.0) -> float:
+    """Success rate of direct policy learning (``SVC``, ``random_state=seed``) from
+    ``demonstrate(n_demos, demo_seed)`` (default ``1000 + seed``: a set of its own).
 
     The policy maps the car's (x, y, theta[, v]) to an action and is rolled out in a
     simulator with the same gap and noise (and, for Fig. 6, perturbed poses).
@@ -762,18 +923,20 @@ def svm_success(kernel: str, observe_velocity: bool, n_demos: int, *, gap: float
     from .envs.parking import ParkingSimulator
 
     sim = ParkingSimulator(gap=gap, noise=noise, init_sigma=init_sigma, obstacle_sigma=obstacle_sigma)
-    policy = _svm_policy(kernel, bool(observe_velocity), int(n_demos), float(gap), float(noise), int(seed))
+    demo_seed = 1000 + int(seed) if demo_seed is None else check_seed("demo_seed", demo_seed)
+    policy = _svm_policy(kernel, bool(observe_velocity), int(n_demos), float(gap), float(noise), int(seed),
+                         int(demo_seed))
     return float(HC.rollout_policy(sim, policy, episodes=eval_episodes, seed=eval_seed).mean())
 
 
 @functools.lru_cache(maxsize=256)
-def _svm_policy(kernel, observe_velocity, n_demos, gap, noise, seed):
+def _svm_policy(kernel, observe_velocity, n_demos, gap, noise, seed, demo_seed):
     # cached: Fig. 6 scores the same fitted policy under several perturbations
     from . import continuous as HC
     from .envs.parking import ParkingSimulator
 
     sim = ParkingSimulator(gap=gap, noise=noise)
-    d = demonstrate(n_demos, seed=1000 + seed, gap=gap, noise=noise)
+    d = demonstrate(n_demos, seed=demo_seed, gap=gap, noise=noise)
     nd = 4 if observe_velocity else 3
     return HC.svm_problem(d, lambda S: sim.coordinates(np.asarray(S))[:, :nd], kernel=kernel,
                           random_state=seed).policy

@@ -194,3 +194,16 @@ def test_learner_ablation_gives_the_declared_options_to_the_tile_learner_only(mo
     PK.learner_ablation(SEEDS[:1], episodes=2, eval_every=1, grid={}, discount=0.9, epsilon=0.3, learning_rate=0.1,
                         eval_episodes=1, eval_seed=0, n_tilings=8, trace_decay=0.9, keep_best=100)
     assert seen == {"tabular": (0.0, None), "rbf": (0.0, None), "tiles": (0.9, 100)}
+
+
+def test_planned_table_is_each_rewards_mean_interval_and_its_replications():
+    planned = {"Success": np.array([0.8, 0.8, 0.8]), "HIRL": np.array([0.0, 0.6, 0.3])}
+    out = PK.planned_table(planned, SEEDS, ["Success", "HIRL"])
+    assert out["header"] == ["reward", "mean", "ci_low", "ci_high", "replication 100", "replication 101",
+                             "replication 102"]
+    ci = mean_ci(planned["HIRL"])
+    assert out["rows"][1] == ["HIRL", float(ci.mean), float(ci.low), float(ci.high), 0.0, 0.6, 0.3]
+    assert out["means"] == {"Success": pytest.approx(0.8), "HIRL": pytest.approx(0.3)}
+    assert out["values"]["plan_HIRL"] == format_ci(ci)
+    assert out["values"]["plan_HIRL_n_park"] == 1          # only replication 101 parks at least half
+    assert out["values"]["plan_Success_n_park"] == 3

@@ -7,7 +7,7 @@ import pytest
 
 from hirl.discretize import RolloutEvaluator, UniformDiscretizer
 from hirl.envs.parking import ParkingSimulator, parking_domain
-from hirl.linear_q import CellFeatures, LinearRolloutEvaluator, RBFFeatures, linear_q_learning
+from hirl.linear_q import CellFeatures, LinearQResult, LinearRolloutEvaluator, RBFFeatures, linear_q_learning
 from hirl.parking import parking_discretizer, parking_features
 from hirl.simulated_rl import CompiledDomain, region_advance, simulated_q_learning
 
@@ -907,3 +907,31 @@ def acrobot_domain_for_tests():
     from hirl.envs.acrobot import AcrobotSimulator
 
     return acrobot_domain(AcrobotSimulator())
+
+
+@pytest.mark.parametrize("budget", ["steps", "episodes"])
+def test_concatenated_single_seed_runs_are_the_batched_run(budget):
+    """Each seed learns on its own streams, so concatenating the runs of [0], [4] and [7] is the
+    run of [0, 4, 7], field by field: how one run per replication becomes one curve. With a
+    steps budget the seeds run different numbers of episodes (the batch pads them) and the
+    checks' episode axis is the seeds' mean."""
+    feats, adv, kw = _keep_best_setup()
+    if budget == "steps":
+        kw = {**kw, "steps": 2500, "eval_every_steps": 500, "episodes": 400, "eval_every": None}
+    batch = linear_q_learning(DOM, feats, keep_best=5, **kw)
+    parts = [linear_q_learning(DOM, feats, keep_best=5, **{**kw, "seeds": [s]}) for s in kw["seeds"]]
+    joined = LinearQResult.concatenate(parts)
+    if budget == "steps":
+        assert len({p.steps.shape[1] for p in parts}) > 1          # the padding is exercised
+    for name in ("weights", "curve", "eval_episodes", "steps", "outcome", "check_steps", "check_episodes",
+                 "selection", "kept_check"):
+        a, b = getattr(joined, name), getattr(batch, name)
+        assert a.dtype == b.dtype and a.tobytes() == b.tobytes(), name
+    assert joined.budget == batch.budget
+    parts[1].weights = None                                          # one run dropped its weights
+    assert LinearQResult.concatenate(parts).weights is None
+    with pytest.raises(ValueError, match="non-empty"):
+        LinearQResult.concatenate([])
+    plain = linear_q_learning(DOM, feats, **{**kw, "seeds": [0]})
+    with pytest.raises(ValueError, match="keep_best"):
+        LinearQResult.concatenate([parts[0], plain])

@@ -1,10 +1,12 @@
-"""hirl.parking.run_parking_replications: every seed a full replication (issue 13)."""
+"""hirl.parking.run_parking_replications: every seed a full replication (issue 13): its own
+demonstrations, segmentation, reward fits, learner, planned success, SVMs and perturbed evaluations."""
 
 import numpy as np
 import pytest
 
-from hirl.parking import (REPLICATION_KEYS, replication_seeds, run_parking_condition, run_parking_replication,
-                          run_parking_replications)
+from hirl.parking import (REPLICATION_KEYS, ParkingReplications, planned_successes, pose_robustness,
+                          replicate_parking, replication_seeds, run_parking_condition, run_parking_replication,
+                          run_parking_replications, svm_success)
 
 # a coarse grid and a tiny learner budget: the fits take seconds, not minutes
 TINY = dict(methods=("IRL", "HIRL"), observations=("FO",), svm_kernels=(), learner="tiles", steps=200,
@@ -40,20 +42,81 @@ def _same_condition(x, y):
         assert x.runs[k].weights.tobytes() == y.runs[k].weights.tobytes(), k
 
 
-def test_a_replication_is_the_condition_of_its_derived_seeds_bit_for_bit_wherever_it_runs():
-    """Two replications in two processes equal run_parking_condition called in this one with
-    each replication's demonstration seed and its single learner seed."""
-    reps = run_parking_replications([5, 6], n_jobs=2, keep_q=True, **TINY)
-    assert len(reps) == 2
-    for seed, rep in zip((5, 6), reps):
+def test_a_replication_is_the_condition_of_its_derived_seeds_bit_for_bit():
+    """run_parking_replication is run_parking_condition with the replication's demonstration
+    seed and its single learner seed."""
+    for seed in (5, 6):
         s = replication_seeds(seed)
+        rep = run_parking_replication(seed, keep_q=True, **TINY)
         direct = run_parking_condition(demo_seed=s["demo_seed"], seeds=[s["learner_seed"]], keep_q=True, **TINY)
         _same_condition(rep, direct)
         assert rep.runs["FO", "HIRL"].curve.shape[0] == 1  # one learner seed per replication
+
+
+# what the chapter runs per replication, on the tiny budget: RL too, both SVMs, two sigmas
+FULL = {**TINY, "methods": ("Success", "RL", "IRL", "HIRL"), "svm_kernels": ("linear", "rbf")}
+SIGMAS = (0.0, 0.1)
+
+
+def test_replicate_parking_is_its_condition_planned_svms_and_robustness_on_its_own_demonstrations():
+    """Everything a replication returns is computed from its own condition: the runs, the planned
+    success of every reward, the SVMs trained on the replication's demonstrations (not on a
+    set of their own), and the perturbed evaluations of its final policies."""
+    seed = 5
+    s = replication_seeds(seed)
+    rep = replicate_parking(seed, sigmas=SIGMAS, **FULL)
+    direct = run_parking_condition(demo_seed=s["demo_seed"], seeds=[s["learner_seed"]], keep_q=True,
+                                   **{**FULL, "svm_kernels": ()})
+    assert (rep.seed, rep.demo_seed, rep.learner_seed) == (seed, s["demo_seed"], s["learner_seed"])
+    for k in direct.runs:
+        assert rep.runs[k].curve.tobytes() == direct.runs[k].curve.tobytes(), k
+        assert rep.runs[k].weights is None                       # dropped before it is sent back
+    assert rep.planned == planned_successes(direct, 0.9, 3, 2016)   # TINY's discount and the defaults
+    assert set(rep.planned) == {"Success", "RL", "IRL", "HIRL"}
+    for o in ("FO",):
+        for k in ("linear", "rbf"):
+            own = svm_success(k, o == "FO", 5, seed=s["learner_seed"], demo_seed=s["demo_seed"],
+                              eval_episodes=3, eval_seed=2016)
+            assert rep.svm[o, k].tolist() == [own]
+    rob = pose_robustness(direct, SIGMAS, svm_demos=5, svm_seeds=[s["learner_seed"]],
+                          svm_demo_seeds=[s["demo_seed"]], eval_episodes=3, eval_seed=2016)
+    assert rep.robustness.keys() == rob.keys() == {(kind, m) for kind in ("init", "obstacle")
+                                                   for m in ("HIRL", "IRL", "RL", "SVM (RBF)")}
+    for key in rob:
+        assert rep.robustness[key].tolist() == rob[key][0].tolist(), key
+    # sigma 0 is the unperturbed task: the policies' evaluation at the end of the budget
+    for m in ("HIRL", "IRL", "RL"):
+        assert rep.robustness["init", m][0] == direct.runs["FO", m].curve[0, -1]
+    with pytest.raises(TypeError, match="keep_q"):
+        replicate_parking(seed, keep_q=True, **FULL)
+    with pytest.raises(ValueError, match="robustness needs FO runs"):
+        replicate_parking(seed, sigmas=SIGMAS, **{**FULL, "methods": ("IRL", "HIRL")})
+
+
+def test_replications_pool_into_one_run_per_method_wherever_they_ran():
+    """Two replications in two processes, pooled: row i of every pooled array is replication i,
+    and the pooled result is the same, bit for bit, when both run in this process."""
+    pooled = run_parking_replications([5, 6], n_jobs=2, sigmas=SIGMAS, **FULL)
+    here = run_parking_replications([5, 6], n_jobs=1, sigmas=SIGMAS, **FULL)
+    reps = [replicate_parking(s, sigmas=SIGMAS, **FULL) for s in (5, 6)]
+    assert pooled.seeds.tolist() == [5, 6]
+    assert pooled.learner_seeds.tolist() == [replication_seeds(s)["learner_seed"] for s in (5, 6)]
+    for k, run in pooled.runs.items():
+        assert run.curve.shape[0] == 2
+        for i, rep in enumerate(reps):
+            assert run.curve[i].tobytes() == rep.runs[k].curve[0].tobytes(), k
+        assert run.curve.tobytes() == here.runs[k].curve.tobytes(), k
+    for k, v in pooled.svm.items():
+        assert v.tolist() == [reps[0].svm[k][0], reps[1].svm[k][0]] == here.svm[k].tolist()
+    for m, v in pooled.planned.items():
+        assert v.tolist() == [reps[0].planned[m], reps[1].planned[m]]
+    for k, v in pooled.robustness.items():
+        assert v.shape == (2, len(SIGMAS)) and v.tolist() == [reps[0].robustness[k].tolist(),
+                                                              reps[1].robustness[k].tolist()]
     # different replications: different demonstrations, so different rewards
     assert reps[0].rewards["IRL"][0].tobytes() != reps[1].rewards["IRL"][0].tobytes()
-    # keep_q defaults to False through the batch, as for run_parking_sweep
-    assert run_parking_replications([5], **{**TINY, "methods": ("IRL",)})[0].runs["FO", "IRL"].weights is None
+    with pytest.raises(ValueError, match="differ in their runs"):
+        ParkingReplications([reps[0], replicate_parking(7, sigmas=SIGMAS, **{**FULL, "methods": ("RL", "IRL", "HIRL")})])
 
 
 def test_replication_inputs_are_checked_before_any_work():

@@ -1,10 +1,11 @@
 """The tables, figures and verdicts of the parking chapter (``book/parking.md``).
 
 Parallel parking (section VI.B of the paper, Figs. 3 and 6, Table 1's RC rows, claims C1-C4,
-C7 and C14). The domain's experiment is :func:`hirl.parking.run_parking_condition` (the
-estimated model, MaxEnt IRL and HIRL, the declared Q-learner in the real simulator and the
-SVMs); the functions here read the chapter's tables, figures and verdicts off its result and
-off the development measurements in ``benchmarks/``. Each returns data: the rows the chapter
+C7 and C14). The domain's experiment is :func:`hirl.parking.run_parking_replications` (per
+replication seed: its own demonstrations, TSC, MaxEnt IRL and HIRL fits, the declared
+Q-learner in the real simulator, the planned success of every reward, the SVMs and the
+perturbed evaluations); the functions here read the chapter's tables, figures and verdicts
+off its pooled result and off the development measurements in ``benchmarks/``. Each returns data: the rows the chapter
 writes to ``_build/results`` and the named numbers the prose quotes (``values``: glue name ->
 number or text). Each ``plot_*`` function draws one figure onto axes it is given.
 
@@ -25,7 +26,7 @@ from ..stats import format_ci, mean_ci
 
 __all__ = ["BENCHMARKS", "COLORS", "COMPETENCE_SEEDS_HEADER", "METRICS_HEADER", "ROBUSTNESS_HEADER",
            "learner_dev_table", "reward_dev_table", "plot_demonstrations", "competence", "plot_competence",
-           "plot_curves", "table1", "failed_because", "record_verdicts", "robustness", "plot_robustness",
+           "plot_curves", "table1", "failed_because", "record_verdicts", "planned_table", "plot_robustness",
            "robustness_verdict", "learner_ablation", "plot_ablation"]
 
 #: the development measurements the chapter reads (written by the scripts beside them)
@@ -300,33 +301,23 @@ def record_verdicts(runs: dict, svm: dict, *, competent: bool, best: dict, plann
     return {"claims": claims, "upstream": upstream, "values": values}
 
 
-def robustness(cond, disc, sigmas, seeds, *, n_demos: int, eval_episodes: int, eval_seed: int) -> dict:
-    """Fig. 6: success of the FO policies (HIRL, IRL, RL: each seed's final weights) and of the
-    RBF SVM when the start pose (``"init"``) or the parked cars' poses (``"obstacle"``) are
-    perturbed with each of ``sigmas``: (kind, method) -> (n_seeds, len(sigmas)) success."""
-    from ..envs.parking import ParkingSimulator, parking_domain
-    from ..linear_q import LinearRolloutEvaluator
-    from ..parking import svm_success
-
-    rob = {}
-    feats_fo = cond.features["FO"]
-    for kind in ("init", "obstacle"):
-        for m in ("HIRL", "IRL", "RL"):
-            r = cond.runs["FO", m]
-            a = cond.rewards[m][2]
-            vals = []
-            for s in sigmas:
-                env = ParkingSimulator(init_sigma=s if kind == "init" else 0.0,
-                                       obstacle_sigma=s if kind == "obstacle" else 0.0)
-                ev = LinearRolloutEvaluator(parking_domain(env), feats_fo, episodes=eval_episodes, seed=eval_seed,
-                                            discretizer=disc if a is not None else None, advance=a)
-                vals.append(ev(r.weights))
-            rob[kind, m] = np.array(vals).T          # (seeds, sigmas)
-        rob[kind, "SVM (RBF)"] = np.array(
-            [[svm_success("rbf", True, n_demos, seed=int(sd), eval_episodes=eval_episodes, eval_seed=eval_seed,
-                          init_sigma=s if kind == "init" else 0.0, obstacle_sigma=s if kind == "obstacle" else 0.0)
-              for s in sigmas] for sd in seeds])
-    return rob
+def planned_table(planned: dict, seeds, methods) -> dict:
+    """The planned success of every reward over replications: ``planned`` method -> (n,) success
+    of its optimal policy on the model (one per replication of ``seeds``). Returns ``rows``
+    (``parking_planned_success.csv``: reward, mean, 95% interval, then one column per
+    replication), ``header``, ``means`` (method -> mean, what the verdicts quote) and the glue
+    ``values`` (``plan_<method>``: mean [CI]; ``plan_<method>_n_park``: replications whose
+    optimum parks at least half the episodes)."""
+    header = ["reward", "mean", "ci_low", "ci_high"] + [f"replication {int(s)}" for s in seeds]
+    rows, means, values = [], {}, {}
+    for m in methods:
+        v = np.asarray(planned[m], dtype=float)
+        ci = mean_ci(v)
+        means[m] = float(ci.mean)
+        rows.append([m, float(ci.mean), float(ci.low), float(ci.high)] + v.tolist())
+        values[f"plan_{m}"] = format_ci(ci)
+        values[f"plan_{m}_n_park"] = int((v >= 0.5).sum())
+    return {"rows": rows, "header": header, "means": means, "values": values}
 
 
 def plot_robustness(axes, rob: dict, sigmas) -> None:
