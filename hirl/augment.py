@@ -50,6 +50,7 @@ __all__ = [
     "encode_progress",
     "progress_vectors",
     "region_advance",
+    "by_progress",
     "pair_advance",
     "reachable_states",
     "AugmentedMDP",
@@ -210,6 +211,23 @@ def _check_pairs(in_pair, k: int, S: int, A: int) -> np.ndarray | None:
     return Q
 
 
+def by_progress(x, n_base: int) -> np.ndarray:
+    """An array over augmented states split by progress: ``(k + 1, n_base, ...)``.
+
+    ``x`` has a leading axis of ``(k + 1) * n_base`` augmented states in the layout
+    ``w = j * n_base + s`` (:meth:`AugmentedMDP.index`, and every product of cells and
+    progress in this package), so that ``by_progress(x, n_base)[j, s]`` is the value of base
+    state ``s`` with progress ``j``: how a reward learned on the augmented MDP becomes one
+    reward per progress value for a learner that tracks the progress itself. A view of ``x``.
+    """
+    n_base = check_int("n_base", n_base, low=1)
+    x = np.asarray(x)
+    if x.ndim == 0 or x.shape[0] == 0 or x.shape[0] % n_base:
+        raise ValueError(f"an array over augmented states has a leading axis that is a positive multiple of "
+                         f"n_base={n_base}, got shape {x.shape}")
+    return x.reshape(x.shape[0] // n_base, n_base, *x.shape[1:])
+
+
 def reachable_states(mdp: TabularMDP) -> np.ndarray:
     """(S,) bool: the states reachable from the initial distribution (any horizon),
     through non-terminal states (no flow out of a terminal state)."""
@@ -290,6 +308,15 @@ class AugmentedMDP:
     def progress_bits(self) -> np.ndarray:
         """(S (k+1), k) uint8: the progress vector v of every augmented state."""
         return progress_vectors(self.progress, self.k)
+
+    def split(self, x) -> np.ndarray:
+        """An array over the augmented states as ``(k + 1, S, ...)``, one base array per
+        progress value: the inverse of :meth:`index` (:func:`by_progress`)."""
+        x = np.asarray(x)
+        if x.shape[:1] != (self.mdp.n_states,):
+            raise ValueError(f"the array to split has leading dimension {x.shape[:1]}, expected "
+                             f"({self.mdp.n_states},): one entry per augmented state")
+        return by_progress(x, self.n_base)
 
     def lift(self, x) -> np.ndarray:
         """A base array with leading axis S (reward, features, policy) on the augmented states."""

@@ -60,7 +60,7 @@ from typing import Any, Callable
 import numpy as np
 import scipy.sparse as sp
 
-from .augment import augment_mdp, region_advance  # region_advance re-exported: Algorithm 3 on cells
+from .augment import augment_mdp, by_progress, region_advance  # region_advance re-exported: Algorithm 3 on cells
 from .envs import acrobot as _ac
 from .envs import pinball as _pb
 from .discretize import EstimatedModel, RolloutEvaluator, UniformDiscretizer, estimate_model
@@ -1003,14 +1003,14 @@ def learner_tables(problem: ContinuousProblem, model: EstimatedModel, discount: 
         raise ValueError(f"the reward has {R.shape[0]} states, not a multiple of the model's {W}")
     P = R.shape[0] // W
     V, _, _ = value_iteration(problem.mdp.with_horizon(None, float(discount)), R)
-    Vp = V.reshape(P, W)
+    Vp = by_progress(V, W)
     ends = []
     for s in (model.success_state, model.failure_state):
         v = float(discount) * Vp[:, s]
         if not np.allclose(v, v[0]):
             raise ValueError("the outcome's value differs between progress values; the learner pays one")
         ends.append(float(v[0]))
-    return (np.ascontiguousarray(R[:, 0].reshape(P, W)[:, :C]), ends[0], ends[1],
+    return (np.ascontiguousarray(by_progress(R[:, 0], W)[:, :C]), ends[0], ends[1],
             max(0.0, float(V.max())), V)
 
 

@@ -542,7 +542,7 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
     from .discretize import estimate_model
     from .envs.parking import ParkingSimulator, parking_domain
     from .linear_q import linear_q_learning
-    from .augment import region_advance
+    from .augment import by_progress, region_advance
     from .simulated_rl import simulated_q_learning
 
     # every check before the first demonstration: a bad value once failed after minutes of work
@@ -632,7 +632,9 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
                 fit_seconds[m] = time.perf_counter() - t0
             r = p.info["step_reward"]
             # what a learner on the cells is paid: per progress value for the augmented rewards
-            step = r[:C] if m == "IRL" else np.stack([r[j * W: j * W + C] for j in range(adv.shape[0])])
+            # (the augmented models count the success state as a last region: its progress
+            # value is reached only by parking, which ends the episode, so the learner has none)
+            step = r[:C] if m == "IRL" else np.ascontiguousarray(by_progress(r, W)[:adv.shape[0], :C])
             rewards[m] = (step, p.info["success_reward"], None if m == "IRL" else adv, p.info["failure_reward"])
             problems[m] = p
     rewards = {m: rewards[m] for m in methods}

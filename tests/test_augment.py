@@ -446,3 +446,31 @@ def test_pair_regions_reject_bad_input():
         aug.lift_trajectories(st, np.array([[0, 2, -1]]))
     with pytest.raises(ValueError, match="actions must be an integer array"):
         aug.lift_trajectories(st, np.array([[0, 1]]))
+
+
+def test_by_progress_is_the_inverse_of_the_augmented_index():
+    """split / by_progress put every augmented state's value at (its progress, its base state),
+    the layout AugmentedMDP.index defines, for arrays with trailing axes too."""
+    from hirl.augment import by_progress
+
+    rng = np.random.default_rng(3)
+    P = rng.random((6, 2, 6))
+    mdp = TabularMDP.create(P / P.sum(axis=2, keepdims=True), np.full(6, 1 / 6), horizon=10)
+    regions = np.zeros((2, 6), dtype=bool)
+    regions[0, 1] = regions[1, 4] = True
+    aug = augment_mdp(mdp, regions)
+    rng = np.random.default_rng(0)
+    x = rng.random((aug.mdp.n_states, 3))
+    split = aug.split(x)
+    assert split.shape == (3, 6, 3)
+    for j in range(3):
+        for s in range(6):
+            np.testing.assert_array_equal(split[j, s], x[aug.index(s, j)])
+            assert aug.base_state[aug.index(s, j)] == s and aug.progress[aug.index(s, j)] == j
+    np.testing.assert_array_equal(by_progress(x[:, 0], 6), split[:, :, 0])
+    with pytest.raises(ValueError, match="multiple of n_base=6"):
+        by_progress(np.zeros(13), 6)
+    with pytest.raises(ValueError, match="multiple of n_base"):
+        by_progress(np.zeros(0), 6)
+    with pytest.raises(ValueError, match="expected \\(18,\\)"):
+        aug.split(np.zeros(12))
