@@ -70,7 +70,7 @@ from .mdp import TabularMDP
 from .rl import q_learning
 from .runner import map_tasks
 from .segmentation import TransitionStateClustering
-from .streams import sub_seed
+from .streams import DEMONSTRATIONS, EVALUATION, LEARNING, MODEL, sub_seed
 
 __all__ = [
     "CONTINUOUS_METHODS", "ContinuousSetup", "ContinuousProblem", "demo_cells",
@@ -689,8 +689,8 @@ def coarsest_planning_grid(make_setup, candidate_bins, dev_seeds, *, discount: f
         s = make_setup(bins)
         plans = [planned_success(rl_problem(estimate_model(s.domain, s.discretizer,
                                                            samples_per_cell=s.samples_per_cell,
-                                                           seed=sub_seed(d, 0))),
-                                 s, discount, int(eval_episodes), sub_seed(d, 2)) for d in seeds]
+                                                           seed=sub_seed(d, MODEL))),
+                                 s, discount, int(eval_episodes), sub_seed(d, EVALUATION)) for d in seeds]
         rows.append([str(bins), int(s.discretizer.n_cells), float(np.mean(plans)), float(np.min(plans))])
         if chosen is None and np.mean(plans) >= min_success:
             chosen = bins
@@ -773,9 +773,9 @@ def _svm_kernel(method: str) -> str:
 
 def _continuous_seed(setup: ContinuousSetup, methods, seed: int, n_demos: int, settings: QLearningSettings,
                      eval_episodes: int, plan: bool = False, distance=None):
-    demos = setup.demonstrate(n_demos, sub_seed(seed, 1))
+    demos = setup.demonstrate(n_demos, sub_seed(seed, DEMONSTRATIONS))
     model = estimate_model(setup.domain, setup.discretizer, samples_per_cell=setup.samples_per_cell,
-                           seed=sub_seed(seed, 0))
+                           seed=sub_seed(seed, MODEL))
     states, actions = demo_cells(model, setup.domain, demos)
     # the IRL horizon must hold every demonstration (noisy demonstrations can be long)
     g, H = settings.discount, max(setup.irl_horizon, max(len(d.actions) for d in demos))
@@ -790,10 +790,10 @@ def _continuous_seed(setup: ContinuousSetup, methods, seed: int, n_demos: int, s
             prob = svm_problem(demos, setup.featurize, _svm_kernel(m), random_state=seed)
         else:
             prob = build_reward(m, inputs)
-        curves[m], checks, st = run_problem(prob, setup, seed, settings, eval_episodes, sub_seed(seed, 2))
+        curves[m], checks, st = run_problem(prob, setup, seed, settings, eval_episodes, sub_seed(seed, EVALUATION))
         info[m] = dict(prob.info)
         if plan and prob.mdp is not None:
-            info[m]["planned"] = planned_success(prob, setup, settings.discount, eval_episodes, sub_seed(seed, 2))
+            info[m]["planned"] = planned_success(prob, setup, settings.discount, eval_episodes, sub_seed(seed, EVALUATION))
         if st is not None:
             info[m]["mean_model_steps"] = float(st.mean())
             info[m]["model_steps"] = int(st.sum())
@@ -1086,13 +1086,13 @@ def reward_returns(setup: ContinuousSetup, problem: ContinuousProblem, model: Es
 
 def _simulated_seed(setup: ContinuousSetup, domain, learner: SimulatedLearner, methods, seed: int, n_demos: int,
                     distance, svm_kwargs, return_episodes=0):
-    demos = setup.demonstrate(n_demos, sub_seed(seed, 1))
+    demos = setup.demonstrate(n_demos, sub_seed(seed, DEMONSTRATIONS))
     model = estimate_model(setup.domain, setup.discretizer, samples_per_cell=setup.samples_per_cell,
-                           seed=sub_seed(seed, 0))
+                           seed=sub_seed(seed, MODEL))
     states, actions = demo_cells(model, setup.domain, demos)
     g, H = learner.discount, max(setup.irl_horizon, max(len(d.actions) for d in demos))
-    ev_seed = sub_seed(seed, 2)
-    learn_seed = [sub_seed(seed, 3) % (2**62)]
+    ev_seed = sub_seed(seed, EVALUATION)
+    learn_seed = [sub_seed(seed, LEARNING) % (2**62)]
     out = {}
     demo_info = {"lengths": [len(d.actions) for d in demos], "success": [bool(d.success) for d in demos]}
     regions = centres = None

@@ -42,7 +42,7 @@ import numpy as np
 
 from .rl import check_learner_settings
 from .demonstrations import Demonstration
-from .streams import episode_seeds
+from .streams import DEMONSTRATIONS, LEARNING, episode_seeds
 from .validation import check_int, check_real, check_seed, check_seeds
 from .envs.parking import (
     CAR_LENGTH,
@@ -702,7 +702,7 @@ def run_parking_sweep(settings, *, n_jobs: int = 1, **common) -> list[ParkingCon
 
 #: purposes of a replication seed's derived seeds (:func:`hirl.streams.sub_seed` keys, as
 #: :mod:`hirl.continuous` numbers them): its demonstrations (and TSC), its learner
-REPLICATION_KEYS = {"demo_seed": 1, "learner_seed": 3}
+REPLICATION_KEYS = {"demo_seed": DEMONSTRATIONS, "learner_seed": LEARNING}
 
 
 def replication_seeds(seed: int) -> dict:
