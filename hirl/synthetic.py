@@ -37,6 +37,8 @@ import numpy as np
 import scipy.linalg
 from scipy import stats
 
+from .validation import check_array
+
 __all__ = [
     "LabelledTrajectories",
     "feedback_controllers",
@@ -122,6 +124,40 @@ class LabelledTrajectories:
     targets: np.ndarray
     matrices: np.ndarray
     step_length: float | None = None
+
+    def __post_init__(self):
+        # a benchmark whose answer does not fit its trajectories would score a segmentation
+        # against the wrong truth without a word, so every label is checked against them
+        if not isinstance(self.demonstrations, (list, tuple)) or not self.demonstrations:
+            raise ValueError("demonstrations must be a non-empty list of (T_i, p) arrays")
+        demos = [check_array(f"demonstrations[{n}]", x, ndim=2, min_size=1) for n, x in enumerate(self.demonstrations)]
+        p = demos[0].shape[1]
+        if any(x.shape[1] != p for x in demos):
+            raise ValueError(f"demonstrations must share their feature dimension, got {sorted({x.shape[1] for x in demos})}")
+        N = len(demos)
+        if len(self.switch_times) != N or len(self.regimes) != N:
+            raise ValueError(f"switch_times and regimes need one entry per demonstration ({N}), "
+                             f"got {len(self.switch_times)} and {len(self.regimes)}")
+        targets = check_array("targets", self.targets, ndim=2)
+        m = targets.shape[0]
+        if targets.shape[1] != p:
+            raise ValueError(f"targets must have shape (m, {p}), got {targets.shape}")
+        check_array("subgoals", self.subgoals, shape=(m - 1, p))
+        check_array("matrices", self.matrices, shape=(m, p, p))
+        if self.subgoal_covariances is not None:
+            check_array("subgoal_covariances", self.subgoal_covariances, shape=(m - 1, p, p))
+        for name in ("z_alpha", "step_length"):
+            v = getattr(self, name)
+            if v is not None and not (np.isfinite(v) and v > 0):
+                raise ValueError(f"{name} must be None or a positive number, got {v!r}")
+        for n, x in enumerate(demos):
+            T = x.shape[0]
+            reg = check_array(f"regimes[{n}]", self.regimes[n], shape=(T,), dtype=np.int64, low=0, high=m - 1)
+            if reg[0] != 0:
+                raise ValueError(f"regimes[{n}] must start in regime 0, got {reg[0]}")
+            sw = check_array(f"switch_times[{n}]", self.switch_times[n], ndim=1, dtype=np.int64, low=0, high=T - 2)
+            if np.any(np.diff(sw) <= 0):
+                raise ValueError(f"switch_times[{n}] must increase strictly, got {sw.tolist()}")
 
     @property
     def n_demonstrations(self) -> int:

@@ -156,3 +156,38 @@ class TestSwitchedLinearSystem:
     def test_bad_arguments(self, kwargs, match):
         with pytest.raises(ValueError, match=match):
             switched_linear_system(**{"n_demos": 2, **kwargs})
+
+
+def test_labelled_trajectories_refuse_labels_that_do_not_fit_their_trajectories():
+    """A benchmark's truth is checked against its trajectories on construction: each bad label
+    below would otherwise score a segmentation against the wrong answer without a word."""
+    import dataclasses
+
+    good = switched_linear_system(n_demos=3, random_state=0)
+    ok = dataclasses.replace(good)                                  # the generator's own output passes
+    assert ok.n_demonstrations == 3
+    T0 = good.demonstrations[0].shape[0]
+    bad_regimes = [r.copy() for r in good.regimes]
+    bad_regimes[1][0] = 1
+    late = [s.copy() for s in good.switch_times]
+    late[0][-1] = T0 - 1                                            # no next state after it
+    unsorted = [s[::-1].copy() for s in good.switch_times]
+    nan_demo = [d.copy() for d in good.demonstrations]
+    nan_demo[2][3, 0] = np.nan
+    cases = {
+        "non-empty list": dict(demonstrations=[]),
+        "feature dimension": dict(demonstrations=[good.demonstrations[0], good.demonstrations[1][:, :1]] +
+                                  list(good.demonstrations[2:])),
+        "one entry per demonstration": dict(switch_times=good.switch_times[:2]),
+        "regimes\\[1\\] must start in regime 0": dict(regimes=bad_regimes),
+        "switch_times\\[0\\]": dict(switch_times=late),
+        "increase strictly": dict(switch_times=unsorted),
+        "demonstrations\\[2\\]": dict(demonstrations=nan_demo),
+        "subgoals": dict(subgoals=good.subgoals[:-1]),
+        "matrices": dict(matrices=good.matrices[:, :1]),
+        "step_length": dict(step_length=-1.0),
+        "regimes\\[0\\]": dict(regimes=[good.regimes[0][:-1]] + list(good.regimes[1:])),
+    }
+    for match, change in cases.items():
+        with pytest.raises(ValueError, match=match):
+            dataclasses.replace(good, **change)
