@@ -42,7 +42,7 @@ import numpy as np
 
 from .rl import check_learner_settings
 from .demonstrations import Demonstration
-from .streams import episode_seeds
+from .streams import DEMONSTRATIONS, LEARNING, episode_seeds
 from .validation import check_int, check_real, check_seed, check_seeds
 from .envs.parking import (
     CAR_LENGTH,
@@ -543,7 +543,7 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
     from .discretize import estimate_model
     from .envs.parking import ParkingSimulator, parking_domain
     from .linear_q import linear_q_learning
-    from .augment import region_advance
+    from .augment import by_progress, region_advance
     from .simulated_rl import simulated_q_learning
 
     # every check before the first demonstration: a bad value once failed after minutes of work
@@ -633,7 +633,9 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
                 fit_seconds[m] = time.perf_counter() - t0
             r = p.info["step_reward"]
             # what a learner on the cells is paid: per progress value for the augmented rewards
-            step = r[:C] if m == "IRL" else np.stack([r[j * W: j * W + C] for j in range(adv.shape[0])])
+            # (the augmented models count the success state as a last region: its progress
+            # value is reached only by parking, which ends the episode, so the learner has none)
+            step = r[:C] if m == "IRL" else np.ascontiguousarray(by_progress(r, W)[:adv.shape[0], :C])
             rewards[m] = (step, p.info["success_reward"], None if m == "IRL" else adv, p.info["failure_reward"])
             problems[m] = p
     rewards = {m: rewards[m] for m in methods}
@@ -701,7 +703,7 @@ def run_parking_sweep(settings, *, n_jobs: int = 1, **common) -> list[ParkingCon
 
 #: purposes of a replication seed's derived seeds (:func:`hirl.streams.sub_seed` keys, as
 #: :mod:`hirl.continuous` numbers them): its demonstrations (and TSC), its learner
-REPLICATION_KEYS = {"demo_seed": 1, "learner_seed": 3}
+REPLICATION_KEYS = {"demo_seed": DEMONSTRATIONS, "learner_seed": LEARNING}
 
 
 def replication_seeds(seed: int) -> dict:
