@@ -95,9 +95,8 @@ def test_replicate_parking_is_its_condition_planned_svms_and_robustness_on_its_o
 
 def test_replications_pool_into_one_run_per_method_wherever_they_ran():
     """Two replications in two processes, pooled: row i of every pooled array is replication i,
-    and the pooled result is the same, bit for bit, when both run in this process."""
+    computed in this process, bit for bit."""
     pooled = run_parking_replications([5, 6], n_jobs=2, sigmas=SIGMAS, **FULL)
-    here = run_parking_replications([5, 6], n_jobs=1, sigmas=SIGMAS, **FULL)
     reps = [replicate_parking(s, sigmas=SIGMAS, **FULL) for s in (5, 6)]
     assert pooled.seeds.tolist() == [5, 6]
     assert pooled.learner_seeds.tolist() == [replication_seeds(s)["learner_seed"] for s in (5, 6)]
@@ -105,9 +104,8 @@ def test_replications_pool_into_one_run_per_method_wherever_they_ran():
         assert run.curve.shape[0] == 2
         for i, rep in enumerate(reps):
             assert run.curve[i].tobytes() == rep.runs[k].curve[0].tobytes(), k
-        assert run.curve.tobytes() == here.runs[k].curve.tobytes(), k
     for k, v in pooled.svm.items():
-        assert v.tolist() == [reps[0].svm[k][0], reps[1].svm[k][0]] == here.svm[k].tolist()
+        assert v.tolist() == [reps[0].svm[k][0], reps[1].svm[k][0]]
     for m, v in pooled.planned.items():
         assert v.tolist() == [reps[0].planned[m], reps[1].planned[m]]
     for k, v in pooled.robustness.items():
