@@ -21,6 +21,7 @@ from pathlib import Path
 
 from hirl import continuous as HC
 from hirl.book import acrobot as P
+from hirl.domains.acrobot.env import acrobot_domain
 
 # the chapter's settings (book/acrobot.md parameters cell)
 DEV_SEEDS = list(range(10))
@@ -40,7 +41,7 @@ def main():
     candidates = P.learner_candidates(TILE_BINS, N_TILINGS, FOURIER_ORDER, FOURIER_LAMBDA, DEV_SEEDS)
     settings = dict(episodes=EPISODES, steps=STEP_BUDGET, eval_every_steps=EVAL_EVERY_STEPS,
                     eval_episodes=EVAL_EPISODES, epsilon=EPSILON, learning_rate=LEARNING_RATE, discount=DISCOUNT)
-    domain = HC.acrobot_domain(HC.acrobot_setup().domain)   # the simulator does not depend on the model grid
+    domain = acrobot_domain(HC.acrobot_setup().domain)   # the simulator does not depend on the model grid
     grid = P.step_grid(GRID_EVERY, STEP_BUDGET, FIXED_STEPS)
     dev = P.learner_dev_table(candidates, domain, grid, settings, fixed_steps=FIXED_STEPS, step_budget=STEP_BUDGET)
     decl = P.declared_learner(dev, P.fourier_name(FOURIER_ORDER, FOURIER_LAMBDA))

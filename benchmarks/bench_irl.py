@@ -10,7 +10,7 @@ how both grow and a CSV are written to ``_build/benchmarks/``.
 
 The problem, chosen so that both implementations compute exactly the same model:
 
-* an open n x n room of ``hirl.envs.GridWorldEnv`` without action noise (deterministic
+* an open n x n room of ``hirl.domains.gridworld.env.GridWorldEnv`` without action noise (deterministic
   dynamics, where Ziebart et al.'s 2008 algorithm, which irl-maxent implements, and
   the maximum causal entropy model that hirl fits by default coincide), start in the
   top-left corner, the goal in the bottom-right corner is terminal;
@@ -48,7 +48,7 @@ from pathlib import Path
 import numpy as np
 
 from hirl.augment import grid_cell_mdp
-from hirl.envs import GridWorldEnv
+from hirl.domains.gridworld.env import GridWorldEnv
 from hirl.irl import MaxEntIRL, expected_state_visitation, soft_policy
 from hirl.mdp import TabularMDP, sample_trajectories
 

@@ -269,7 +269,7 @@ def main():
     OUT.mkdir(parents=True, exist_ok=True)
     if args.study or args.cost:
         from hirl.discretize import estimate_model
-        from hirl.envs.parking import ParkingSimulator
+        from hirl.domains.parking.env import ParkingSimulator
 
         model = estimate_model(ParkingSimulator(), parking_discretizer(**GRID), samples_per_cell=SAMPLES_PER_CELL,
                                seed=0)

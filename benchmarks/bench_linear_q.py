@@ -30,10 +30,10 @@ import time
 
 import numpy as np
 
-from hirl.envs.parking import ParkingSimulator
+from hirl.domains.parking.env import ParkingSimulator
 from hirl.parking import parking_discretizer
-from hirl.envs.parking import MAX_SPEED
-from hirl.envs.parking import parking_domain
+from hirl.domains.parking.env import MAX_SPEED
+from hirl.domains.parking.env import parking_domain
 from hirl.linear_q import FourierFeatures, LinearRolloutEvaluator, TileFeatures, linear_q_learning
 from hirl.parking import parking_features
 from hirl.simulated_rl import simulated_q_learning
@@ -111,8 +111,9 @@ def main():
 
 
 def acrobot(n_seeds, skip, episodes=60):
-    from hirl.continuous import acrobot_discretizer, acrobot_domain
-    from hirl.envs.acrobot import AcrobotSimulator
+    from hirl.domains.acrobot.env import acrobot_domain
+    from hirl.domains.acrobot.features import acrobot_discretizer
+    from hirl.domains.acrobot.env import AcrobotSimulator
     from hirl.linear_q import CellFeatures
 
     dom = acrobot_domain(AcrobotSimulator())

@@ -15,7 +15,7 @@ import numpy as np
 
 import hirl.envs  # noqa: F401
 from hirl.discretize import RolloutEvaluator, estimate_model
-from hirl.envs.parking import ParkingEnv, ParkingSimulator, ParkingVectorEnv, noise_streams, step_batch
+from hirl.domains.parking.env import ParkingEnv, ParkingSimulator, ParkingVectorEnv, noise_streams, step_batch
 from hirl.parking import parking_discretizer
 
 

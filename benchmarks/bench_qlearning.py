@@ -14,7 +14,7 @@ import time
 
 import numpy as np
 
-from hirl.envs import GridWorldEnv
+from hirl.domains.gridworld.env import GridWorldEnv
 from hirl.rl import q_learning
 
 rows = cols = 20

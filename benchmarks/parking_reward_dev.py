@@ -108,7 +108,7 @@ def main():
         os.environ.setdefault(v, "1")
     from hirl.continuous import planned_success
     from hirl.discretize import estimate_model
-    from hirl.envs.parking import ParkingSimulator
+    from hirl.domains.parking.env import ParkingSimulator
     from hirl.parking import parking_discretizer, run_parking_condition
 
     sim = ParkingSimulator()

@@ -14,7 +14,8 @@ Modules are named for the paper's concepts:
   continuous domains: grids, estimated models, rollouts, learners
 - :mod:`hirl.linear_q` -- linear Q-learning in the simulator over a feature map (cells, tiles, RBFs)
 - :mod:`hirl.parking` -- the parking demonstrator, its grid, every method on one setting
-- :mod:`hirl.envs` -- the paper's domains as gymnasium environments
+- :mod:`hirl.domains` -- the paper's domains: environments, experts, cells and features
+- :mod:`hirl.envs` -- their registration with gymnasium
 - :mod:`hirl.claims`, :mod:`hirl.summary` -- verdicts, the ledger, Tables 1 and 2
 - :mod:`hirl.composite` -- sub-tasks with stopping rules and composite tasks (Sec. VII)
 - :mod:`hirl.streams` -- independent random streams for the compiled loops

@@ -254,7 +254,7 @@ class AugmentedMDP:
     """The product of a tabular MDP with the ``k + 1`` progress values.
 
     Augmented state ``w = j * S + s`` stands for base state ``s`` with progress count
-    ``j`` (the same layout as :class:`hirl.envs.GridModel`).
+    ``j`` (the same layout as :class:`hirl.domains.gridworld.env.GridModel`).
 
     Attributes
     ----------
@@ -439,7 +439,7 @@ def augment_mdp(mdp: TabularMDP, in_region, terminal_on_completion: bool = False
 def grid_cell_mdp(model, horizon: int | None = None) -> TabularMDP:
     """The (x, y) MDP of a grid world: its cells, without the task progress.
 
-    ``model`` is a :class:`hirl.envs.GridModel`. The dynamics are those of the world
+    ``model`` is a :class:`hirl.domains.gridworld.env.GridModel`. The dynamics are those of the world
     states with progress 0, their successors mapped to cells; no state is terminal.
     Augmenting this MDP with the goal cells as sub-goals (``terminal_on_completion``)
     gives back the world MDP.

@@ -61,8 +61,8 @@ import numpy as np
 import scipy.sparse as sp
 
 from .augment import augment_mdp, region_advance  # region_advance re-exported: Algorithm 3 on cells
-from .envs import acrobot as _ac
-from .envs import pinball as _pb
+from .domains.acrobot import env as _ac, expert as _ac_expert, features as _ac_features
+from .domains.pinball import env as _pb, expert as _pb_expert, features as _pb_features
 from .discretize import EstimatedModel, RolloutEvaluator, UniformDiscretizer, estimate_model
 from .experiments import ExperimentResult, QLearningSettings
 from .irl import MaxEntIRL, fold_absorbing, local_features, one_hot_states, progress_features
@@ -71,6 +71,7 @@ from .rl import q_learning
 from .runner import map_tasks
 from .segmentation import TransitionStateClustering
 from .streams import sub_seed
+from .validation import check_epsilon
 
 __all__ = [
     "CONTINUOUS_METHODS", "ContinuousSetup", "ContinuousProblem", "demo_cells",
@@ -79,9 +80,9 @@ __all__ = [
     "svm_problem",
     "cell_clone_policy", "rollout_policy", "run_problem", "planned_success", "run_continuous_experiment", "IRL_L2", "SVM_C_GRID",
     "RewardInputs", "REWARD_METHODS", "SEGMENTED_METHODS", "build_reward",
-    "acrobot_domain", "SIMULATED_METHODS", "SimulatedLearner", "SimulatedExperiment", "run_simulated_experiment",
+    "SIMULATED_METHODS", "SimulatedLearner", "SimulatedExperiment", "run_simulated_experiment",
     "learner_tables", "reward_returns", "on_step_grid", "checked_steps", "compiled_domain",
-    "coarsest_planning_grid", "acrobot_discretizer", "acrobot_setup", "pinball_discretizer", "pinball_setup",
+    "coarsest_planning_grid", "acrobot_setup", "pinball_setup",
 ]
 
 CONTINUOUS_METHODS = ["RL", "RL (success)", "IRL", "TSC+Endpoints", "HIRL", "HIRL [f; v]", "Oracle",
@@ -841,24 +842,6 @@ def run_continuous_experiment(setup: ContinuousSetup, methods=None, n_seeds: int
     return ExperimentResult(setup.name, curves, checks, seeds, 1.0, info, [r[3] for r in results])
 
 
-# --- compiled domains for the in-simulator learners -----------------------------------
-
-def acrobot_domain(simulator) -> "CompiledDomain":
-    """:class:`hirl.simulated_rl.CompiledDomain` of a :class:`hirl.envs.acrobot.AcrobotSimulator`.
-
-    Its step is :func:`hirl.envs.acrobot.domain_step`, the kernel the simulator itself
-    steps through, so the learners, the rollout evaluators and the model estimate share
-    the dynamics bit for bit; the coordinates are the raw state.
-    """
-    from .envs.acrobot import AcrobotSimulator, domain_coordinates, domain_step
-    from .simulated_rl import CompiledDomain
-
-    if not isinstance(simulator, AcrobotSimulator):
-        raise TypeError(f"acrobot_domain needs an AcrobotSimulator, got {type(simulator).__name__}")
-    return CompiledDomain(domain_step, domain_coordinates, simulator.params, simulator.n_actions,
-                          simulator.max_steps, 4, simulator.reset_batch, simulator)
-
-
 # --- the methods with an in-simulator learner ---------------------------------------
 # The rewards are built as above (on the estimated model: MaxEnt needs a finite MDP),
 # but the policy is learned by linear Q-learning stepping the real simulator; the
@@ -1205,65 +1188,43 @@ def run_simulated_experiment(setup: ContinuousSetup, learner: SimulatedLearner, 
 
 def compiled_domain(simulator):
     """The :class:`hirl.simulated_rl.CompiledDomain` of a batch simulator that has one."""
-    from .envs.acrobot import AcrobotSimulator
-
-    if isinstance(simulator, AcrobotSimulator):
-        return acrobot_domain(simulator)
-    from .envs.parking import ParkingSimulator
-    from .envs.parking import parking_domain
+    if isinstance(simulator, _ac.AcrobotSimulator):
+        return _ac.acrobot_domain(simulator)
+    from .domains.parking.env import ParkingSimulator
+    from .domains.parking.env import parking_domain
 
     if isinstance(simulator, ParkingSimulator):
         return parking_domain(simulator)
     raise TypeError(f"no compiled domain for {type(simulator).__name__}")
 
 
-# --- the tabular representations of the acrobot and pinball chapters ---------------
+# --- the setups of the acrobot and pinball chapters (their cells and features are the domains') ---
 
-def acrobot_discretizer(bins=_ac.BINS, velocity_box=_ac.VELOCITY_BOX):
-    """The :class:`hirl.discretize.UniformDiscretizer` of (theta1, theta2, dtheta1, dtheta2):
-    periodic angles on [-pi, pi), velocities on ``+-velocity_box`` with edge bins to the bounds."""
-    v1, v2 = (float(v) for v in velocity_box)
-    lo, hi = _ac.AcrobotSimulator.coordinate_low, _ac.AcrobotSimulator.coordinate_high  # gymnasium's bounds
-    return UniformDiscretizer([-np.pi, -np.pi, -v1, -v2], [np.pi, np.pi, v1, v2], bins,
-                              periodic=[True, True, False, False], extent_low=lo, extent_high=hi)
-
-
-def acrobot_setup(bins=_ac.BINS, samples_per_cell: int = 16, noise: float = _ac.NOISE, irl_horizon: int = 200,
+def acrobot_setup(bins=_ac_features.BINS, samples_per_cell: int = 16, noise: float = _ac.NOISE, irl_horizon: int = 200,
                   demo_epsilon: float = 0.3, tsc_kwargs=None):
     """The :class:`hirl.continuous.ContinuousSetup` of the acrobot chapter.
 
-    Demonstrations are :func:`hirl.envs.acrobot.demonstrations` with random-action rate ``demo_epsilon``
+    Demonstrations are :func:`hirl.domains.acrobot.expert.demonstrations` with random-action rate ``demo_epsilon``
     (0.3, the authors' noisy expert, as in the grid chapters).
     """
-    return ContinuousSetup("Acrobot", _ac.AcrobotSimulator(noise=noise), acrobot_discretizer(bins),
-                           partial(_ac.demonstrations, noise=noise, epsilon=_ac.check_epsilon(demo_epsilon)),
-                           _ac.features,
-                           samples_per_cell=samples_per_cell, known_regions=_ac.known_regions,
+    return ContinuousSetup("Acrobot", _ac.AcrobotSimulator(noise=noise), _ac_features.acrobot_discretizer(bins),
+                           partial(_ac_expert.demonstrations, noise=noise, epsilon=check_epsilon(demo_epsilon)),
+                           _ac_features.features,
+                           samples_per_cell=samples_per_cell, known_regions=_ac_features.known_regions,
                            tsc_kwargs=dict(tsc_kwargs or {}), irl_horizon=irl_horizon)
 
 
-def pinball_discretizer(bins=_pb.BINS, velocity_box: float = _pb.VELOCITY_BOX):
-    """The :class:`hirl.discretize.UniformDiscretizer` of (x, y, xdot, ydot): the unit
-    square, velocities on ``+-velocity_box`` with edge bins reaching +-2."""
-    v = float(velocity_box)
-    if not (0 < v <= _pb.MAX_VELOCITY):
-        raise ValueError(f"velocity_box must lie in (0, {_pb.MAX_VELOCITY}], got {velocity_box!r}")
-    return UniformDiscretizer([0.0, 0.0, -v, -v], [1.0, 1.0, v, v], bins,
-                              extent_low=[0.0, 0.0, -_pb.MAX_VELOCITY, -_pb.MAX_VELOCITY],
-                              extent_high=[1.0, 1.0, _pb.MAX_VELOCITY, _pb.MAX_VELOCITY])
-
-
-def pinball_setup(bins=_pb.BINS, samples_per_cell: int = 8, noise: float = _pb.NOISE, irl_horizon: int = 200,
+def pinball_setup(bins=_pb_features.BINS, samples_per_cell: int = 8, noise: float = _pb.NOISE, irl_horizon: int = 200,
                   demo_epsilon: float = 0.3, max_steps: int = _pb.MAX_STEPS, tsc_kwargs=None,
-                  velocity_box: float = _pb.VELOCITY_BOX):
+                  velocity_box: float = _pb_features.VELOCITY_BOX):
     """The :class:`hirl.continuous.ContinuousSetup` of the pinball chapter.
 
-    Demonstrations are :func:`hirl.envs.pinball.demonstrations` (the planner) with random-action rate
+    Demonstrations are :func:`hirl.domains.pinball.expert.demonstrations` (the planner) with random-action rate
     ``demo_epsilon`` (0.3, the authors' noisy expert, as in the other chapters).
     """
     return ContinuousSetup("Pinball", _pb.PinballSimulator(noise=noise, max_steps=max_steps),
-                           pinball_discretizer(bins, velocity_box),
-                           partial(_pb.demonstrations, noise=noise, max_steps=max_steps,
-                                   epsilon=_ac.check_epsilon(demo_epsilon)),
-                           _pb.features, samples_per_cell=samples_per_cell, known_regions=None,
+                           _pb_features.pinball_discretizer(bins, velocity_box),
+                           partial(_pb_expert.demonstrations, noise=noise, max_steps=max_steps,
+                                   epsilon=check_epsilon(demo_epsilon)),
+                           _pb_features.features, samples_per_cell=samples_per_cell, known_regions=None,
                            tsc_kwargs=dict(tsc_kwargs or {}), irl_horizon=irl_horizon)

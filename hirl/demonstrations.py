@@ -36,9 +36,9 @@ rollout that does not finish the task within the step limit is discarded and
 another one drawn, so that every demonstration solves the task; how many were
 discarded is reported.
 
-The environments (``hirl/envs``) import this module for :class:`Demonstration`;
-it imports only the grid environment, :mod:`hirl.mdp` and the argument checks,
-none of the experiment layer, so the environments stay leaves.
+The domains' experts (``hirl/domains/<name>/expert.py``) import this module for
+:class:`Demonstration`; it imports only the grid environment, :mod:`hirl.mdp` and the
+argument checks, none of the experiment layer, so the domains stay below it.
 """
 
 from __future__ import annotations
@@ -48,7 +48,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .envs.gridworld import GridModel, GridWorldEnv
+from .domains.gridworld.env import GridModel, GridWorldEnv
 from .mdp import TabularMDP, sample_trajectories, value_iteration
 from .validation import WrongTypeError, check_array, check_int, check_rng, check_seed
 

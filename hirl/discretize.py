@@ -35,7 +35,7 @@ and policies are always scored in the real simulator (:class:`RolloutEvaluator`)
 never on the model, so a learning curve reports what a policy really achieves.
 
 Batch-domain protocol (what the functions here need from a simulator such as
-:class:`hirl.envs.parking.ParkingSimulator`):
+:class:`hirl.domains.parking.env.ParkingSimulator`):
 
 - ``n_actions`` (int) and ``max_steps`` (int, the episode cap);
 - ``reset_batch(n, rng) -> states`` (n, D) start states;

@@ -23,7 +23,7 @@ from . import methods as M
 from .augment import reachable_states
 from .book import write_csv, write_json
 from .demonstrations import grid_demonstrations
-from .envs.gridworlds import make_domain
+from .domains.gridworld.worlds import make_domain
 from .rl import check_learner_settings, evaluate_greedy, q_learning
 from .runner import map_tasks
 from .stats import mean_ci

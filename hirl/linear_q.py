@@ -1086,7 +1086,7 @@ def _rollout(step, coords, feat, qfeat, fused, params, ip, fp, iwork, fwork, W, 
 
 def _check_domain_features(domain, features):
     if not isinstance(domain, CompiledDomain):
-        raise TypeError(f"domain must be a CompiledDomain (see hirl.envs.parking.parking_domain), "
+        raise TypeError(f"domain must be a CompiledDomain (see hirl.domains.parking.env.parking_domain), "
                         f"got {type(domain).__name__}")
     if not isinstance(features, FeatureMap):
         raise TypeError(f"features must be a FeatureMap (CellFeatures, TileFeatures, RBFFeatures, "
@@ -1321,7 +1321,7 @@ def linear_q_learning(domain: CompiledDomain, features, *, seeds, episodes: int 
 
     Parameters
     ----------
-    domain : :class:`hirl.simulated_rl.CompiledDomain` (e.g. ``hirl.envs.parking.parking_domain``).
+    domain : :class:`hirl.simulated_rl.CompiledDomain` (e.g. ``hirl.domains.parking.env.parking_domain``).
     features : a :class:`FeatureMap` (cells, tiles, RBFs, Fourier) over the domain's coordinates (F features).
     seeds : ints, one independent learner each (the streams of ``simulated_q_learning``).
     episodes : learning episodes per seed; with ``steps``, the most episodes a seed may run

@@ -201,7 +201,7 @@ def room_problem(noise: float, horizon: int = 15):
     terminal state, five radial features and a constant, and a reward ``features @ theta``
     negative everywhere (a step cost)."""
     from .augment import grid_cell_mdp
-    from .envs import GridWorldEnv
+    from .domains.gridworld.env import GridWorldEnv
     from .mdp import TabularMDP
 
     env = GridWorldEnv(ROOM, noise=noise)

@@ -54,7 +54,7 @@ import scipy.sparse as sp
 from .augment import augment_mdp, grid_cell_mdp
 from .irl import local_features, progress_features
 from .demonstrations import Demonstrations
-from .envs.gridworld import GridModel
+from .domains.gridworld.env import GridModel
 from .irl import MaxEntIRL, fold_absorbing, one_hot_states
 from .mdp import TabularMDP
 from .segmentation import TransitionStateClustering

@@ -44,7 +44,7 @@ from .rl import check_learner_settings
 from .demonstrations import Demonstration
 from .streams import episode_seeds
 from .validation import check_int, check_real, check_seed, check_seeds
-from .envs.parking import (
+from .domains.parking.env import (
     CAR_LENGTH,
     CAR_WIDTH,
     GAP,
@@ -333,7 +333,7 @@ def parking_discretizer(gap: float = GAP, *, x_width: float = 0.1, y_bins_in_slo
     15 degrees, 0.03 m/s).
     """
     from .discretize import UniformDiscretizer
-    from .envs.parking import (HEADING_TOLERANCE, MAX_SPEED, ROOM_XMAX, ROOM_XMIN, ROOM_YMAX, SLOT_X)
+    from .domains.parking.env import (HEADING_TOLERANCE, MAX_SPEED, ROOM_XMAX, ROOM_XMIN, ROOM_YMAX, SLOT_X)
 
     cfg = ParkingConfig(gap=gap)
     a = SLOT_X - cfg.gap / 2 + CAR_LENGTH / 2  # centre x range of a car fitting the slot
@@ -471,7 +471,7 @@ def parking_features(discretizer, *, dims=None, cutoff: float | None = 3.0,
     over [-MAX_SPEED, MAX_SPEED]. ``dims=[0, 1, 2]`` for partial observation.
     """
     from .discretize import UniformDiscretizer
-    from .envs.parking import MAX_SPEED
+    from .domains.parking.env import MAX_SPEED
     from .linear_q import RBFFeatures
 
     if not isinstance(discretizer, UniformDiscretizer) or discretizer.n_dims != 4:
@@ -540,7 +540,7 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
 
     from . import continuous as HC
     from .discretize import estimate_model
-    from .envs.parking import ParkingSimulator, parking_domain
+    from .domains.parking.env import ParkingSimulator, parking_domain
     from .linear_q import linear_q_learning
     from .augment import region_advance
     from .simulated_rl import simulated_q_learning
@@ -759,7 +759,7 @@ def svm_success(kernel: str, observe_velocity: bool, n_demos: int, *, gap: float
     simulator with the same gap and noise (and, for Fig. 6, perturbed poses).
     """
     from . import continuous as HC
-    from .envs.parking import ParkingSimulator
+    from .domains.parking.env import ParkingSimulator
 
     sim = ParkingSimulator(gap=gap, noise=noise, init_sigma=init_sigma, obstacle_sigma=obstacle_sigma)
     policy = _svm_policy(kernel, bool(observe_velocity), int(n_demos), float(gap), float(noise), int(seed))
@@ -770,7 +770,7 @@ def svm_success(kernel: str, observe_velocity: bool, n_demos: int, *, gap: float
 def _svm_policy(kernel, observe_velocity, n_demos, gap, noise, seed):
     # cached: Fig. 6 scores the same fitted policy under several perturbations
     from . import continuous as HC
-    from .envs.parking import ParkingSimulator
+    from .domains.parking.env import ParkingSimulator
 
     sim = ParkingSimulator(gap=gap, noise=noise)
     d = demonstrate(n_demos, seed=1000 + seed, gap=gap, noise=noise)

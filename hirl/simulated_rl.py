@@ -16,8 +16,8 @@ What one learner run needs
   ``step(s, a, u, params, out) -> status`` (0 running, 1 success, 2 failure;
   ``u`` in [0, 1) the step's noise draw), a numba ``coordinates(s, params, out)``
   (the point the discretizer sees), the parameter vector, the start-state
-  sampler and the horizon. :func:`hirl.envs.parking.parking_domain` builds it for
-  :class:`hirl.envs.parking.ParkingSimulator` from the environment's own kernel,
+  sampler and the horizon. :func:`hirl.domains.parking.env.parking_domain` builds it for
+  :class:`hirl.domains.parking.env.ParkingSimulator` from the environment's own kernel,
   so learner and evaluator step bit-identical dynamics.
 - ``advance`` (P, C) int: the progress after entering cell ``c`` with progress
   ``j`` (:func:`region_advance`, Algorithm 3 on cells: bit ``j`` turns on when the
@@ -61,7 +61,7 @@ import numpy as np
 
 from .augment import region_advance  # re-exported: Algorithm 3 on cells, defined once there
 from .discretize import UniformDiscretizer
-from .envs.compiled import CompiledDomain  # the interface a simulator hands to the learners
+from .domains.compiled import CompiledDomain  # the interface a simulator hands to the learners
 from .rl import check_learner_settings
 
 __all__ = ["CompiledDomain", "SimulatedQResult", "simulated_q_learning", "region_advance", "track_progress",
@@ -150,7 +150,7 @@ def simulated_q_learning(domain: CompiledDomain, discretizer: UniformDiscretizer
 
     Parameters
     ----------
-    domain : :class:`CompiledDomain` (e.g. :func:`hirl.envs.parking.parking_domain`).
+    domain : :class:`CompiledDomain` (e.g. :func:`hirl.domains.parking.env.parking_domain`).
     discretizer : cells of ``domain``'s coordinates (C cells).
     seeds : ints, one independent learner each.
     episodes : learning episodes per seed.
@@ -171,7 +171,7 @@ def simulated_q_learning(domain: CompiledDomain, discretizer: UniformDiscretizer
     loop. ``observation`` must therefore be a per-progress copy of one cell map.
     """
     if not isinstance(domain, CompiledDomain):
-        raise TypeError(f"domain must be a CompiledDomain (see hirl.envs.parking.parking_domain), got {type(domain).__name__}")
+        raise TypeError(f"domain must be a CompiledDomain (see hirl.domains.parking.env.parking_domain), got {type(domain).__name__}")
     if not isinstance(discretizer, UniformDiscretizer):
         raise TypeError(f"discretizer must be a UniformDiscretizer, got {type(discretizer).__name__}")
     if discretizer.n_dims != domain.coord_dim:

@@ -23,7 +23,7 @@ import numbers
 import numpy as np
 
 __all__ = ["WrongTypeError", "check_int", "check_real", "check_seed", "check_seeds", "check_seed_block", "check_array",
-           "check_choice", "check_rng", "check_reset_options", "check_reset_called"]
+           "check_choice", "check_epsilon", "check_rng", "check_reset_options", "check_reset_called"]
 
 
 class WrongTypeError(TypeError, ValueError):
@@ -171,6 +171,15 @@ def check_choice(name: str, value, choices) -> object:
     if value not in choices:
         raise ValueError(f"{name} must be one of {sorted(map(repr, choices))}, got {_describe(value)}")
     return value
+
+
+def check_epsilon(epsilon) -> float:
+    """``epsilon`` as a float after checking it is a random-action rate in [0, 1] (the
+    demonstrators' rate of random actions; one check for every domain's expert)."""
+    if isinstance(epsilon, bool) or not isinstance(epsilon, (int, float, np.number)) \
+            or not 0.0 <= epsilon <= 1.0:
+        raise ValueError(f"epsilon must lie in [0, 1], got {epsilon!r}")
+    return float(epsilon)
 
 
 def check_reset_options(env_name: str, options, allowed=()) -> dict:

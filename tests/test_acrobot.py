@@ -7,10 +7,11 @@ from gymnasium.envs.classic_control.acrobot import AcrobotEnv as GymAcrobot
 from gymnasium.utils.env_checker import check_env
 
 import hirl.envs  # noqa: F401  (registers hirl/Acrobot-v0)
-from hirl.envs.acrobot import (
-    MAX_STEPS, NOISE, SUBGOAL_HEIGHTS, TORQUES, AcrobotEnv, BatchedAcrobot, demonstrations,
-    evaluate, observation, step_batch, swing_up_action, tip_height,
+from hirl.domains.acrobot.env import (
+    MAX_STEPS, NOISE, TORQUES, AcrobotEnv, BatchedAcrobot, evaluate, observation, step_batch, tip_height,
 )
+from hirl.domains.acrobot.features import SUBGOAL_HEIGHTS
+from hirl.domains.acrobot.expert import demonstrations, swing_up_action
 from hirl.streams import episode_seeds
 
 # The compiled copy may differ from numpy's sin/cos in the last bit; one step
@@ -241,8 +242,9 @@ def test_epsilon_exploring_demonstrations():
 
 from gymnasium.utils import seeding  # noqa: E402
 
-from hirl.continuous import acrobot_discretizer  # noqa: E402
-from hirl.envs.acrobot import AcrobotSimulator, features, known_regions  # noqa: E402
+from hirl.domains.acrobot.features import acrobot_discretizer  # noqa: E402
+from hirl.domains.acrobot.env import AcrobotSimulator  # noqa: E402
+from hirl.domains.acrobot.features import features, known_regions  # noqa: E402
 
 
 @pytest.mark.parametrize("noise", [0.0, 0.2, 1.0])
@@ -318,8 +320,8 @@ def test_features_and_known_regions():
 
 # --- the compiled domain of the in-simulator learners ---------------------------------
 
-from hirl.continuous import acrobot_domain  # noqa: E402
-from hirl.envs.acrobot import domain_coordinates, domain_params, domain_step, noise_streams  # noqa: E402
+from hirl.domains.acrobot.env import acrobot_domain  # noqa: E402
+from hirl.domains.acrobot.env import domain_coordinates, domain_params, domain_step, noise_streams  # noqa: E402
 from hirl.streams import next_uniform  # noqa: E402
 
 
@@ -451,7 +453,7 @@ def _small_model(bins=(4, 4, 2, 2)):
 
 def test_tip_distance_reward_is_its_definition():
     setup, model = _small_model()
-    from hirl.envs.acrobot import goal_distance
+    from hirl.domains.acrobot.env import goal_distance
 
     prob = HC.distance_problem(model, setup, goal_distance)
     C = model.n_cells
@@ -467,7 +469,7 @@ def test_learner_tables_value_the_outcomes_as_the_planner():
     from hirl.mdp import value_iteration
 
     setup, model = _small_model()
-    from hirl.envs.acrobot import goal_distance
+    from hirl.domains.acrobot.env import goal_distance
 
     prob = HC.distance_problem(model, setup, goal_distance)
     R, r_s, r_f, q0, V = HC.learner_tables(prob, model, 0.95)

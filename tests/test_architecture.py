@@ -2,9 +2,13 @@
 
 Four rules:
 
-(a) an environment (a module under ``hirl/envs``) is a leaf of the experiment code: it
-    imports none of the experiment layer (the discretizer, the learners, the IRL, the
-    segmentation, the harnesses, the book helpers), at module level or inside a function;
+(a) a domain (a module under ``hirl/domains``) lies below the experiment layer: of the
+    package it imports only the tools in ``DOMAIN_TOOLS`` (argument checks, random
+    streams, tabular MDPs, the demonstration type, the discretizer its cells are) and
+    modules of its own domain or ``hirl.domains.compiled``, at module level or inside a
+    function. An environment (a domain's ``env`` module, and ``compiled``) is stricter, a
+    leaf: only ``ENV_TOOLS``. So no domain imports a learner, the IRL, the segmentation,
+    a harness, the claims or the book, nor another domain;
 (b) no module imports another module's private (underscore) name: what is shared is
     public, so a reader can tell a module's interface from its internals;
 (c) no module of ``hirl/book`` imports a chapter's module (``hirl/book/<name>.py`` with a
@@ -28,13 +32,21 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "hirl"
 BOOK = PACKAGE.parent / "book"
 
-#: Modules of the experiment layer, which an environment must not import.
-EXPERIMENT_LAYER = ("discretize", "continuous", "experiments", "parking", "methods", "irl", "segmentation",
-                    "augment", "linear_q", "simulated_rl", "rl", "summary", "claims", "book")
+#: The modules of ``hirl`` a domain's environment may import: nothing that learns.
+ENV_TOOLS = ("validation", "streams", "mdp")
+#: ... and what the rest of a domain (its expert, its cells and features) may import besides:
+#: the one demonstration type, and the discretizer (a tool of the model, not a learner:
+#: :mod:`hirl.discretize` imports only :mod:`hirl.mdp`). The learners' feature maps
+#: (:mod:`hirl.linear_q`) are not here: a learner's representation is the experiment's choice.
+DOMAIN_TOOLS = ENV_TOOLS + ("demonstrations", "discretize")
+#: Modules of the experiment layer (what neither list allows; for the reader, the rule is
+#: the allow-lists above, so a new experiment module is refused without being named here).
+EXPERIMENT_LAYER = ("continuous", "experiments", "parking", "methods", "irl", "segmentation", "augment",
+                    "linear_q", "simulated_rl", "rl", "runner", "summary", "claims", "verdicts", "book")
 
 
 def module_name(path: Path, root: Path = PACKAGE) -> str:
-    """``hirl/envs/acrobot.py`` -> ``hirl.envs.acrobot`` (``__init__.py`` -> the package)."""
+    """``hirl/domains/acrobot/env.py`` -> ``hirl.domains.acrobot.env`` (``__init__.py`` -> the package)."""
     parts = list(path.relative_to(root.parent).with_suffix("").parts)
     if parts[-1] == "__init__":
         parts.pop()
@@ -78,14 +90,39 @@ def resolved_imports(sources: dict[str, tuple[str, bool]]):
             yield name, line, target, alias, full
 
 
+def _within(full: str, module: str) -> bool:
+    return full == module or full.startswith(module + ".")
+
+
+def domain_violation(name: str, full: str, package: str = "hirl") -> str | None:
+    """Rule (a) for one import of ``full`` by ``name``: why it breaks the layer, or None."""
+    domains = f"{package}.domains"
+    if not _within(name, domains) or not _within(full, package) or full == package:
+        return None
+    parts = name.split(".")
+    compiled = f"{domains}.compiled"
+    is_env = name == compiled or (len(parts) > 3 and parts[3] == "env")
+    own = ".".join(parts[:3]) if len(parts) >= 3 else None   # hirl.domains.<name>
+    if full in (domains, compiled) or (own and _within(full, own) and not is_env):
+        return None  # the shared interface, or (but for an environment) its own domain
+    if own and _within(full, own):
+        return f"{name}:{{line}} (an environment) imports its own domain's upper modules: {full}"
+    if _within(full, domains):
+        return f"{name}:{{line}} (a domain) imports another domain: {full}"
+    tools = ENV_TOOLS if is_env else DOMAIN_TOOLS
+    if any(_within(full, f"{package}.{t}") for t in tools):
+        return None
+    kind = "an environment" if is_env else "a domain"
+    return f"{name}:{{line}} ({kind}) imports above its layer: {full}"
+
+
 def violations(sources: dict[str, tuple[str, bool]], package: str = "hirl") -> list[str]:
     """The broken rules (a) and (b) of modules ``name -> (source, is_package)``, one readable line each."""
-    layer = {f"{package}.{m}" for m in EXPERIMENT_LAYER}
     found = []
     for name, line, target, alias, full in resolved_imports(sources):
-        in_envs = name.startswith(f"{package}.envs.") or name == f"{package}.envs"
-        if in_envs and any(full == m or full.startswith(m + ".") for m in layer):
-            found.append(f"{name}:{line} (an environment) imports the experiment layer: {full}")
+        why = domain_violation(name, full, package)
+        if why:
+            found.append(why.format(line=line))
         if not (target == package or target.startswith(package + ".")):
             continue  # another package's private names are its own business
         private = [p for p in full.split(".") if _is_private(p)]
@@ -124,28 +161,56 @@ def package_sources(root: Path = PACKAGE) -> dict[str, tuple[str, bool]]:
 
 
 def test_relative_imports_resolve_against_the_module():
-    src = "from .mdp import TabularMDP\nfrom ..book import glue\nfrom . import stats\nimport numpy as np\n"
-    assert imports(src, "hirl.envs.acrobot") == [
-        (1, "hirl.envs.mdp", "TabularMDP"), (2, "hirl.book", "glue"), (3, "hirl.envs", "stats"),
+    src = "from ..mdp import TabularMDP\nfrom ...book import glue\nfrom . import expert\nimport numpy as np\n"
+    assert imports(src, "hirl.domains.acrobot.env") == [
+        (1, "hirl.domains.mdp", "TabularMDP"), (2, "hirl.book", "glue"), (3, "hirl.domains.acrobot", "expert"),
         (4, "numpy", None)]
     # inside a package's __init__, "." is the package itself
-    assert imports("from .gridworld import GridWorld\n", "hirl.envs", is_package=True) == [
-        (1, "hirl.envs.gridworld", "GridWorld")]
+    assert imports("from .env import GridWorld\n", "hirl.domains.gridworld", is_package=True) == [
+        (1, "hirl.domains.gridworld.env", "GridWorld")]
 
 
-def test_an_environment_importing_the_experiment_layer_is_caught_even_inside_a_function():
+def test_a_domain_importing_the_experiment_layer_is_caught_even_inside_a_function():
     sources = {
-        "hirl.envs.toy": ("import numpy as np\n\ndef setup():\n    from ..discretize import Grid\n", False),
-        "hirl.envs.ok": ("from ..mdp import TabularMDP\nfrom .toy import thing\n", False),
-        "hirl.envs.other": ("from hirl import continuous\n", False),
-        "hirl.continuous": ("", False),
-        "hirl.discretize": ("from .envs.toy import thing\n", False),  # the layer may import envs
-        "hirl.mdp": ("", False),
+        # an expert may use the demonstration type and the discretizer, but no learner
+        "hirl.domains.toy.expert": ("import numpy as np\nfrom ...demonstrations import Demonstration\n"
+                                    "from .env import step\n\ndef plan():\n    from ...rl import q_learning\n",
+                                    False),
+        # an environment is a leaf: not even the discretizer
+        "hirl.domains.toy.env": ("from ...validation import check_int\nfrom ..compiled import CompiledDomain\n"
+                                 "\ndef cells():\n    from ...discretize import Grid\n    from .expert import plan\n",
+                                 False),
+        "hirl.domains.toy.features": ("from ...discretize import Grid\nfrom hirl.linear_q import TileFeatures\n"
+                                      "from hirl import continuous\n", False),
+        "hirl.domains.other.expert": ("from ..toy.env import step\nfrom .. import compiled\n", False),
+        "hirl.domains.compiled": ("from ..streams import keyed_rng\nfrom .. import demonstrations\n", False),
+        "hirl.domains": ("", True),
+        "hirl.continuous": ("from .domains.toy.env import step\n", False),  # the layer may import domains
+        "hirl.discretize": ("", False), "hirl.demonstrations": ("", False), "hirl.validation": ("", False),
+        "hirl.rl": ("", False), "hirl.linear_q": ("", False), "hirl.streams": ("", False),
     }
     assert violations(sources) == [
-        "hirl.envs.other:1 (an environment) imports the experiment layer: hirl.continuous",
-        "hirl.envs.toy:4 (an environment) imports the experiment layer: hirl.discretize",
+        "hirl.domains.compiled:2 (an environment) imports above its layer: hirl.demonstrations",
+        "hirl.domains.other.expert:1 (a domain) imports another domain: hirl.domains.toy.env",
+        "hirl.domains.toy.env:5 (an environment) imports above its layer: hirl.discretize",
+        "hirl.domains.toy.env:6 (an environment) imports its own domain's upper modules: hirl.domains.toy.expert",
+        "hirl.domains.toy.expert:6 (a domain) imports above its layer: hirl.rl",
+        "hirl.domains.toy.features:2 (a domain) imports above its layer: hirl.linear_q",
+        "hirl.domains.toy.features:3 (a domain) imports above its layer: hirl.continuous",
     ]
+
+
+def test_the_tools_a_domain_may_import_reach_no_experiment_module():
+    # Rule (a) checks a domain's own imports; this closes it: what the tools import is tools
+    # or domains again, so no domain reaches a learner through a tool.
+    assert not set(DOMAIN_TOOLS) & set(EXPERIMENT_LAYER)
+    sources = package_sources()
+    allowed = {f"hirl.{t}" for t in DOMAIN_TOOLS}
+    for name, line, _, _, full in resolved_imports(sources):
+        if name in allowed and _within(full, "hirl") and full != "hirl":
+            assert full in allowed or _within(full, "hirl.domains"), f"{name}:{line} imports {full}"
+    assert {"hirl.domains.gridworld.env", "hirl.domains.acrobot.expert", "hirl.domains.parking.env",
+            "hirl.domains.pinball.features", "hirl.domains.compiled"} <= set(sources)
 
 
 def test_a_private_name_of_another_module_is_caught():

@@ -11,8 +11,8 @@ from gymnasium.utils.env_checker import check_env
 from hirl.augment import (AugmentedMDP, BoxRegion, ProgressWrapper, augment_mdp, encode_progress,
                           grid_cell_mdp, pair_advance, progress_counts, progress_vectors,
                           reachable_states, region_advance, region_membership)
-from hirl.envs import GridWorldEnv
-from hirl.envs.gridworld import ACTIONS
+from hirl.domains.gridworld.env import GridWorldEnv
+from hirl.domains.gridworld.env import ACTIONS
 from hirl.mdp import TabularMDP, sample_trajectories
 
 TWO_GOALS = """

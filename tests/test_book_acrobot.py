@@ -15,6 +15,7 @@ import pytest
 from hirl import continuous as HC
 from hirl.book import acrobot as P
 from hirl.claims import fewer_demonstrations, highest_auc
+from hirl.domains.acrobot.env import acrobot_domain
 from hirl.stats import format_ci, mean_ci
 
 LEARNED = ["RL", "RL (success)", "IRL", "TSC+Endpoints", "HIRL"]
@@ -241,12 +242,12 @@ def test_candidates_are_fourier_tiles_and_the_tabular_ablation_on_the_developmen
 
 
 def test_steps_budget_learner_checks_at_its_budgets_and_refuses_half_a_budget():
-    from hirl.envs.acrobot import AcrobotSimulator
+    from hirl.domains.acrobot.env import AcrobotSimulator
 
     c = P.learner_candidates((4, 4, 4, 4), 2, 1, 0.9, [0])
     learner = P.make_learner(c, P.TILES, episodes=400, steps=3_000, eval_every_steps=1_000, eval_episodes=2,
                              epsilon=0.2, learning_rate=0.1, discount=0.99)
-    r = learner.run(HC.acrobot_domain(AcrobotSimulator()), [3, 4], eval_seed=1, q_init=1.0)
+    r = learner.run(acrobot_domain(AcrobotSimulator()), [3, 4], eval_seed=1, q_init=1.0)
     b = learner.check_budgets()
     assert b.tolist() == [1_000, 2_000, 3_000] and r.curve.shape == (2, 3)
     steps = HC.checked_steps(r)   # each seed's own steps at its checks: at or past the budget, within an episode
@@ -273,10 +274,10 @@ def test_declared_learner_is_fourier_unless_tiles_end_higher():
 def test_untrained_policy_is_the_optimistic_start_of_any_map():
     # the untrained weights give every state the value 1 (all actions tie): for tiles all
     # weights 1, for the Fourier basis only the constant feature's
-    from hirl.envs.acrobot import AcrobotSimulator
+    from hirl.domains.acrobot.env import AcrobotSimulator
 
     c = P.learner_candidates((4, 4, 4, 4), 2, 2, 0.9, [0])
-    dom = HC.acrobot_domain(AcrobotSimulator())
+    dom = acrobot_domain(AcrobotSimulator())
     for name in (P.fourier_name(2, 0.9), P.TILES):
         f = c[name][0]
         w = f.initial_weights(1.0)
@@ -289,12 +290,12 @@ def test_untrained_policy_is_the_optimistic_start_of_any_map():
 def test_checked_steps_of_an_episode_budget_are_the_steps_summed_to_each_check():
     # checked_steps reads each seed's own count (check_steps); under an episode budget that is
     # the cumulative sum of the episodes' steps at every check, as it was computed before
-    from hirl.envs.acrobot import AcrobotSimulator
+    from hirl.domains.acrobot.env import AcrobotSimulator
 
     c = P.learner_candidates((4, 4, 4, 4), 2, 1, 0.9, [0])
     learner = P.make_learner(c, P.TILES, episodes=9, eval_every=3, eval_episodes=2, epsilon=0.2,
                              learning_rate=0.1, discount=0.99)
     assert learner.check_budgets() is None
-    r = learner.run(HC.acrobot_domain(AcrobotSimulator()), [3, 4], eval_seed=1, q_init=1.0)
+    r = learner.run(acrobot_domain(AcrobotSimulator()), [3, 4], eval_seed=1, q_init=1.0)
     np.testing.assert_array_equal(HC.checked_steps(r), np.cumsum(r.steps, axis=1)[:, [2, 5, 8]])
     assert np.unique(HC.checked_steps(r)[:, -1]).size == 2   # the seeds' counts differ

@@ -16,7 +16,7 @@ import pytest  # noqa: E402
 from hirl.augment import grid_cell_mdp  # noqa: E402
 from hirl.book import maxent_irl as chapter  # noqa: E402
 from hirl.book.two_goals import TWO_GOAL_MAP  # noqa: E402
-from hirl.envs import GridWorldEnv  # noqa: E402
+from hirl.domains.gridworld.env import GridWorldEnv  # noqa: E402
 from hirl.irl import planned_outcomes  # noqa: E402
 from hirl.maxent_checks import deterministic_mdp, enumerate_trajectories, room_problem  # noqa: E402
 from hirl.mdp import expected_return, value_iteration  # noqa: E402

@@ -5,7 +5,7 @@ import pytest
 
 from hirl.augment import grid_cell_mdp
 from hirl.composite import SubTask, solve_composite, solve_subtask
-from hirl.envs import GridWorldEnv
+from hirl.domains.gridworld.env import GridWorldEnv
 from hirl.mdp import value_iteration
 
 CORRIDOR = """

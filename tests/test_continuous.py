@@ -7,7 +7,9 @@ from hirl import continuous as C
 from hirl.augment import augment_mdp, encode_progress
 from hirl.discretize import RolloutEvaluator, estimate_model
 from hirl.continuous import acrobot_setup
-from hirl.envs.acrobot import AcrobotSimulator, features, swing_up_action, tip_height
+from hirl.domains.acrobot.env import AcrobotSimulator, tip_height
+from hirl.domains.acrobot.features import features
+from hirl.domains.acrobot.expert import swing_up_action
 from hirl.experiments import QLearningSettings
 from hirl.segmentation import SubGoal
 from hirl.streams import sub_seed
@@ -282,7 +284,7 @@ def test_svm_regularization_is_chosen_on_held_out_demonstrations():
     from sklearn.preprocessing import StandardScaler
     from sklearn.svm import SVC
 
-    from hirl.envs.parking import ParkingSimulator
+    from hirl.domains.parking.env import ParkingSimulator
     from hirl.parking import demonstrate
 
     sim = ParkingSimulator()
@@ -374,7 +376,7 @@ def test_coarsest_planning_grid_checks_its_input():
 def test_reward_returns_sum_the_learners_pay_along_a_written_out_rollout():
     """Zero weights: the greedy policy ties to action 0; its discounted return of the
     distance reward, rolled out by hand, is what reward_returns reports."""
-    from hirl.envs.acrobot import goal_distance
+    from hirl.domains.acrobot.env import goal_distance
     from hirl.linear_q import CellFeatures
 
     s = acrobot_setup(bins=(4, 4, 2, 2), samples_per_cell=2)

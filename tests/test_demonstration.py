@@ -63,7 +63,8 @@ def test_collision_times_are_the_states_after_colliding_steps():
 
 
 def test_every_continuous_demonstrator_returns_the_one_type():
-    from hirl.envs import acrobot, pinball
+    from hirl.domains.acrobot import expert as acrobot
+    from hirl.domains.pinball import expert as pinball
     from hirl.parking import demonstrate
 
     a, = acrobot.demonstrations(1, seed=0)

@@ -5,7 +5,7 @@ import pytest
 from scipy.stats import binom
 
 from hirl.discretize import RolloutEvaluator, UniformDiscretizer, estimate_model
-from hirl.envs.parking import HEADING_TOLERANCE, ParkingSimulator
+from hirl.domains.parking.env import HEADING_TOLERANCE, ParkingSimulator
 from hirl.mdp import value_iteration
 from hirl.parking import parking_discretizer
 from hirl.rl import q_learning
@@ -154,7 +154,7 @@ def test_parking_model_rows_and_structure():
 
 def test_parking_grid_is_aligned_with_the_parking_test():
     """Every cell is wholly inside or wholly outside the parked set (centre box x heading)."""
-    from hirl.envs.parking import _in_slot
+    from hirl.domains.parking.env import _in_slot
 
     sim = ParkingSimulator(gap=0.7)
     disc = parking_discretizer(0.7)

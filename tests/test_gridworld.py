@@ -1,4 +1,4 @@
-"""hirl.envs.gridworld: the environment and its exact tabular model agree."""
+"""hirl.domains.gridworld.env: the environment and its exact tabular model agree."""
 
 import gymnasium as gym
 import numpy as np
@@ -6,7 +6,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import hirl.envs  # noqa: F401  (registers the environments)
-from hirl.envs import GridWorldEnv, parse_map
+from hirl.domains.gridworld.env import GridWorldEnv, parse_map
 from hirl.mdp import value_iteration
 
 TWO_GOALS = """

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from hirl.discretize import RolloutEvaluator, UniformDiscretizer
-from hirl.envs.parking import ParkingSimulator, parking_domain
+from hirl.domains.parking.env import ParkingSimulator, parking_domain
 from hirl.linear_q import CellFeatures, LinearRolloutEvaluator, RBFFeatures, linear_q_learning
 from hirl.parking import parking_discretizer, parking_features
 from hirl.simulated_rl import CompiledDomain, region_advance, simulated_q_learning
@@ -433,7 +433,7 @@ def test_fourier_features_of_the_acrobot_learner_are_the_written_out_basis(order
     # the kernel builds cos/sin of c . w from products over a grid of c; checked here on
     # the acrobot chapter's map (two periodic angles, two bounded velocities), points
     # beyond the box included (wrapped and clamped)
-    from hirl.envs.acrobot import AcrobotSimulator
+    from hirl.domains.acrobot.env import AcrobotSimulator
     from hirl.linear_q import FourierFeatures
 
     lo, hi = AcrobotSimulator.coordinate_low, AcrobotSimulator.coordinate_high
@@ -821,8 +821,9 @@ def test_dense_traces_of_the_fourier_map_are_the_entry_list_traces_bit_for_bit(d
     # next state's Q values while it updates); the entry-list path (dense off) is the
     # reference. The acrobot (3 actions) takes the three-register path, parking (9) the
     # general one; progress blocks make several blocks live at once.
-    from hirl.continuous import acrobot_discretizer, acrobot_domain
-    from hirl.envs.acrobot import AcrobotSimulator
+    from hirl.domains.acrobot.env import acrobot_domain
+    from hirl.domains.acrobot.features import acrobot_discretizer
+    from hirl.domains.acrobot.env import AcrobotSimulator
     from hirl.linear_q import FourierFeatures
 
     if domain == "acrobot":
@@ -874,7 +875,7 @@ def test_q_values_are_the_ordered_sums_of_their_products(A):
 def test_fourier_q_kernel_is_the_kernel_then_the_q_sums_bit_for_bit():
     # the evaluator of a Fourier map takes Q straight from the point (q_kernel): the same bits
     # as the features written out (kernel) and summed (_qvals), three actions (registers) or nine
-    from hirl.envs.acrobot import AcrobotSimulator
+    from hirl.domains.acrobot.env import AcrobotSimulator
     from hirl.linear_q import FourierFeatures, _fourier_q, _qvals
 
     lo, hi = AcrobotSimulator.coordinate_low, AcrobotSimulator.coordinate_high
@@ -903,7 +904,7 @@ def test_fourier_q_kernel_is_the_kernel_then_the_q_sums_bit_for_bit():
 
 
 def acrobot_domain_for_tests():
-    from hirl.continuous import acrobot_domain
-    from hirl.envs.acrobot import AcrobotSimulator
+    from hirl.domains.acrobot.env import acrobot_domain
+    from hirl.domains.acrobot.env import AcrobotSimulator
 
     return acrobot_domain(AcrobotSimulator())

@@ -5,8 +5,8 @@ import pytest
 
 from hirl import methods as M
 from hirl.demonstrations import grid_demonstrations
-from hirl.envs import GridWorldEnv
-from hirl.envs.gridworlds import make_domain
+from hirl.domains.gridworld.env import GridWorldEnv
+from hirl.domains.gridworld.worlds import make_domain
 from hirl.experiments import QLearningSettings, run_grid_experiment, run_method
 from hirl.mdp import value_iteration
 
@@ -166,7 +166,7 @@ def test_a_region_containing_the_start_cannot_complete_at_t0():
     # Two-Rooms ends where it starts: a learned sequence [start region] must be neither
     # complete at t = 0 nor completed by moving inside the region; stepping into it
     # from outside completes it.
-    from hirl.envs.gridworlds import make_domain
+    from hirl.domains.gridworld.worlds import make_domain
     env = make_domain("Two-Rooms")
     model = env.tabular_model()
     start = model.cell_index(env.goals[-1])
@@ -190,7 +190,7 @@ def test_grid_stage1_marks_the_dead_end_goal_on_held_out_seeds():
     # same axis. With the direction of travel in stage 1 (GRID_TSC) at least 4 of 5
     # held-out seeds have 3 or more of their 5 demonstrations with a transition
     # within one cell of goal 0 (on main with windows of states: 3 of 10 dev seeds).
-    from hirl.envs.gridworlds import make_domain
+    from hirl.domains.gridworld.worlds import make_domain
     env = make_domain("2D-MP-1")
     model = env.tabular_model()
     goal = np.array(env.goals[0])
@@ -326,7 +326,7 @@ def test_a_cell_region_is_shortcut_at_a_dead_end_goal_and_a_cell_action_region_i
     # "turn left at goal 0" is passed only by doing what the demonstrations did there:
     # the planned path visits the goal and plans the optimum, with either way of
     # valuing the end.
-    from hirl.envs.gridworld import ACTIONS
+    from hirl.domains.gridworld.env import ACTIONS
     from hirl.experiments import planned_path, planned_success
     env = GridWorldEnv(TWO_GOALS_BACK, noise=0.0, step_reward=-0.001)
     model = env.tabular_model()
@@ -371,7 +371,7 @@ def test_turn_actions_rule_holds_the_cell_and_the_action_of_each_turn():
     # the region is the pair (dead end, the action taken there), the end region a cell.
     # (A pair is passed on the step after it, so the end cell must come later still.)
     from types import SimpleNamespace
-    from hirl.envs.gridworld import ACTIONS
+    from hirl.domains.gridworld.env import ACTIONS
     from hirl.segmentation import SubGoal
     env = GridWorldEnv("#######\n#S...0#\n#######", noise=0.0, step_reward=-0.001)
     model = env.tabular_model()

@@ -8,7 +8,7 @@ from gymnasium.vector import AutoresetMode, SyncVectorEnv
 from gymnasium.wrappers import TimeLimit
 
 import hirl.envs  # noqa: F401  (registers the ids)
-from hirl.envs.parking import (
+from hirl.domains.parking.env import (
     CAR_LENGTH,
     CAR_WIDTH,
     DT,
@@ -160,7 +160,7 @@ def _polygons_intersect(P, Q):
 
 
 def test_separating_axis_against_polygon_geometry():
-    from hirl.envs.parking import _box_corners
+    from hirl.domains.parking.env import _box_corners
 
     rng = np.random.default_rng(0)
     agree = 0
@@ -261,7 +261,7 @@ def test_vector_env_equals_sync_vector_of_single_envs(mode):
 
 def test_step_batch_streams_reproduce_single_env():
     """The array function with per-car streams is the environment, car by car."""
-    from hirl.envs.parking import draw_episode
+    from hirl.domains.parking.env import draw_episode
     from gymnasium.utils import seeding
 
     cfg = ParkingConfig(noise=0.3)
@@ -448,9 +448,9 @@ def test_condition_runner_hands_its_ends_to_the_learned_rewards_and_their_learne
 
 def test_condition_runner_is_the_learner_it_wraps():
     """The success reward alone through run_parking_condition equals the learners called directly."""
-    from hirl.envs.parking import ParkingSimulator
+    from hirl.domains.parking.env import ParkingSimulator
     from hirl.linear_q import TileFeatures, linear_q_learning
-    from hirl.envs.parking import parking_domain
+    from hirl.domains.parking.env import parking_domain
     from hirl.parking import parking_discretizer, run_parking_condition
     from hirl.simulated_rl import simulated_q_learning
 
@@ -480,7 +480,7 @@ def test_condition_runner_is_the_learner_it_wraps():
 
 
 def test_distance_reward_is_the_squared_distance_to_the_slot_centre():
-    from hirl.envs.parking import ROOM_YMIN, SLOT_DEPTH, SLOT_X, ParkingSimulator
+    from hirl.domains.parking.env import ROOM_YMIN, SLOT_DEPTH, SLOT_X, ParkingSimulator
     from hirl.parking import distance_reward, goal_centre, parking_discretizer
 
     sim = ParkingSimulator()
@@ -501,7 +501,7 @@ def test_keep_best_reaches_every_methods_learner_with_its_own_reward():
     """keep_best applies to each method alike: the true reward's and the distance reward's
     learners keep their best policy by their own reward's return, as linear_q_learning does
     when called directly with that reward."""
-    from hirl.envs.parking import ParkingSimulator, parking_domain
+    from hirl.domains.parking.env import ParkingSimulator, parking_domain
     from hirl.linear_q import TileFeatures, linear_q_learning
     from hirl.parking import parking_discretizer, run_parking_condition
 

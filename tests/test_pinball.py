@@ -8,10 +8,10 @@ from gymnasium.utils.env_checker import check_env
 from matplotlib.path import Path
 
 import hirl.envs  # noqa: F401  (registers hirl/Pinball-v0)
-from hirl.envs.pinball import (
-    ACTIONS, DRAG, IMPULSE, MAX_VELOCITY, PinballConfig, PinballEnv, PinballPlanner,
-    demonstrations, draw_table, parse_config, read_config, triangulate,
+from hirl.domains.pinball.env import (
+    ACTIONS, DRAG, IMPULSE, MAX_VELOCITY, PinballConfig, PinballEnv, draw_table, parse_config, read_config, triangulate,
 )
+from hirl.domains.pinball.expert import PinballPlanner, demonstrations
 
 matplotlib.use("Agg")
 
@@ -301,12 +301,12 @@ def test_epsilon_exploring_demonstrations():
 
 import copy  # noqa: E402
 
-from hirl.envs.pinball import (  # noqa: E402
-    BINS, PinballSimulator, features,
-    transitions_at_collisions,
-)
+from hirl.domains.pinball.env import PinballSimulator  # noqa: E402
+from hirl.domains.pinball.expert import transitions_at_collisions  # noqa: E402
+from hirl.domains.pinball.features import BINS, features  # noqa: E402
 from hirl.demonstrations import Demonstration  # noqa: E402
-from hirl.continuous import pinball_discretizer, pinball_setup  # noqa: E402
+from hirl.continuous import pinball_setup  # noqa: E402
+from hirl.domains.pinball.features import pinball_discretizer  # noqa: E402
 
 
 @pytest.mark.parametrize("noise", [0.0, 0.1, 0.5])
@@ -348,7 +348,7 @@ def test_simulator_batch_equals_balls_one_at_a_time_without_noise():
 
 def test_reused_body_equals_a_fresh_body():
     """The ball re-enters the space every step; that must equal a new pymunk body."""
-    from hirl.envs.pinball import _advance
+    from hirl.domains.pinball.env import _advance
 
     e1, e2 = PinballEnv(noise=0.0), PinballEnv(noise=0.0)
     sim = PinballSimulator()
@@ -467,7 +467,7 @@ def test_simulator_pickles_for_joblib():
 
 
 def test_goal_distance_is_the_distance_to_the_target_centre():
-    from hirl.envs.pinball import PinballSimulator
+    from hirl.domains.pinball.env import PinballSimulator
 
     sim = PinballSimulator()
     tx, ty = sim.config.target

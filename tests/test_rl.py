@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from hirl.envs import GridWorldEnv
+from hirl.domains.gridworld.env import GridWorldEnv
 from hirl.mdp import TabularMDP, value_iteration, expected_return
 from hirl.rl import evaluate_greedy, learning_rate_schedule, q_learning
 

@@ -6,7 +6,7 @@ import pytest
 
 from hirl.augment import progress_counts
 from hirl.discretize import UniformDiscretizer
-from hirl.envs.parking import parking_domain
+from hirl.domains.parking.env import parking_domain
 from hirl.simulated_rl import CompiledDomain, region_advance, simulated_q_learning, track_progress
 
 # A chain of N_CELLS unit cells; the car sits at a cell centre. Action 1 moves right,
@@ -167,7 +167,7 @@ def test_deterministic_and_seed_independent_of_batch():
 
 
 def test_parking_partial_observation_and_determinism():
-    from hirl.envs.parking import ParkingSimulator
+    from hirl.domains.parking.env import ParkingSimulator
     from hirl.parking import parking_discretizer
 
     sim = ParkingSimulator()

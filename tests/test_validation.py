@@ -14,8 +14,8 @@ import pytest
 import hirl.envs  # noqa: F401  (registers the environments)
 from hirl import validation as V
 from hirl.augment import BoxRegion
-from hirl.envs.gridworld import GridWorldEnv
-from hirl.envs.parking import ParkingEnv, noise_streams, step_batch
+from hirl.domains.gridworld.env import GridWorldEnv
+from hirl.domains.parking.env import ParkingEnv, noise_streams, step_batch
 from hirl.experiments import QLearningSettings
 from hirl.irl import MaxEntIRL
 from hirl.mdp import TabularMDP, sample_trajectories, value_iteration
@@ -149,7 +149,7 @@ def test_reset_options_the_env_would_ignore_are_refused(make, allowed):
 
 
 def test_pinball_and_acrobot_refuse_unknown_options_but_honour_state():
-    from hirl.envs.acrobot import AcrobotEnv
+    from hirl.domains.acrobot.env import AcrobotEnv
 
     env = AcrobotEnv()
     with pytest.raises(ValueError, match=r"takes only \['high', 'low', 'state'\]; got unsupported option\(s\) \['stat'\]"):
@@ -294,7 +294,7 @@ def test_sweep_of_bad_inputs(i):
 
 
 def test_acrobot_step_before_reset():
-    from hirl.envs.acrobot import AcrobotEnv
+    from hirl.domains.acrobot.env import AcrobotEnv
 
     with pytest.raises(gym.error.ResetNeeded, match=r"reset\(\) before step\(\)"):
         AcrobotEnv().step(0)
@@ -336,7 +336,7 @@ def test_grid_experiment_inputs(case, match):
 
 
 def test_parking_vector_env_refuses_to_step_before_reset():
-    from hirl.envs.parking import ParkingVectorEnv
+    from hirl.domains.parking.env import ParkingVectorEnv
 
     with pytest.raises(gym.error.ResetNeeded, match=r"ParkingVectorEnv.reset\(\) before step\(\)"):
         ParkingVectorEnv(2).step(np.zeros(2, dtype=int))
@@ -346,13 +346,14 @@ def test_parking_vector_env_refuses_to_step_before_reset():
                                   "acrobot_eval"])
 def test_episode_seeds_name_a_negative_seed(call):
     from hirl import parking, streams
-    from hirl.envs import acrobot, pinball
+    from hirl.domains.acrobot import env as acrobot_env, expert as acrobot
+    from hirl.domains.pinball import expert as pinball
 
     f = {"parking_demo": lambda: parking.demonstrate(2, seed=-1),
          "episode_seeds": lambda: streams.episode_seeds(-1, 3),
          "sub_seed": lambda: streams.sub_seed(-1, 1),
          "acrobot_demo": lambda: acrobot.demonstrations(3, seed=-1),
          "pinball_demo": lambda: pinball.demonstrations(3, seed=-1),
-         "acrobot_eval": lambda: acrobot.evaluate(lambda o: 0, 1, seed=-1)}[call]
+         "acrobot_eval": lambda: acrobot_env.evaluate(lambda o: 0, 1, seed=-1)}[call]
     with pytest.raises(ValueError, match="seed must be a non-negative integer, got -1"):
         f()

@@ -23,8 +23,10 @@ import pandas as pd
 
 from .. import continuous as HC
 from ..claims import acrobot_speed_and_demonstrations, fewer_demonstrations, highest_auc
-from ..continuous import acrobot_discretizer, acrobot_setup
-from ..envs.acrobot import SUBGOAL_HEIGHTS, AcrobotSimulator, goal_distance, tip_height
+from ..continuous import acrobot_setup
+from ..domains.acrobot.features import acrobot_discretizer
+from ..domains.acrobot.features import SUBGOAL_HEIGHTS
+from ..domains.acrobot.env import AcrobotSimulator, goal_distance, tip_height
 from ..experiments import ExperimentResult
 from ..figures import plot_mean_ci
 from ..linear_q import CellFeatures, FourierFeatures, LinearRolloutEvaluator, TileFeatures

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..augment import BoxRegion, ProgressWrapper, encode_progress, grid_cell_mdp
-from ..envs import GridWorldEnv
+from ..domains.gridworld.env import GridWorldEnv
 from ..figures import draw_grid_values, plot_mean_ci
 from ..rl import q_learning
 from ..stats import mean_ci

@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 
 from ..demonstrations import grid_demonstrations
-from ..envs.gridworlds import make_domain
+from ..domains.gridworld.worlds import make_domain
 from ..experiments import ExperimentResult, SNAPPING_HEADER, run_grid_experiment, snapping_rows
 from ..figures import draw_grid_map
 from ..stats import format_ci, mean_ci

@@ -106,7 +106,7 @@ def reward_dev_table(ends: str, path: Path | None = None) -> dict:
 def plot_demonstrations(ax, sim, disc, demos, tsc, regions, n_demos: int) -> None:
     """Fig. 3: the demonstrations' paths, the first start pose, each learned sub-goal's mean
     pose (orange car) and the cells of its region (orange dots)."""
-    from ..envs.parking import draw_car, draw_scene
+    from ..domains.parking.env import draw_car, draw_scene
 
     draw_scene(ax)
     for i, d in enumerate(demos):
@@ -304,7 +304,7 @@ def robustness(cond, disc, sigmas, seeds, *, n_demos: int, eval_episodes: int, e
     """Fig. 6: success of the FO policies (HIRL, IRL, RL: each seed's final weights) and of the
     RBF SVM when the start pose (``"init"``) or the parked cars' poses (``"obstacle"``) are
     perturbed with each of ``sigmas``: (kind, method) -> (n_seeds, len(sigmas)) success."""
-    from ..envs.parking import ParkingSimulator, parking_domain
+    from ..domains.parking.env import ParkingSimulator, parking_domain
     from ..linear_q import LinearRolloutEvaluator
     from ..parking import svm_success
 

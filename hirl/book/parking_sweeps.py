@@ -172,7 +172,7 @@ def regularization_values(n_demos: int, *, eval_episodes: int, eval_seed: int) -
     (``copy_<c>``), its success in ``eval_episodes`` noiseless episodes (``park_<c>``) and the
     chosen C (``c_cv``)."""
     from .. import continuous as HC
-    from ..envs.parking import ParkingSimulator
+    from ..domains.parking.env import ParkingSimulator
     from ..parking import demonstrate
 
     quiet = ParkingSimulator(noise=0.0)

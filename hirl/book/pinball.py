@@ -4,7 +4,7 @@ Pinball is the first of the paper's counter-examples (appendix, C13 and the Tabl
 Pinball row): HIRL is said to over-segment, since every collision starts another linear
 regime. The chapter chooses the model grid (:func:`hirl.continuous.coarsest_planning_grid`),
 measures where Transition State Clustering puts its transitions relative to the
-collisions the simulator reports (:func:`hirl.envs.pinball.transitions_at_collisions`),
+collisions the simulator reports (:func:`hirl.domains.pinball.expert.transitions_at_collisions`),
 and runs the methods of :mod:`hirl.continuous` through
 :func:`hirl.continuous.run_continuous_experiment`. Each function here composes those
 into one table, figure or verdict of the chapter and returns its data: the rows the
@@ -25,7 +25,8 @@ import pandas as pd
 
 from .. import continuous as HC
 from ..continuous import pinball_setup
-from ..envs.pinball import PinballSimulator, draw_table, transitions_at_collisions
+from ..domains.pinball.env import PinballSimulator, draw_table
+from ..domains.pinball.expert import transitions_at_collisions
 from ..figures import plot_mean_ci
 from ..stats import format_ci, greater, mean_ci
 from ..streams import sub_seed
@@ -88,7 +89,7 @@ def segmentation_table(setup, seeds, n_demos: int, tolerance: int) -> dict:
     learning experiment (``sub_seed(s, 1)``, ``random_state=s``), the fraction of all
     transitions (before pruning) within ``tolerance`` steps of a collision time, and the
     chance rate, the fraction of the times a transition could take that lie that close
-    (:func:`hirl.envs.pinball.transitions_at_collisions`). ``seg`` holds the
+    (:func:`hirl.domains.pinball.expert.transitions_at_collisions`). ``seg`` holds the
     per-replication fractions of the replications with any transition (``hit``,
     ``chance``) and of those with any kept transition (``kept_hit``); ``frac_ci``,
     ``diff_ci`` and ``chance_ci`` their mean intervals; ``demos`` and ``tsc`` the first
@@ -159,7 +160,7 @@ def plot_collisions(ax, setup, segmentation: dict) -> None:
 # --- the simulator's speed, and the learner's budget ----------------------------------------
 
 def simulator_rate(n_balls: int = 16, n_steps: int = 100, seed: int = 0) -> float:
-    """Simulator steps per second of :class:`~hirl.envs.pinball.PinballSimulator` here: ``n_balls``
+    """Simulator steps per second of :class:`~hirl.domains.pinball.env.PinballSimulator` here: ``n_balls``
     balls stepped ``n_steps`` times with uniform random actions (a wall-clock measurement)."""
     sim = PinballSimulator()
     S = sim.reset_batch(n_balls)

@@ -22,7 +22,7 @@ import pandas as pd
 from .. import methods as M
 from .. import synthetic
 from ..demonstrations import grid_demonstrations
-from ..envs.gridworlds import make_domain
+from ..domains.gridworld.worlds import make_domain
 from ..figures import draw_region
 from ..segmentation import TransitionStateClustering
 from ..stats import mean_ci

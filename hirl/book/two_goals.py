@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..augment import augment_mdp, grid_cell_mdp
-from ..envs import GridWorldEnv
+from ..domains.gridworld.env import GridWorldEnv
 from ..mdp import value_iteration
 
 __all__ = ["TWO_GOAL_MAP", "CORRIDOR_COLUMNS", "two_goal_world", "goal_augmentation"]
@@ -40,7 +40,7 @@ def two_goal_world(noise: float, step_reward: float, map_text: str = TWO_GOAL_MA
     """The grid world of ``map_text`` and its optimum: value iteration on the world states
     (cell, progress j), where j counts the goals reached in order.
 
-    Returns ``env``, ``model`` (its :class:`~hirl.envs.gridworld.GridModel`), ``world`` (the
+    Returns ``env``, ``model`` (its :class:`~hirl.domains.gridworld.env.GridModel`), ``world`` (the
     world MDP), ``V_opt``, ``Q_opt``, ``pi_opt`` (value iteration's, per step), ``v_opt`` (the
     optimal expected return from the start), ``k`` (the number of goals), ``corridor`` (the
     cell indices in :data:`CORRIDOR_COLUMNS`), ``flip`` (the fraction of non-goal cells where

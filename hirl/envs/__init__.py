@@ -1,10 +1,15 @@
-"""Environments of the paper, registered with gymnasium under the ``hirl/`` namespace."""
+"""The paper's environments registered with gymnasium under the ``hirl/`` namespace.
+
+Registration only: the environments themselves live in :mod:`hirl.domains` (the entry
+points below name them), so ``import hirl.envs`` is what ``gymnasium.make("hirl/...")``
+needs and nothing imports an environment through here.
+"""
 
 from gymnasium.envs.registration import register, registry
 
-from .gridworld import GridWorldEnv, GridModel, parse_map
+from ..domains.gridworld.worlds import DOMAINS as GRID_DOMAINS, ENV_IDS as GRID_ENV_IDS
 
-__all__ = ["GridWorldEnv", "GridModel", "parse_map"]
+__all__ = []
 
 
 def _register(env_id: str, entry_point: str, **kwargs) -> None:
@@ -13,17 +18,16 @@ def _register(env_id: str, entry_point: str, **kwargs) -> None:
         register(id=env_id, entry_point=entry_point, **kwargs)
 
 
-_register("hirl/GridWorld-v0", "hirl.envs.gridworld:GridWorldEnv")
+_GRID = "hirl.domains.gridworld.env:GridWorldEnv"
+_PARKING = "hirl.domains.parking.env:ParkingEnv"
+_PARKING_VEC = "hirl.domains.parking.env:ParkingVectorEnv"
 
-from .gridworlds import DOMAINS as GRID_DOMAINS, ENV_IDS as _GRID_IDS  # noqa: E402
-
-for _name, _id in _GRID_IDS.items():
-    _register(_id, "hirl.envs.gridworld:GridWorldEnv", kwargs=GRID_DOMAINS[_name])
-_register("hirl/Parking-v0", "hirl.envs.parking:ParkingEnv", max_episode_steps=200,
-          vector_entry_point="hirl.envs.parking:ParkingVectorEnv")
-_register("hirl/ParkingPO-v0", "hirl.envs.parking:ParkingEnv", max_episode_steps=200,
-          vector_entry_point="hirl.envs.parking:ParkingVectorEnv",
+_register("hirl/GridWorld-v0", _GRID)
+for _name, _id in GRID_ENV_IDS.items():
+    _register(_id, _GRID, kwargs=GRID_DOMAINS[_name])
+_register("hirl/Parking-v0", _PARKING, max_episode_steps=200, vector_entry_point=_PARKING_VEC)
+_register("hirl/ParkingPO-v0", _PARKING, max_episode_steps=200, vector_entry_point=_PARKING_VEC,
           kwargs={"observe_velocity": False})
 # Acrobot and Pinball count their own 1000-step cap (max_steps), so no TimeLimit here.
-_register("hirl/Acrobot-v0", "hirl.envs.acrobot:AcrobotEnv")
-_register("hirl/Pinball-v0", "hirl.envs.pinball:PinballEnv")
+_register("hirl/Acrobot-v0", "hirl.domains.acrobot.env:AcrobotEnv")
+_register("hirl/Pinball-v0", "hirl.domains.pinball.env:PinballEnv")

@@ -1,23 +1,23 @@
 """Acrobot in the paper's setting (Sec. VI "Acrobot"): gymnasium's dynamics, noisy torques.
 
-Three things live here:
+The environment of the acrobot domain, a leaf (it imports no other part of the package
+than :mod:`hirl.streams`, :mod:`hirl.validation` and :mod:`hirl.domains.compiled`):
 
 - :class:`AcrobotEnv`, gymnasium's own ``Acrobot-v1`` (subclassed, its ``step``
   and RK4 untouched) with noisy torques, a 1000-step cap and a success reward;
 - :func:`step_batch` and :class:`BatchedAcrobot`, the same equations compiled
   with numba for many pendulums at once (tests check them against gymnasium
-  step for step);
-- :func:`swing_up_action` and :func:`demonstrations`, an energy-pumping
-  demonstrator;
+  step for step), and :func:`evaluate`, a policy's outcomes in them;
 - :func:`domain_step` and :func:`domain_coordinates`, the kernels of the compiled
   domain the in-simulator learners step (one env step of one pendulum from a noise
-  draw ``u`` in [0, 1), the protocol of :class:`hirl.simulated_rl.CompiledDomain`);
+  draw ``u`` in [0, 1), the protocol of :class:`hirl.domains.compiled.CompiledDomain`),
+  on the parameter vector :func:`domain_params` lays out (:data:`PARAM_NOISE`,
+  :data:`PARAM_TARGET`); :func:`acrobot_domain` hands them to the learners;
 - :class:`AcrobotSimulator` (the batch-domain protocol of :mod:`hirl.discretize`,
-  stepping through :func:`domain_step`), :func:`features` and :func:`known_regions`.
+  stepping through :func:`domain_step`).
 
-The tabular representation the chapter's models and rewards are built on
-(``acrobot_discretizer``, ``acrobot_setup``) is experiment code and lives in
-:mod:`hirl.continuous`: this module imports nothing of the experiment layer.
+The demonstrator is :mod:`hirl.domains.acrobot.expert`; the cells, features and sub-goal
+regions are :mod:`hirl.domains.acrobot.features`.
 """
 
 from __future__ import annotations
@@ -29,32 +29,26 @@ import numpy as np
 from gymnasium.envs.classic_control.acrobot import AcrobotEnv as _GymAcrobotEnv
 from gymnasium.utils import seeding
 
-from ..demonstrations import Demonstration
-from ..streams import episode_seeds, exploration_rng, next_uniform, seed_streams
-from ..validation import check_int
+from ...streams import next_uniform, seed_streams
+from ..compiled import CompiledDomain
 
 __all__ = [
     "AcrobotEnv",
     "AcrobotSimulator",
     "BatchedAcrobot",
+    "acrobot_domain",
     "step_batch",
     "domain_step",
     "domain_coordinates",
     "domain_params",
+    "PARAM_NOISE",
+    "PARAM_TARGET",
     "noise_streams",
     "tip_height",
     "goal_distance",
     "observation",
-    "swing_up_action",
-    "demonstrations",
     "evaluate",
     "render_rgb",
-    "check_epsilon",
-    "features",
-    "known_regions",
-    "BINS",
-    "VELOCITY_BOX",
-    "SUBGOAL_HEIGHTS",
     "TARGET_HEIGHT",
     "TORQUES",
     "DT",
@@ -69,9 +63,6 @@ TARGET_HEIGHT = 1.0
 NOISE = 0.2
 #: Episode cap [steps] (the paper's 1000; gymnasium's Acrobot-v1 uses 500).
 MAX_STEPS = 1000
-#: Ordered tip-height sub-goals [m] used by the authors' original code (a fact
-#: for the chapter's discussion of the sub-goals TSC should find; not used here).
-SUBGOAL_HEIGHTS = (0.7, 0.75, 0.8, 1.0)
 
 # The physical constants are read from gymnasium's class, so the compiled copy
 # below uses the library's numbers (tests compare the two step for step).
@@ -190,8 +181,9 @@ def step_batch(states, torques, dt: float = DT) -> np.ndarray:
 # simulator below steps through the same kernel, so learner, evaluator and model
 # see the same dynamics bit for bit.
 
-#: Layout of the parameter vector of :func:`domain_step`.
-_P_NOISE, _P_TARGET = 0, 1
+#: Layout of the parameter vector of :func:`domain_step` (public: the vector is the
+#: kernel's interface): the torque noise half-width [N m], the bar height [m].
+PARAM_NOISE, PARAM_TARGET = 0, 1
 _TORQUES_C = np.array(_G.AVAIL_TORQUE, dtype=np.float64)  # a constant inside the kernels
 
 
@@ -209,7 +201,7 @@ def domain_step(s, a, u, p, out):
     so ``u = rng.random()`` reproduces ``rng.uniform(-noise, noise)`` exactly.
     There is no failure outcome (status 2): an episode fails only by its cap.
     """
-    noise = p[_P_NOISE]
+    noise = p[PARAM_NOISE]
     torque = _TORQUES_C[a]
     if noise > 0.0:
         torque = torque + (-noise + (noise - -noise) * u)
@@ -218,7 +210,7 @@ def domain_step(s, a, u, p, out):
     out[1] = n1
     out[2] = n2
     out[3] = n3
-    if -math.cos(n0) - math.cos(n1 + n0) > p[_P_TARGET]:  # gymnasium's _terminal, same order
+    if -math.cos(n0) - math.cos(n1 + n0) > p[PARAM_TARGET]:  # gymnasium's _terminal, same order
         return 1
     return 0
 
@@ -332,9 +324,10 @@ class AcrobotEnv(_GymAcrobotEnv):
 
     ## Notes
     The authors' code rewarded ordered sub-goals on the tip height,
-    :data:`SUBGOAL_HEIGHTS` = (0.7, 0.75, 0.8, 1.0) [m]. :func:`step_batch` and
-    :class:`BatchedAcrobot` are compiled copies of these dynamics for many
-    pendulums at once; :func:`demonstrations` is a swing-up demonstrator.
+    :data:`hirl.domains.acrobot.features.SUBGOAL_HEIGHTS` = (0.7, 0.75, 0.8, 1.0) [m].
+    :func:`step_batch` and :class:`BatchedAcrobot` are compiled copies of these dynamics
+    for many pendulums at once; :func:`hirl.domains.acrobot.expert.demonstrations` is a
+    swing-up demonstrator.
 
     ## Version History
     - v0: this version (registered as ``hirl/Acrobot-v0``).
@@ -358,7 +351,7 @@ class AcrobotEnv(_GymAcrobotEnv):
         self._t = 0
 
     def reset(self, *, seed=None, options=None):
-        from ..validation import check_reset_options  # local: keeps this module's imports as they were
+        from ...validation import check_reset_options  # local: keeps this module's imports as they were
 
         options = check_reset_options(type(self).__name__, options, allowed=("state", "low", "high"))
         state = options.pop("state", None)
@@ -505,63 +498,6 @@ class BatchedAcrobot:
         return self.states.copy(), terminated.astype(np.float64), terminated, truncated
 
 
-# --- the demonstrator ---------------------------------------------------------
-
-def swing_up_action(states) -> np.ndarray:
-    """Energy-pumping swing-up: torque ``-sign(dtheta1)``, as an action (B,) in {0, 2}.
-
-    The motor's torque acts on link 2 and, with the opposite sign, on the
-    passive link 1; pushing link 1 along its own swing feeds energy into it
-    every half period until the tip clears the bar. Bang-bang, like the three
-    available torques. (Spong's classic pump ``+sign(dtheta2)``, the sign of
-    the power ``tau * dtheta2``, also works but failed on 0.3% of 2000 noisy
-    episodes; this rule failed on none of 5000 at noise 0, 0.2, 0.5 and 1.)
-    """
-    s = np.asarray(states, dtype=np.float64)
-    return np.where(s[..., 2] > 0.0, 0, 2).astype(np.int64)
-
-
-def check_epsilon(epsilon) -> float:
-    """``epsilon`` as a float after checking it is a random-action rate in [0, 1]."""
-    if isinstance(epsilon, bool) or not isinstance(epsilon, (int, float, np.number)) \
-            or not 0.0 <= epsilon <= 1.0:
-        raise ValueError(f"epsilon must lie in [0, 1], got {epsilon!r}")
-    return float(epsilon)
-
-
-def demonstrations(n: int, seed: int = 0, noise: float = NOISE, max_steps: int = MAX_STEPS,
-                   policy=swing_up_action, epsilon: float = 0.0) -> list[Demonstration]:
-    """``n`` noisy demonstrations by ``policy`` (default :func:`swing_up_action`).
-
-    Episode ``i`` runs :class:`AcrobotEnv` dynamics from the seed
-    ``episode_seeds(seed, n)[i]`` (:mod:`hirl.streams`), so the first five of 25 demonstrations are the
-    five of ``demonstrations(5, seed)``. States are raw (theta1, theta2,
-    dtheta1, dtheta2); ``policy`` maps (B, 4) states to (B,) actions. With
-    probability ``epsilon`` the demonstrator's action is replaced by a uniformly
-    random one (the authors' demonstrations came from a Q-learning expert with
-    epsilon = 0.3 still on); ``actions`` records what was executed. Failed
-    episodes are kept, with ``success`` False.
-    """
-    n = check_int("the number of demonstrations n", n, low=1)
-    epsilon = check_epsilon(epsilon)
-    seeds = episode_seeds(seed, n)
-    env = BatchedAcrobot(n, noise=noise, max_steps=max_steps)
-    S = [env.reset(seed=seeds)]
-    explore = [exploration_rng(s) for s in seeds]  # apart from the env's own draws
-    A = []
-    while not env.done.all():
-        a = np.asarray(policy(env.states), dtype=np.int64)
-        if epsilon > 0:
-            for i in np.flatnonzero(~env.done):
-                if explore[i].random() < epsilon:
-                    a[i] = explore[i].integers(3)
-        A.append(np.where(env.done, -1, a))
-        S.append(env.step(a)[0])
-    S, A = np.stack(S, axis=1), np.stack(A, axis=1)
-    return [Demonstration(S[i, : env.t[i] + 1].copy(), A[i, : env.t[i]].copy(), bool(env.success[i]))
-            for i in range(n)]
-
-
 def evaluate(policy, n_episodes: int, seed: int = 0, noise: float = NOISE,
              max_steps: int = MAX_STEPS) -> tuple[np.ndarray, np.ndarray]:
     """Run ``policy`` for ``n_episodes`` episodes at once (one shared generator).
@@ -569,7 +505,7 @@ def evaluate(policy, n_episodes: int, seed: int = 0, noise: float = NOISE,
     Returns ``(success, steps)``: (n_episodes,) bool and int64 steps to the end.
     """
     if seed is not None:
-        from ..validation import check_seed
+        from ...validation import check_seed
 
         check_seed("seed", seed)
     env = BatchedAcrobot(n_episodes, noise=noise, max_steps=max_steps)
@@ -685,30 +621,14 @@ class AcrobotSimulator:
         return X
 
 
-# --- the tabular representation of the chapter ---------------------------------
+def acrobot_domain(simulator) -> CompiledDomain:
+    """The :class:`~hirl.domains.compiled.CompiledDomain` of an :class:`AcrobotSimulator`.
 
-#: Bins per coordinate (theta1, theta2, dtheta1, dtheta2). Even counts put a bin edge
-#: at 0 in every coordinate, so the sign of each velocity (what an energy-pumping
-#: policy switches on) is constant within a cell.
-BINS = (6, 6, 4, 4)
-#: Velocity box [rad/s] cut into bins; beyond it the edge bins reach to gymnasium's
-#: bounds (4 pi, 9 pi). About the range swing-up trajectories cover (|dtheta1| < 7,
-#: |dtheta2| < 12 in 25 demonstrations).
-VELOCITY_BOX = (7.0, 12.0)
-
-
-def features(states) -> np.ndarray:
-    """(n, 6) float64 features for segmentation and policy learning: gymnasium's
-    observation (cos t1, sin t1, cos t2, sin t2, dt1, dt2), continuous across the angle wrap."""
-    return observation(states).astype(np.float64)
-
-
-def known_regions(centre_states, heights=SUBGOAL_HEIGHTS[:-1]) -> np.ndarray:
-    """(k, C) bool: the authors' ordered tip-height sub-goals as cell regions.
-
-    Region ``i`` holds the cells whose centre's tip rises above ``heights[i]`` [m]
-    (0.7, 0.75, 0.8); the authors' last sub-goal, 1.0, is the task's success itself
-    (the absorbing success state appended by :mod:`hirl.continuous`).
+    Its step is :func:`domain_step`, the kernel the simulator itself steps through, so
+    the learners, the rollout evaluators and the model estimate share the dynamics bit
+    for bit; the coordinates are the raw state.
     """
-    h = tip_height(np.asarray(centre_states, dtype=np.float64))
-    return np.stack([h > float(x) for x in heights])
+    if not isinstance(simulator, AcrobotSimulator):
+        raise TypeError(f"acrobot_domain needs an AcrobotSimulator, got {type(simulator).__name__}")
+    return CompiledDomain(domain_step, domain_coordinates, simulator.params, simulator.n_actions,
+                          simulator.max_steps, 4, simulator.reset_batch, simulator)

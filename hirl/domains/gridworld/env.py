@@ -9,8 +9,8 @@ import numpy as np
 import scipy.sparse as sp
 from gymnasium import spaces
 
-from ..mdp import TabularMDP
-from ..validation import check_int, check_real, check_reset_called, check_reset_options
+from ...mdp import TabularMDP
+from ...validation import check_int, check_real, check_reset_called, check_reset_options
 
 __all__ = ["GridWorldEnv", "GridModel", "parse_map", "ACTIONS"]
 

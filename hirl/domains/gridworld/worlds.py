@@ -1,6 +1,6 @@
 """The paper's four discrete domains (Sec. VI-A, VI-D, Fig. 2 and Fig. 8).
 
-Each is a :class:`~hirl.envs.gridworld.GridWorldEnv` with a fixed map, registered
+Each is a :class:`~hirl.domains.gridworld.env.GridWorldEnv` with a fixed map, registered
 with gymnasium. The true reward is the authors': +1 for each goal reached in
 order, -0.001 per step; an episode ends when the last goal is reached or after
 its step limit.
@@ -23,7 +23,7 @@ its step limit.
 
 from __future__ import annotations
 
-from .gridworld import GridWorldEnv, parse_map
+from .env import GridWorldEnv, parse_map
 
 __all__ = ["DOMAINS", "make_domain", "MP1_MAP", "MP2_MAP", "TWO_ROOMS_MAP", "MAZE_MAP"]
 

@@ -32,9 +32,9 @@ from gymnasium import spaces
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 
-from ..streams import next_uniform, seed_streams
-from ..validation import check_array, check_real, check_reset_called, check_reset_options
-from .compiled import CompiledDomain
+from ...streams import next_uniform, seed_streams
+from ...validation import check_array, check_real, check_reset_called, check_reset_options
+from ..compiled import CompiledDomain
 
 __all__ = [
     "ParkingEnv",

@@ -1,0 +1,8 @@
+"""The grid worlds of the paper (Sec. VI-A, VI-D, Fig. 2 and Fig. 8).
+
+- :mod:`~hirl.domains.gridworld.env` -- the grid world with ordered goals built from an
+  ASCII map, and its exact tabular model (a leaf);
+- :mod:`~hirl.domains.gridworld.worlds` -- the paper's four maps and their settings.
+
+Their expert is exact: :mod:`hirl.demonstrations` plans on the tabular model.
+"""
