@@ -70,7 +70,8 @@ import numpy as np
 
 import hirl.continuous as HC
 import hirl.irl as I
-from hirl.parking import parking_discretizer, run_parking_condition
+from hirl.domains.parking.features import parking_discretizer
+from hirl.parking import run_parking_condition
 
 
 GRID = dict(x_width=0.2, heading_bins_in_tolerance=1, speed_levels=3, y_top=-0.4)  # book/parking.md

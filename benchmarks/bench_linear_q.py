@@ -31,7 +31,7 @@ import time
 import numpy as np
 
 from hirl.domains.parking.env import ParkingSimulator
-from hirl.parking import parking_discretizer
+from hirl.domains.parking.features import parking_discretizer
 from hirl.domains.parking.env import MAX_SPEED
 from hirl.domains.parking.env import parking_domain
 from hirl.linear_q import FourierFeatures, LinearRolloutEvaluator, TileFeatures, linear_q_learning

@@ -16,7 +16,7 @@ import numpy as np
 import hirl.envs  # noqa: F401
 from hirl.discretize import RolloutEvaluator, estimate_model
 from hirl.domains.parking.env import ParkingEnv, ParkingSimulator, ParkingVectorEnv, noise_streams, step_batch
-from hirl.parking import parking_discretizer
+from hirl.domains.parking.features import parking_discretizer
 
 
 def best_rate(fn, steps, repeats=3):

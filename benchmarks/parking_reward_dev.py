@@ -109,7 +109,8 @@ def main():
     from hirl.continuous import planned_success
     from hirl.discretize import estimate_model
     from hirl.domains.parking.env import ParkingSimulator
-    from hirl.parking import parking_discretizer, run_parking_condition
+    from hirl.domains.parking.features import parking_discretizer
+    from hirl.parking import run_parking_condition
 
     sim = ParkingSimulator()
     disc = parking_discretizer(**GRID)

@@ -13,7 +13,7 @@ Modules are named for the paper's concepts:
 - :mod:`hirl.discretize`, :mod:`hirl.continuous`, :mod:`hirl.simulated_rl` -- the
   continuous domains: grids, estimated models, rollouts, learners
 - :mod:`hirl.linear_q` -- linear Q-learning in the simulator over a feature map (cells, tiles, RBFs)
-- :mod:`hirl.parking` -- the parking demonstrator, its grid, every method on one setting
+- :mod:`hirl.parking` -- every method on one parking setting, and the parking sweeps
 - :mod:`hirl.domains` -- the paper's domains: environments, experts, cells and features
 - :mod:`hirl.envs` -- their registration with gymnasium
 - :mod:`hirl.claims`, :mod:`hirl.summary` -- verdicts, the ledger, Tables 1 and 2

@@ -30,7 +30,7 @@ the estimated model is not the true system and a policy that is optimal on
 it can exploit its errors (the classic one: retrying, at a cell that
 straddles the goal's boundary, as if the position inside the cell were
 redrawn at every step). Hence two rules: grids should put bin edges on the
-boundaries of the success set (see :func:`hirl.parking.parking_discretizer`),
+boundaries of the success set (see :func:`hirl.domains.parking.features.parking_discretizer`),
 and policies are always scored in the real simulator (:class:`RolloutEvaluator`),
 never on the model, so a learning curve reports what a policy really achieves.
 

@@ -285,7 +285,7 @@ def test_svm_regularization_is_chosen_on_held_out_demonstrations():
     from sklearn.svm import SVC
 
     from hirl.domains.parking.env import ParkingSimulator
-    from hirl.parking import demonstrate
+    from hirl.domains.parking.expert import demonstrate
 
     sim = ParkingSimulator()
     d = demonstrate(4, seed=3)

@@ -65,7 +65,7 @@ def test_collision_times_are_the_states_after_colliding_steps():
 def test_every_continuous_demonstrator_returns_the_one_type():
     from hirl.domains.acrobot import expert as acrobot
     from hirl.domains.pinball import expert as pinball
-    from hirl.parking import demonstrate
+    from hirl.domains.parking.expert import demonstrate
 
     a, = acrobot.demonstrations(1, seed=0)
     p, = pinball.demonstrations(1, seed=0)

@@ -7,7 +7,7 @@ from scipy.stats import binom
 from hirl.discretize import RolloutEvaluator, UniformDiscretizer, estimate_model
 from hirl.domains.parking.env import HEADING_TOLERANCE, ParkingSimulator
 from hirl.mdp import value_iteration
-from hirl.parking import parking_discretizer
+from hirl.domains.parking.features import parking_discretizer
 from hirl.rl import q_learning
 
 

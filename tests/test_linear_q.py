@@ -8,7 +8,8 @@ import pytest
 from hirl.discretize import RolloutEvaluator, UniformDiscretizer
 from hirl.domains.parking.env import ParkingSimulator, parking_domain
 from hirl.linear_q import CellFeatures, LinearRolloutEvaluator, RBFFeatures, linear_q_learning
-from hirl.parking import parking_discretizer, parking_features
+from hirl.domains.parking.features import parking_discretizer
+from hirl.parking import parking_features
 from hirl.simulated_rl import CompiledDomain, region_advance, simulated_q_learning
 
 SIM = ParkingSimulator()
@@ -337,7 +338,7 @@ def _tiles_by_hand(disc, n_tilings, x):
 
 
 def test_tile_coding_matches_its_definition():
-    from hirl.parking import parking_discretizer
+    from hirl.domains.parking.features import parking_discretizer
     from hirl.linear_q import TileFeatures
 
     disc = parking_discretizer(x_width=0.3, heading_bins_in_tolerance=1, speed_levels=2, y_top=-0.4)

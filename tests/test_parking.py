@@ -27,7 +27,7 @@ from hirl.domains.parking.env import (
     rectangles_intersect,
     step_batch,
 )
-from hirl.parking import demonstrate
+from hirl.domains.parking.expert import demonstrate
 from hirl.streams import episode_seeds
 
 OFF = CAR_LENGTH / 2 - REAR_OVERHANG  # rear axle -> body centre
@@ -425,7 +425,8 @@ def test_condition_runner_hands_its_ends_to_the_learned_rewards_and_their_learne
     problem values them (the fit itself is replaced by a recorder: the fits with these
     ends are tested in test_continuous.py, and a parking fit takes minutes)."""
     from hirl import continuous as HC
-    from hirl.parking import parking_discretizer, run_parking_condition
+    from hirl.domains.parking.features import parking_discretizer
+    from hirl.parking import run_parking_condition
 
     grid = dict(x_width=0.3, heading_bins_in_tolerance=1, speed_levels=2, y_top=-0.4)
     C = parking_discretizer(**grid).n_cells
@@ -451,7 +452,8 @@ def test_condition_runner_is_the_learner_it_wraps():
     from hirl.domains.parking.env import ParkingSimulator
     from hirl.linear_q import TileFeatures, linear_q_learning
     from hirl.domains.parking.env import parking_domain
-    from hirl.parking import parking_discretizer, run_parking_condition
+    from hirl.domains.parking.features import parking_discretizer
+    from hirl.parking import run_parking_condition
     from hirl.simulated_rl import simulated_q_learning
 
     grid = dict(x_width=0.3, heading_bins_in_tolerance=1, speed_levels=2, y_top=-0.4)
@@ -481,7 +483,8 @@ def test_condition_runner_is_the_learner_it_wraps():
 
 def test_distance_reward_is_the_squared_distance_to_the_slot_centre():
     from hirl.domains.parking.env import ROOM_YMIN, SLOT_DEPTH, SLOT_X, ParkingSimulator
-    from hirl.parking import distance_reward, goal_centre, parking_discretizer
+    from hirl.domains.parking.features import goal_centre, parking_discretizer
+    from hirl.parking import distance_reward
 
     sim = ParkingSimulator()
     disc = parking_discretizer(x_width=0.3, heading_bins_in_tolerance=1, speed_levels=2, y_top=-0.4)
@@ -503,7 +506,8 @@ def test_keep_best_reaches_every_methods_learner_with_its_own_reward():
     when called directly with that reward."""
     from hirl.domains.parking.env import ParkingSimulator, parking_domain
     from hirl.linear_q import TileFeatures, linear_q_learning
-    from hirl.parking import parking_discretizer, run_parking_condition
+    from hirl.domains.parking.features import parking_discretizer
+    from hirl.parking import run_parking_condition
 
     grid = dict(x_width=0.3, heading_bins_in_tolerance=1, speed_levels=2, y_top=-0.4)
     kw = dict(seeds=[3, 5], steps=900, episodes=80, eval_every_steps=150, eval_episodes=5)

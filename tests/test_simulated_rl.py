@@ -168,7 +168,7 @@ def test_deterministic_and_seed_independent_of_batch():
 
 def test_parking_partial_observation_and_determinism():
     from hirl.domains.parking.env import ParkingSimulator
-    from hirl.parking import parking_discretizer
+    from hirl.domains.parking.features import parking_discretizer
 
     sim = ParkingSimulator()
     dom = parking_domain(sim)

@@ -345,8 +345,9 @@ def test_parking_vector_env_refuses_to_step_before_reset():
 @pytest.mark.parametrize("call", ["parking_demo", "episode_seeds", "sub_seed", "acrobot_demo", "pinball_demo",
                                   "acrobot_eval"])
 def test_episode_seeds_name_a_negative_seed(call):
-    from hirl import parking, streams
+    from hirl import streams
     from hirl.domains.acrobot import env as acrobot_env, expert as acrobot
+    from hirl.domains.parking import expert as parking
     from hirl.domains.pinball import expert as pinball
 
     f = {"parking_demo": lambda: parking.demonstrate(2, seed=-1),

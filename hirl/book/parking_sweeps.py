@@ -173,7 +173,7 @@ def regularization_values(n_demos: int, *, eval_episodes: int, eval_seed: int) -
     chosen C (``c_cv``)."""
     from .. import continuous as HC
     from ..domains.parking.env import ParkingSimulator
-    from ..parking import demonstrate
+    from ..domains.parking.expert import demonstrate
 
     quiet = ParkingSimulator(noise=0.0)
     d0 = demonstrate(n_demos, seed=1000, noise=0.0)

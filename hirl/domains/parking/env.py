@@ -83,12 +83,13 @@ GAP = 0.6  # [m] default bumper-to-bumper gap between the parked cars (2 car len
 START = (-1.0, -0.45, 0.0)  # [m, m, rad] nominal start: behind the rear car, in the lane
 MAX_STEPS = 200  # episode cap (paper)
 
-# Layout of the parameter vector of the kernels (floats, so one array carries them).
-_P_DT, _P_L, _P_DV, _P_KMAX, _P_STEER, _P_NOISE_ANGLE, _P_NOISE = range(7)
-_P_HALF_LEN, _P_HALF_WID, _P_OFFSET, _P_OBS_HALF_LEN, _P_OBS_HALF_WID = range(7, 12)
-_P_XMIN, _P_XMAX, _P_YMIN, _P_YMAX, _P_SLOT_Y, _P_HEAD_TOL = range(12, 18)
-_P_TAN = 18  # 9 entries: tan(steer * MAX_STEER + perturbation), steer and perturbation in (-1, 0, 1)
-_N_PARAMS = 27
+#: Layout of the parameter vector of the kernels (floats, so one array carries them): public,
+#: because the vector is the kernel's interface (the demonstrator's kernels read it too).
+P_DT, P_L, P_DV, P_KMAX, P_STEER, P_NOISE_ANGLE, P_NOISE = range(7)
+P_HALF_LEN, P_HALF_WID, P_OFFSET, P_OBS_HALF_LEN, P_OBS_HALF_WID = range(7, 12)
+P_XMIN, P_XMAX, P_YMIN, P_YMAX, P_SLOT_Y, P_HEAD_TOL = range(12, 18)
+P_TAN = 18  # 9 entries: tan(steer * MAX_STEER + perturbation), steer and perturbation in (-1, 0, 1)
+N_PARAMS = 27
 
 
 def _check_sigma(name, value):
@@ -153,21 +154,21 @@ class ParkingConfig:
 
     def params(self) -> np.ndarray:
         """The kernels' parameter vector (physics, scene and noise), float64 (18,)."""
-        p = np.zeros(_N_PARAMS)
-        p[_P_DT], p[_P_L] = DT, WHEELBASE
-        p[_P_DV] = ACCELERATION * DT
-        p[_P_KMAX] = round(MAX_SPEED / (ACCELERATION * DT))
-        p[_P_STEER], p[_P_NOISE_ANGLE], p[_P_NOISE] = MAX_STEER, NOISE_ANGLE, self.noise
-        p[_P_HALF_LEN], p[_P_HALF_WID] = CAR_LENGTH / 2, CAR_WIDTH / 2
-        p[_P_OFFSET] = CAR_LENGTH / 2 - REAR_OVERHANG
-        p[_P_OBS_HALF_LEN], p[_P_OBS_HALF_WID] = OBSTACLE_LENGTH / 2, OBSTACLE_WIDTH / 2
-        p[_P_XMIN], p[_P_XMAX], p[_P_YMIN], p[_P_YMAX] = ROOM_XMIN, ROOM_XMAX, ROOM_YMIN, ROOM_YMAX
-        p[_P_SLOT_Y] = ROOM_YMIN + SLOT_DEPTH
-        p[_P_HEAD_TOL] = HEADING_TOLERANCE
+        p = np.zeros(N_PARAMS)
+        p[P_DT], p[P_L] = DT, WHEELBASE
+        p[P_DV] = ACCELERATION * DT
+        p[P_KMAX] = round(MAX_SPEED / (ACCELERATION * DT))
+        p[P_STEER], p[P_NOISE_ANGLE], p[P_NOISE] = MAX_STEER, NOISE_ANGLE, self.noise
+        p[P_HALF_LEN], p[P_HALF_WID] = CAR_LENGTH / 2, CAR_WIDTH / 2
+        p[P_OFFSET] = CAR_LENGTH / 2 - REAR_OVERHANG
+        p[P_OBS_HALF_LEN], p[P_OBS_HALF_WID] = OBSTACLE_LENGTH / 2, OBSTACLE_WIDTH / 2
+        p[P_XMIN], p[P_XMAX], p[P_YMIN], p[P_YMAX] = ROOM_XMIN, ROOM_XMAX, ROOM_YMIN, ROOM_YMAX
+        p[P_SLOT_Y] = ROOM_YMIN + SLOT_DEPTH
+        p[P_HEAD_TOL] = HEADING_TOLERANCE
         # the steering angle takes 9 values: tabulate their tangents once
         for i, st in enumerate((-1, 0, 1)):
             for j, d in enumerate((-1, 0, 1)):
-                p[_P_TAN + 3 * i + j] = np.tan(st * MAX_STEER + d * NOISE_ANGLE)
+                p[P_TAN + 3 * i + j] = np.tan(st * MAX_STEER + d * NOISE_ANGLE)
         return p
 
     def nominal_obstacles(self) -> np.ndarray:
@@ -283,21 +284,21 @@ def _wrap(t):
 def _collides(s, p):
     """Whether the car of state ``s`` (10,) touches a wall or a parked car."""
     c, sn = np.cos(s[2]), np.sin(s[2])
-    hl, hw, off = p[_P_HALF_LEN], p[_P_HALF_WID], p[_P_OFFSET]
+    hl, hw, off = p[P_HALF_LEN], p[P_HALF_WID], p[P_OFFSET]
     cx, cy = s[0] + off * c, s[1] + off * sn
     ex = hl * abs(c) + hw * abs(sn)
     ey = hl * abs(sn) + hw * abs(c)
-    if cx - ex <= p[_P_XMIN] or cx + ex >= p[_P_XMAX] or cy - ey <= p[_P_YMIN] or cy + ey >= p[_P_YMAX]:
+    if cx - ex <= p[P_XMIN] or cx + ex >= p[P_XMAX] or cy - ey <= p[P_YMIN] or cy + ey >= p[P_YMAX]:
         return True
     # Bounding circles first: most states are far from both parked cars, and
     # the exact test costs two more cosines and sines.
-    reach = np.sqrt(hl * hl + hw * hw) + np.sqrt(p[_P_OBS_HALF_LEN] ** 2 + p[_P_OBS_HALF_WID] ** 2)
+    reach = np.sqrt(hl * hl + hw * hw) + np.sqrt(p[P_OBS_HALF_LEN] ** 2 + p[P_OBS_HALF_WID] ** 2)
     for j in range(2):
         ox, oy, ot = s[4 + 3 * j], s[5 + 3 * j], s[6 + 3 * j]
         if (ox - cx) ** 2 + (oy - cy) ** 2 > reach * reach:
             continue
         if _boxes_intersect(cx, cy, c, sn, hl, hw, ox, oy, np.cos(ot), np.sin(ot),
-                            p[_P_OBS_HALF_LEN], p[_P_OBS_HALF_WID]):
+                            p[P_OBS_HALF_LEN], p[P_OBS_HALF_WID]):
             return True
     return False
 
@@ -311,12 +312,12 @@ def _in_slot(s, p):
     a box in the (x, y) of the centre, which a grid can align with.
     """
     c, sn = np.cos(s[2]), np.sin(s[2])
-    hl, hw, off = p[_P_HALF_LEN], p[_P_HALF_WID], p[_P_OFFSET]
+    hl, hw, off = p[P_HALF_LEN], p[P_HALF_WID], p[P_OFFSET]
     cx, cy = s[0] + off * c, s[1] + off * sn
-    ohl, ohw = p[_P_OBS_HALF_LEN], p[_P_OBS_HALF_WID]
+    ohl, ohw = p[P_OBS_HALF_LEN], p[P_OBS_HALF_WID]
     rear_hi = s[4] + ohl * abs(np.cos(s[6])) + ohw * abs(np.sin(s[6]))
     front_lo = s[7] - ohl * abs(np.cos(s[9])) - ohw * abs(np.sin(s[9]))
-    return cx - hl >= rear_hi and cx + hl <= front_lo and cy + hw <= p[_P_SLOT_Y]
+    return cx - hl >= rear_hi and cx + hl <= front_lo and cy + hw <= p[P_SLOT_Y]
 
 
 # --- dynamics ----------------------------------------------------------------------
@@ -331,39 +332,39 @@ def _step_one(s, a, u, p, out):
     accel = a // 3 - 1
     steer = a % 3  # 0, 1, 2 = right, straight, left
     d = 1
-    if u < 0.5 * p[_P_NOISE]:
+    if u < 0.5 * p[P_NOISE]:
         d = 0  # -NOISE_ANGLE
-    elif u < p[_P_NOISE]:
+    elif u < p[P_NOISE]:
         d = 2  # +NOISE_ANGLE
-    tan_phi = p[_P_TAN + 3 * steer + d]
+    tan_phi = p[P_TAN + 3 * steer + d]
     x, y, th, v = s[0], s[1], s[2], s[3]
-    dt = p[_P_DT]
+    dt = p[P_DT]
     # Explicit Euler on the kinematic bicycle (rear-axle reference), as rlpy RCCar:
     # position and heading move with the speed held during the step.
     out[0] = x + v * np.cos(th) * dt
     out[1] = y + v * np.sin(th) * dt
-    out[2] = _wrap(th + v / p[_P_L] * tan_phi * dt)
+    out[2] = _wrap(th + v / p[P_L] * tan_phi * dt)
     # The speed lives on a grid of ACCELERATION * DT steps; keeping it there
     # exactly (an integer level times the step) makes "stopped" mean v == 0.
-    kmax = p[_P_KMAX]
-    level0 = np.round(v / p[_P_DV])
+    kmax = p[P_KMAX]
+    level0 = np.round(v / p[P_DV])
     level = level0 + accel
     if level > kmax:
         level = kmax
     elif level < -kmax:
         level = -kmax
-    out[3] = level * p[_P_DV]
+    out[3] = level * p[P_DV]
     for j in range(4, 10):
         out[j] = s[j]
     if _collides(out, p):
         # The reference point may be past a wall only on a crash; keep the
         # terminal observation inside the room, as rlpy bounds x and y.
-        out[0] = min(max(out[0], p[_P_XMIN]), p[_P_XMAX])
-        out[1] = min(max(out[1], p[_P_YMIN]), p[_P_YMAX])
+        out[0] = min(max(out[0], p[P_XMIN]), p[P_XMAX])
+        out[1] = min(max(out[1], p[P_YMIN]), p[P_YMAX])
         return 2
     # Parked = brought to a stop in the slot: moving before the step, at rest
     # after it. (A car already at rest does not move, so it cannot arrive.)
-    if level == 0 and level0 != 0 and abs(out[2]) <= p[_P_HEAD_TOL] and _in_slot(out, p):
+    if level == 0 and level0 != 0 and abs(out[2]) <= p[P_HEAD_TOL] and _in_slot(out, p):
         return 1
     return 0
 
@@ -441,7 +442,7 @@ def step_batch(state, actions, rng, *, noise: float = NOISE, params=None):
         p = _default_params(check_real("noise", noise, low=0.0, high=1.0))
     else:
         # the compiled kernel reads these by position: a short vector reads garbage
-        p = check_array("params", params, shape=(_N_PARAMS,))
+        p = check_array("params", params, shape=(N_PARAMS,))
     out = np.empty_like(s)
     status = np.empty(n, dtype=np.int8)
     if isinstance(rng, np.random.Generator):
@@ -557,7 +558,7 @@ class ParkingSimulator:
         s[:, 1] = X[:, 1] - off * np.sin(X[:, 2])
         s[:, 2] = _wrap_np(X[:, 2])
         dv = ACCELERATION * DT
-        s[:, 3] = np.clip(np.round(X[:, 3] / dv), -self._params[_P_KMAX], self._params[_P_KMAX]) * dv
+        s[:, 3] = np.clip(np.round(X[:, 3] / dv), -self._params[P_KMAX], self._params[P_KMAX]) * dv
         return s
 
     def valid(self, state) -> np.ndarray:
@@ -746,7 +747,7 @@ class ParkingEnv(gym.Env):
                              self._out, self._status, self._u)
         self._state, self._out = self._out, self._state
         status = int(self._status[0])
-        p = self._params[_P_NOISE]
+        p = self._params[P_NOISE]
         u = self._u[0]
         pert = -NOISE_ANGLE if u < p / 2 else (NOISE_ANGLE if u < p else 0.0)
         parked, crashed = status == 1, status == 2
@@ -986,7 +987,7 @@ def _render_rgb(env, states):
 @nb.njit(cache=True)
 def _parking_coordinates(s, p, out):
     # body centre (x, y), heading, speed: ParkingSimulator.coordinates
-    off = p[_P_OFFSET]
+    off = p[P_OFFSET]
     out[0] = s[0] + off * np.cos(s[2])
     out[1] = s[1] + off * np.sin(s[2])
     out[2] = s[2]
