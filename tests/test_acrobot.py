@@ -501,3 +501,11 @@ def test_simulated_learner_settings_are_checked():
         HC.run_simulated_experiment(setup, HC.SimulatedLearner(f, 2, 1, 1), ["PPO"], distance=tip_height)
     with pytest.raises(TypeError, match="SimulatedLearner"):
         HC.run_simulated_experiment(setup, object(), ["RL"], distance=tip_height)
+
+
+def test_the_kernel_parameter_layout_is_public():
+    from hirl.domains.acrobot.env import P_NOISE, P_TARGET, TARGET_HEIGHT
+
+    p = domain_params(0.3)
+    assert sorted((P_NOISE, P_TARGET)) == list(range(len(p)))
+    assert (p[P_NOISE], p[P_TARGET]) == (0.3, TARGET_HEIGHT)

@@ -523,3 +523,16 @@ def test_keep_best_reaches_every_methods_learner_with_its_own_reward():
             np.testing.assert_array_equal(getattr(got, name), getattr(e, name))
     # the distance reward's return is not the success reward's: each learner is scored by its own
     assert not np.array_equal(c.runs["FO", "RL"].selection, c.runs["FO", "Success"].selection)
+
+
+def test_the_kernel_parameter_layout_is_public_and_what_the_demonstrator_reads():
+    # The demonstrator's kernels (hirl.domains.parking.expert) read the simulator's vector by
+    # these names; a layout edited in one place only would hand them another quantity.
+    from hirl.domains.parking import env as E
+
+    names = [n for n in dir(E) if n.startswith("P_")]
+    index = sorted(getattr(E, n) for n in names if n != "P_TAN") + list(range(E.P_TAN, E.P_TAN + 9))
+    assert index == list(range(E.N_PARAMS))      # every slot named once, the 9 tangents last
+    p = E.ParkingConfig(noise=0.25).params()
+    assert (p[E.P_DT], p[E.P_L], p[E.P_STEER], p[E.P_NOISE]) == (E.DT, E.WHEELBASE, E.MAX_STEER, 0.25)
+    assert p[E.P_DV] == E.ACCELERATION * E.DT and p[E.P_KMAX] == round(E.MAX_SPEED / (E.ACCELERATION * E.DT))

@@ -11,8 +11,8 @@ than :mod:`hirl.streams`, :mod:`hirl.validation` and :mod:`hirl.domains.compiled
 - :func:`domain_step` and :func:`domain_coordinates`, the kernels of the compiled
   domain the in-simulator learners step (one env step of one pendulum from a noise
   draw ``u`` in [0, 1), the protocol of :class:`hirl.domains.compiled.CompiledDomain`),
-  on the parameter vector :func:`domain_params` lays out (:data:`PARAM_NOISE`,
-  :data:`PARAM_TARGET`); :func:`acrobot_domain` hands them to the learners;
+  on the parameter vector :func:`domain_params` lays out (:data:`P_NOISE`,
+  :data:`P_TARGET`); :func:`acrobot_domain` hands them to the learners;
 - :class:`AcrobotSimulator` (the batch-domain protocol of :mod:`hirl.discretize`,
   stepping through :func:`domain_step`).
 
@@ -41,8 +41,8 @@ __all__ = [
     "domain_step",
     "domain_coordinates",
     "domain_params",
-    "PARAM_NOISE",
-    "PARAM_TARGET",
+    "P_NOISE",
+    "P_TARGET",
     "noise_streams",
     "tip_height",
     "goal_distance",
@@ -183,7 +183,7 @@ def step_batch(states, torques, dt: float = DT) -> np.ndarray:
 
 #: Layout of the parameter vector of :func:`domain_step` (public: the vector is the
 #: kernel's interface): the torque noise half-width [N m], the bar height [m].
-PARAM_NOISE, PARAM_TARGET = 0, 1
+P_NOISE, P_TARGET = 0, 1
 _TORQUES_C = np.array(_G.AVAIL_TORQUE, dtype=np.float64)  # a constant inside the kernels
 
 
@@ -201,7 +201,7 @@ def domain_step(s, a, u, p, out):
     so ``u = rng.random()`` reproduces ``rng.uniform(-noise, noise)`` exactly.
     There is no failure outcome (status 2): an episode fails only by its cap.
     """
-    noise = p[PARAM_NOISE]
+    noise = p[P_NOISE]
     torque = _TORQUES_C[a]
     if noise > 0.0:
         torque = torque + (-noise + (noise - -noise) * u)
@@ -210,7 +210,7 @@ def domain_step(s, a, u, p, out):
     out[1] = n1
     out[2] = n2
     out[3] = n3
-    if -math.cos(n0) - math.cos(n1 + n0) > p[PARAM_TARGET]:  # gymnasium's _terminal, same order
+    if -math.cos(n0) - math.cos(n1 + n0) > p[P_TARGET]:  # gymnasium's _terminal, same order
         return 1
     return 0
 
