@@ -8,8 +8,9 @@ Modules are named for the paper's concepts:
 - :mod:`hirl.synthetic` -- systems with known switches and sub-goals (Appendix A)
 - :mod:`hirl.augment` -- the progress encoder (Algorithm 3) and augmented MDPs
 - :mod:`hirl.irl` -- Maximum-Entropy IRL (causal, trajectory and 2008 forms)
-- :mod:`hirl.demonstrations`, :mod:`hirl.methods`, :mod:`hirl.experiments` -- the
-  grid-world experiments: demonstrators, every method of the paper, seed sweeps
+- :mod:`hirl.demonstrations` -- the demonstration types every domain's expert returns
+- :mod:`hirl.methods`, :mod:`hirl.experiments` -- the grid-world experiments: every
+  method of the paper, seed sweeps
 - :mod:`hirl.discretize`, :mod:`hirl.continuous`, :mod:`hirl.simulated_rl` -- the
   continuous domains: grids, estimated models, rollouts, learners
 - :mod:`hirl.linear_q` -- linear Q-learning in the simulator over a feature map (cells, tiles, RBFs)

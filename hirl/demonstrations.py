@@ -1,4 +1,4 @@
-"""Demonstrations: the two forms a demonstration takes, and the grid-world demonstrator.
+"""Demonstrations: the two forms a demonstration takes, one type each.
 
 A demonstration is recorded in one of two forms, and each has one type here:
 
@@ -10,7 +10,7 @@ A demonstration is recorded in one of two forms, and each has one type here:
   trust their shapes.
 - :class:`Demonstrations` -- N demonstrations of a *tabular* MDP as one batch of
   padded index arrays (states (N, L+1), actions (N, L), -1 after each end). The
-  grid demonstrator returns it on the world's states; the MaxEnt IRL
+  grid demonstrator (:func:`hirl.domains.gridworld.expert.grid_demonstrations`) returns it on the world's states; the MaxEnt IRL
   (:mod:`hirl.irl`) builds it from the arrays it is fitted to and checks it on
   the (augmented) MDP it fits (:meth:`Demonstrations.check_on`), which gives the
   (step, state, action) decisions and end flags its objectives sum over. A list
@@ -25,20 +25,9 @@ them. (The synthetic systems of :mod:`hirl.synthetic` return
 labelled with their true switch times and sub-goals, a segmentation benchmark
 rather than a demonstration record.)
 
-The grid worlds' demonstrator, :func:`grid_demonstrations`, is an expert that
-solves the true, sequential task, with noise. The authors trained a Q-learning
-expert on the true reward and recorded 5 rollouts with its exploration
-(epsilon = 0.3) still on, so their demonstrations are noisy. Ours is the
-*optimal* policy of the true task (value iteration on the exact model of (cell,
-progress), the limit a trained Q-learner approaches), rolled out with the same
-epsilon = 0.3 of random actions on top of the environment's own action noise. A
-rollout that does not finish the task within the step limit is discarded and
-another one drawn, so that every demonstration solves the task; how many were
-discarded is reported.
-
-The domains' experts (``hirl/domains/<name>/expert.py``) import this module for
-:class:`Demonstration`; it imports only the grid environment, :mod:`hirl.mdp` and the
-argument checks, none of the experiment layer, so the domains stay below it.
+The domains' experts (``hirl/domains/<name>/expert.py``) import this module for the
+types; it imports only :mod:`hirl.mdp` and the argument checks, so the domains stay below
+the experiment layer.
 """
 
 from __future__ import annotations
@@ -48,11 +37,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .domains.gridworld.env import GridModel, GridWorldEnv
-from .mdp import TabularMDP, sample_trajectories, value_iteration
-from .validation import WrongTypeError, check_array, check_int, check_rng, check_seed
+from .mdp import TabularMDP
+from .validation import WrongTypeError, check_array, check_int, check_seed
 
-__all__ = ["Demonstration", "Demonstrations", "grid_demonstrations"]
+__all__ = ["Demonstration", "Demonstrations"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -280,38 +268,3 @@ class Demonstrations:
     def decisions(self):
         """(t, s, a, w) of every decision, sorted by step; w = 1/N."""
         return self.t, self.s, self.a, np.full(self.s.shape, 1.0 / self.n)
-
-
-def grid_demonstrations(env: GridWorldEnv, n: int = 5, epsilon: float = 0.3, rng=None,
-                        model: GridModel | None = None, max_tries: int = 100) -> Demonstrations:
-    """``n`` successful demonstrations of the grid task by the noisy optimal expert."""
-    check_int("max_tries", max_tries, low=1)
-    check_rng("rng", rng)
-    if isinstance(n, bool) or int(n) != n or n < 1:
-        raise ValueError(f"the number of demonstrations must be a positive integer, got {n!r}")
-    if not 0.0 <= epsilon <= 1.0:
-        raise ValueError(f"epsilon must lie in [0, 1], got {epsilon}")
-    model = env.tabular_model() if model is None else model
-    mdp = model.mdp
-    _, _, pi = value_iteration(mdp, model.reward)                 # (T, W)
-    A = mdp.n_actions
-    policy = np.full((mdp.horizon, mdp.n_states, A), epsilon / A)
-    np.put_along_axis(policy, pi[:, :, None], epsilon / A + 1.0 - epsilon, axis=2)
-    rng = np.random.default_rng(rng)
-    feats = model.features()
-    kept_s, kept_a, kept_l = [], [], []
-    discarded = 0
-    for _ in range(max_tries):
-        s, a, lengths = sample_trajectories(mdp, policy, n, rng=rng)
-        done = np.array([mdp.terminal[s[i, lengths[i]]] for i in range(n)])
-        for i in np.flatnonzero(done):
-            if len(kept_l) < n:
-                kept_s.append(s[i]); kept_a.append(a[i]); kept_l.append(lengths[i])
-        discarded += int((~done).sum())
-        if len(kept_l) == n:
-            break
-    else:
-        raise RuntimeError(f"the expert solved fewer than {n} of {max_tries * n} rollouts")
-    states, actions, lengths = np.array(kept_s), np.array(kept_a), np.array(kept_l)
-    features = [feats[states[i, : lengths[i] + 1]] for i in range(n)]
-    return Demonstrations(states, actions, features, discarded)

@@ -22,7 +22,7 @@ import numpy as np
 from . import methods as M
 from .augment import reachable_states
 from .book import write_csv, write_json
-from .demonstrations import grid_demonstrations
+from .domains.gridworld.expert import grid_demonstrations
 from .domains.gridworld.worlds import make_domain
 from .rl import check_learner_settings, evaluate_greedy, q_learning
 from .runner import map_tasks

@@ -125,7 +125,7 @@ def demonstration_rng(seed: int) -> np.random.Generator:
     """The generator of replication ``seed``'s grid-world demonstrations: key :data:`DEMONSTRATIONS`.
 
     ``default_rng(SeedSequence([seed, 1]))``, what the grid experiments pass to
-    :func:`hirl.demonstrations.grid_demonstrations`, so that a chapter that redraws a
+    :func:`hirl.domains.gridworld.expert.grid_demonstrations`, so that a chapter that redraws a
     replication's demonstrations gets the experiment's own.
     """
     return keyed_rng(seed, DEMONSTRATIONS)

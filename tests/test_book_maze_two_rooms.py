@@ -14,7 +14,7 @@ import pytest  # noqa: E402
 from hirl import methods as M  # noqa: E402
 from hirl.book import maze_two_rooms as G  # noqa: E402
 from hirl.book import motion_planning as P  # noqa: E402
-from hirl.demonstrations import grid_demonstrations  # noqa: E402
+from hirl.domains.gridworld.expert import grid_demonstrations  # noqa: E402
 from hirl.domains.gridworld.worlds import make_domain  # noqa: E402
 from hirl.experiments import SNAPPING_HEADER, ExperimentResult  # noqa: E402
 from hirl.stats import format_ci, mean_ci  # noqa: E402

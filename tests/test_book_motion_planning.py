@@ -219,7 +219,7 @@ def test_region_diagnosis_follows_the_planned_episode_of_hirls_reward():
     (p,) = d["panels"]
     model, env = d["model"], d["env"]
     # the same pipeline called directly
-    from hirl.demonstrations import grid_demonstrations
+    from hirl.domains.gridworld.expert import grid_demonstrations
 
     demos = grid_demonstrations(env, 5, epsilon=0.3, rng=np.random.SeedSequence([0, 1]), model=model)
     tsc, _ = M.learned_subgoals(demos, random_state=0)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from hirl import methods as M
-from hirl.demonstrations import grid_demonstrations
+from hirl.domains.gridworld.expert import grid_demonstrations
 from hirl.domains.gridworld.env import GridWorldEnv
 from hirl.domains.gridworld.worlds import make_domain
 from hirl.experiments import QLearningSettings, run_grid_experiment, run_method

@@ -320,7 +320,7 @@ def test_an_mdp_built_around_create_cannot_reach_the_compiled_loops():
 def test_grid_experiment_inputs(case, match):
     from hirl import experiments as E
     from hirl import methods as M
-    from hirl.demonstrations import grid_demonstrations
+    from hirl.domains.gridworld.expert import grid_demonstrations
 
     env = GridWorldEnv(SMALL)
     calls = {

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ..demonstrations import grid_demonstrations
+from ..domains.gridworld.expert import grid_demonstrations
 from ..domains.gridworld.worlds import make_domain
 from ..experiments import ExperimentResult, SNAPPING_HEADER, run_grid_experiment, snapping_rows
 from ..figures import draw_grid_map

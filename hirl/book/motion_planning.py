@@ -18,7 +18,7 @@ import pandas as pd
 
 from .. import methods as M
 from ..claims import highest_auc
-from ..demonstrations import grid_demonstrations
+from ..domains.gridworld.expert import grid_demonstrations
 from ..domains.gridworld.worlds import make_domain
 from ..experiments import ExperimentResult, planned_path, planned_success, run_grid_experiment, snapping_rows
 from ..figures import draw_grid_map, draw_grid_values

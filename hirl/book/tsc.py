@@ -21,7 +21,7 @@ import pandas as pd
 
 from .. import methods as M
 from .. import synthetic
-from ..demonstrations import grid_demonstrations
+from ..domains.gridworld.expert import grid_demonstrations
 from ..domains.gridworld.worlds import make_domain
 from ..figures import draw_region
 from ..segmentation import TransitionStateClustering

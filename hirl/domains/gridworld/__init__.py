@@ -2,7 +2,7 @@
 
 - :mod:`~hirl.domains.gridworld.env` -- the grid world with ordered goals built from an
   ASCII map, and its exact tabular model (a leaf);
-- :mod:`~hirl.domains.gridworld.worlds` -- the paper's four maps and their settings.
-
-Their expert is exact: :mod:`hirl.demonstrations` plans on the tabular model.
+- :mod:`~hirl.domains.gridworld.worlds` -- the paper's four maps and their settings;
+- :mod:`~hirl.domains.gridworld.expert` -- the noisy optimal demonstrator, planned on the
+  exact tabular model.
 """
