@@ -6,9 +6,10 @@ import numpy as np
 import pytest
 
 from hirl.discretize import RolloutEvaluator, UniformDiscretizer
-from hirl.envs.parking import ParkingSimulator, parking_domain
+from hirl.domains.parking.env import ParkingSimulator, parking_domain
 from hirl.linear_q import CellFeatures, LinearQResult, LinearRolloutEvaluator, RBFFeatures, linear_q_learning
-from hirl.parking import parking_discretizer, parking_features
+from hirl.domains.parking.features import parking_discretizer
+from hirl.parking import parking_features
 from hirl.simulated_rl import CompiledDomain, region_advance, simulated_q_learning
 
 SIM = ParkingSimulator()
@@ -337,7 +338,7 @@ def _tiles_by_hand(disc, n_tilings, x):
 
 
 def test_tile_coding_matches_its_definition():
-    from hirl.parking import parking_discretizer
+    from hirl.domains.parking.features import parking_discretizer
     from hirl.linear_q import TileFeatures
 
     disc = parking_discretizer(x_width=0.3, heading_bins_in_tolerance=1, speed_levels=2, y_top=-0.4)
@@ -433,7 +434,7 @@ def test_fourier_features_of_the_acrobot_learner_are_the_written_out_basis(order
     # the kernel builds cos/sin of c . w from products over a grid of c; checked here on
     # the acrobot chapter's map (two periodic angles, two bounded velocities), points
     # beyond the box included (wrapped and clamped)
-    from hirl.envs.acrobot import AcrobotSimulator
+    from hirl.domains.acrobot.env import AcrobotSimulator
     from hirl.linear_q import FourierFeatures
 
     lo, hi = AcrobotSimulator.coordinate_low, AcrobotSimulator.coordinate_high
@@ -821,8 +822,9 @@ def test_dense_traces_of_the_fourier_map_are_the_entry_list_traces_bit_for_bit(d
     # next state's Q values while it updates); the entry-list path (dense off) is the
     # reference. The acrobot (3 actions) takes the three-register path, parking (9) the
     # general one; progress blocks make several blocks live at once.
-    from hirl.continuous import acrobot_discretizer, acrobot_domain
-    from hirl.envs.acrobot import AcrobotSimulator
+    from hirl.domains.acrobot.env import acrobot_domain
+    from hirl.domains.acrobot.features import acrobot_discretizer
+    from hirl.domains.acrobot.env import AcrobotSimulator
     from hirl.linear_q import FourierFeatures
 
     if domain == "acrobot":
@@ -874,7 +876,7 @@ def test_q_values_are_the_ordered_sums_of_their_products(A):
 def test_fourier_q_kernel_is_the_kernel_then_the_q_sums_bit_for_bit():
     # the evaluator of a Fourier map takes Q straight from the point (q_kernel): the same bits
     # as the features written out (kernel) and summed (_qvals), three actions (registers) or nine
-    from hirl.envs.acrobot import AcrobotSimulator
+    from hirl.domains.acrobot.env import AcrobotSimulator
     from hirl.linear_q import FourierFeatures, _fourier_q, _qvals
 
     lo, hi = AcrobotSimulator.coordinate_low, AcrobotSimulator.coordinate_high
@@ -903,8 +905,8 @@ def test_fourier_q_kernel_is_the_kernel_then_the_q_sums_bit_for_bit():
 
 
 def acrobot_domain_for_tests():
-    from hirl.continuous import acrobot_domain
-    from hirl.envs.acrobot import AcrobotSimulator
+    from hirl.domains.acrobot.env import acrobot_domain
+    from hirl.domains.acrobot.env import AcrobotSimulator
 
     return acrobot_domain(AcrobotSimulator())
 

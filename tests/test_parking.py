@@ -8,7 +8,7 @@ from gymnasium.vector import AutoresetMode, SyncVectorEnv
 from gymnasium.wrappers import TimeLimit
 
 import hirl.envs  # noqa: F401  (registers the ids)
-from hirl.envs.parking import (
+from hirl.domains.parking.env import (
     CAR_LENGTH,
     CAR_WIDTH,
     DT,
@@ -27,7 +27,7 @@ from hirl.envs.parking import (
     rectangles_intersect,
     step_batch,
 )
-from hirl.parking import demonstrate
+from hirl.domains.parking.expert import demonstrate
 from hirl.streams import episode_seeds
 
 OFF = CAR_LENGTH / 2 - REAR_OVERHANG  # rear axle -> body centre
@@ -160,7 +160,7 @@ def _polygons_intersect(P, Q):
 
 
 def test_separating_axis_against_polygon_geometry():
-    from hirl.envs.parking import _box_corners
+    from hirl.domains.parking.env import _box_corners
 
     rng = np.random.default_rng(0)
     agree = 0
@@ -261,7 +261,7 @@ def test_vector_env_equals_sync_vector_of_single_envs(mode):
 
 def test_step_batch_streams_reproduce_single_env():
     """The array function with per-car streams is the environment, car by car."""
-    from hirl.envs.parking import draw_episode
+    from hirl.domains.parking.env import draw_episode
     from gymnasium.utils import seeding
 
     cfg = ParkingConfig(noise=0.3)
@@ -425,7 +425,8 @@ def test_condition_runner_hands_its_ends_to_the_learned_rewards_and_their_learne
     problem values them (the fit itself is replaced by a recorder: the fits with these
     ends are tested in test_continuous.py, and a parking fit takes minutes)."""
     from hirl import continuous as HC
-    from hirl.parking import parking_discretizer, run_parking_condition
+    from hirl.domains.parking.features import parking_discretizer
+    from hirl.parking import run_parking_condition
 
     grid = dict(x_width=0.3, heading_bins_in_tolerance=1, speed_levels=2, y_top=-0.4)
     C = parking_discretizer(**grid).n_cells
@@ -448,10 +449,11 @@ def test_condition_runner_hands_its_ends_to_the_learned_rewards_and_their_learne
 
 def test_condition_runner_is_the_learner_it_wraps():
     """The success reward alone through run_parking_condition equals the learners called directly."""
-    from hirl.envs.parking import ParkingSimulator
+    from hirl.domains.parking.env import ParkingSimulator
     from hirl.linear_q import TileFeatures, linear_q_learning
-    from hirl.envs.parking import parking_domain
-    from hirl.parking import parking_discretizer, run_parking_condition
+    from hirl.domains.parking.env import parking_domain
+    from hirl.domains.parking.features import parking_discretizer
+    from hirl.parking import run_parking_condition
     from hirl.simulated_rl import simulated_q_learning
 
     grid = dict(x_width=0.3, heading_bins_in_tolerance=1, speed_levels=2, y_top=-0.4)
@@ -480,8 +482,9 @@ def test_condition_runner_is_the_learner_it_wraps():
 
 
 def test_distance_reward_is_the_squared_distance_to_the_slot_centre():
-    from hirl.envs.parking import ROOM_YMIN, SLOT_DEPTH, SLOT_X, ParkingSimulator
-    from hirl.parking import distance_reward, goal_centre, parking_discretizer
+    from hirl.domains.parking.env import ROOM_YMIN, SLOT_DEPTH, SLOT_X, ParkingSimulator
+    from hirl.domains.parking.features import goal_centre, parking_discretizer
+    from hirl.parking import distance_reward
 
     sim = ParkingSimulator()
     disc = parking_discretizer(x_width=0.3, heading_bins_in_tolerance=1, speed_levels=2, y_top=-0.4)
@@ -501,9 +504,10 @@ def test_keep_best_reaches_every_methods_learner_with_its_own_reward():
     """keep_best applies to each method alike: the true reward's and the distance reward's
     learners keep their best policy by their own reward's return, as linear_q_learning does
     when called directly with that reward."""
-    from hirl.envs.parking import ParkingSimulator, parking_domain
+    from hirl.domains.parking.env import ParkingSimulator, parking_domain
     from hirl.linear_q import TileFeatures, linear_q_learning
-    from hirl.parking import parking_discretizer, run_parking_condition
+    from hirl.domains.parking.features import parking_discretizer
+    from hirl.parking import run_parking_condition
 
     grid = dict(x_width=0.3, heading_bins_in_tolerance=1, speed_levels=2, y_top=-0.4)
     kw = dict(seeds=[3, 5], steps=900, episodes=80, eval_every_steps=150, eval_episodes=5)
@@ -519,3 +523,16 @@ def test_keep_best_reaches_every_methods_learner_with_its_own_reward():
             np.testing.assert_array_equal(getattr(got, name), getattr(e, name))
     # the distance reward's return is not the success reward's: each learner is scored by its own
     assert not np.array_equal(c.runs["FO", "RL"].selection, c.runs["FO", "Success"].selection)
+
+
+def test_the_kernel_parameter_layout_is_public_and_what_the_demonstrator_reads():
+    # The demonstrator's kernels (hirl.domains.parking.expert) read the simulator's vector by
+    # these names; a layout edited in one place only would hand them another quantity.
+    from hirl.domains.parking import env as E
+
+    names = [n for n in dir(E) if n.startswith("P_")]
+    index = sorted(getattr(E, n) for n in names if n != "P_TAN") + list(range(E.P_TAN, E.P_TAN + 9))
+    assert index == list(range(E.N_PARAMS))      # every slot named once, the 9 tangents last
+    p = E.ParkingConfig(noise=0.25).params()
+    assert (p[E.P_DT], p[E.P_L], p[E.P_STEER], p[E.P_NOISE]) == (E.DT, E.WHEELBASE, E.MAX_STEER, 0.25)
+    assert p[E.P_DV] == E.ACCELERATION * E.DT and p[E.P_KMAX] == round(E.MAX_SPEED / (E.ACCELERATION * E.DT))

@@ -107,7 +107,7 @@ def reward_dev_table(ends: str, path: Path | None = None) -> dict:
 def plot_demonstrations(ax, sim, disc, demos, tsc, regions, n_demos: int) -> None:
     """Fig. 3: the demonstrations' paths, the first start pose, each learned sub-goal's mean
     pose (orange car) and the cells of its region (orange dots)."""
-    from ..envs.parking import draw_car, draw_scene
+    from ..domains.parking.env import draw_car, draw_scene
 
     draw_scene(ax)
     for i, d in enumerate(demos):
