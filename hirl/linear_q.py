@@ -230,32 +230,42 @@ def _cell_kernel(x, ip, fp, iwork, fwork, idx, val):
     return 1
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _tile_kernel(x, ip, fp, iwork, fwork, idx, val):
     # ip: [D, dims(D), bins(D), periodic(D), tiles(D), strides(D), disp(D), n_tilings, per_tiling];
-    # fp: [low(D), width(D)]. Tiling t is the base grid shifted by (t * disp_d mod n) / n of a
-    # bin in dimension d; a bounded dimension has bins + 1 tiles so the shifted grid covers it.
+    # fp: [low(D), width(D), shift(D, n_tilings)]. Tiling t is the base grid shifted by
+    # shift[d, t] = (t * disp_d mod n) / n of a bin in dimension d; a bounded dimension has
+    # bins + 1 tiles so the shifted grid covers it. Why this shape (the kernel was a third of a
+    # tile learner's step): the shifts are a table (TileFeatures computes them with the
+    # arithmetic this kernel once did per point, so the same bits), dimension by dimension the
+    # point is scaled once and the tilings run in a loop without branches for a bounded
+    # dimension (the compiler does them as vectors), idx accumulating the tile index (integer
+    # sums: any order is exact); a periodic bin is reduced with a division only when it left
+    # [0, bins). error_model "numpy": no zero-division checks (width > 0 and bins >= 1 are
+    # validated), whose error paths kept reference counting of every array argument in the
+    # compiled kernel. Indices are unsigned (U: no test for negative indexing).
     D = ip[0]
     nt = ip[1 + 6 * D]
     per_tiling = ip[2 + 6 * D]
     inv = 1.0 / nt
-    for d in range(D):  # the point in bin units, once per dimension
-        fwork[d] = (x[ip[1 + d]] - fp[d]) / fp[D + d]
     for t in range(nt):
-        f = t * per_tiling
-        for d in range(D):
-            bins = ip[1 + D + d]
-            shift = ((t * ip[1 + 5 * D + d]) % nt) * inv
-            k = int(np.floor(fwork[d] + shift))
-            if ip[1 + 2 * D + d] != 0:
-                k %= bins
-            elif k < 0:
-                k = 0
-            elif k > bins:
-                k = bins
-            f += k * ip[1 + 4 * D + d]
-        idx[t] = f
-        val[t] = inv
+        idx[U(t)] = t * per_tiling
+        val[U(t)] = inv
+    for d in range(D):
+        u = (x[U(ip[U(1 + d)])] - fp[U(d)]) / fp[U(D + d)]  # the point in bin units
+        bins = ip[U(1 + D + d)]
+        stride = ip[U(1 + 4 * D + d)]
+        sh = 2 * D + d * nt  # where shift[d, 0] sits in fp
+        if ip[U(1 + 2 * D + d)] != 0:
+            for t in range(nt):
+                k = int(np.floor(u + fp[U(sh + t)]))
+                if k < 0 or k >= bins:
+                    k %= bins
+                idx[U(t)] += k * stride
+        else:
+            for t in range(nt):
+                k = int(np.floor(u + fp[U(sh + t)]))
+                idx[U(t)] += min(max(k, 0), bins) * stride
     return nt
 
 
@@ -626,7 +636,11 @@ class TileFeatures(FeatureMap):
         self.n_tilings = int(n_tilings)
         self.ip = np.concatenate([[D], dims, sub.bins, per, tiles, strides, disp,
                                   [self.n_tilings, per_tiling]]).astype(np.int64)
-        self.fp = np.concatenate([sub.low, sub.width]).astype(np.float64)
+        # the kernel's shift table (D, n_tilings) in bins: the arithmetic the kernel once did per
+        # point (an integer times the double 1 / n_tilings), so the same doubles
+        t = np.arange(self.n_tilings, dtype=np.int64)[None, :]
+        shift = ((t * disp[:, None]) % self.n_tilings) * (1.0 / self.n_tilings)
+        self.fp = np.concatenate([sub.low, sub.width, shift.ravel()]).astype(np.float64)
         self.n_features = self.n_tilings * per_tiling
         self.max_active = self.n_tilings
         self.iwork_size, self.fwork_size = 1, D
