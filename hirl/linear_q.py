@@ -788,7 +788,15 @@ def _qsum(Wb, idx, val, m, q, fw, grid):
 
 @nb.njit(cache=True, inline="always")
 def _qvals(Wb, idx, val, m, q):
-    # q[a] = sum_k val[k] Wb[idx[k], a], in the order of k
+    # q[a] = sum_k val[k] Wb[idx[k], a], in the order of k. A few active features (cells, tiles):
+    # action by action, each sum in a register (_qval: the same products added in the same order
+    # as _qsum, so the same bits); in _qsum's general loop q[a] is stored and reloaded at every
+    # feature, as q might alias Wb (by register sums the tile and the tabular learners ran some
+    # 10-15% faster). Many (RBF): _qsum's one pass, reading each row's A contiguous weights once.
+    if m <= 16:
+        for a in range(q.shape[0]):
+            q[a] = _qval(Wb, idx, val, m, a)
+        return
     _qsum(Wb, idx, val, m, q, val, False)
 
 
@@ -860,13 +868,17 @@ def _traced_block(Wflat, z, off, F, A, g, gl, trace_tol, val2, q, fuse):
 @nb.njit(cache=True)
 def _learn(step, coords, feat, params, ip, fp, iwork, fwork, starts, e1, target_steps, ep_next, cum, W, qbuf,
            streams, use_cells, advance, reward, r_succ, r_fail, epsilon, alpha0, rate_n0, gamma, lam, trace_tol, z,
-           zpos, T, low, width, bins, periodic, strides, coord_dim, max_active, dense, steps_out, outcome_out):
+           zpos, T, low, width, bins, periodic, strides, coord_dim, max_active, dense, zero_idle, steps_out,
+           outcome_out):
     # Seed i runs whole episodes from ep_next[i] while ep_next[i] < e1 and (target_steps < 0 or
     # its cumulative steps cum[i] < target_steps). lam > 0: Watkins Q(lambda) with accumulating
     # traces z (flat over (P, F, A), zero outside the zpos[:nz] list of live entries).
     # dense (a map whose every point has all F features active, in order: the Fourier basis):
     # the list holds live progress *blocks* instead, each updated as a whole (_traced_block),
     # the same arithmetic entry by entry, without an index per entry.
+    # zero_idle: no weight is -0.0, so a traced step of g == 0 may skip the weights (x + 0 is x
+    # for every x but -0.0; and a sum is -0.0 only if both terms are, so no weight ever becomes
+    # -0.0 unless one started so).
     n, P, F, A = W.shape
     D = starts.shape[2]
     s = np.empty(D)
@@ -877,6 +889,9 @@ def _learn(step, coords, feat, params, ip, fp, iwork, fwork, starts, e1, target_
     idx2 = np.empty(max_active, dtype=np.int64)
     val2 = np.empty(max_active)
     q2 = np.empty(A)
+    # sparse traces: the actions with a listed trace entry since the last cut (a superset of those
+    # the traced update moves), so only their Q(s', j', .) need summing again (below)
+    traced = np.zeros(A, dtype=np.bool_)
     gl = gamma * lam
     FA = F * A
     for i in range(n):
@@ -899,6 +914,7 @@ def _learn(step, coords, feat, params, ip, fp, iwork, fwork, starts, e1, target_
             t = 0
             outcome = 0
             nz = 0
+            traced[:] = False
             while t < T:
                 a = epsilon_greedy(qbuf, i, 0, epsilon, streams)
                 if lam > 0.0:
@@ -914,6 +930,7 @@ def _learn(step, coords, feat, params, ip, fp, iwork, fwork, starts, e1, target_
                         else:
                             for p in range(nz):
                                 z[zpos[p]] = 0.0
+                            traced[:] = False
                         nz = 0
                     base = j * FA + a
                     if dense:
@@ -927,6 +944,7 @@ def _learn(step, coords, feat, params, ip, fp, iwork, fwork, starts, e1, target_
                             zpos[nz] = j
                             nz += 1
                     else:
+                        traced[a] = True
                         for k in range(m):
                             pos = base + idx[k] * A
                             if z[pos] == 0.0:
@@ -971,20 +989,33 @@ def _learn(step, coords, feat, params, ip, fp, iwork, fwork, starts, e1, target_
                     nz = k2
                 elif lam > 0.0:
                     # and the next step's decay, the same values as decaying there: entries at
-                    # trace_tol or below are dropped
-                    k2 = 0
+                    # trace_tol or below are dropped. Two passes, why: an entry drops out only
+                    # after many steps (some 50 at the parking chapter's lambda, discount and
+                    # trace_tol), so the first pass (every listed entry) has no branch
+                    # and no list to rewrite, and the list is compacted only on the steps where
+                    # some entry dropped (a dropped entry is the one whose trace is now 0).
+                    # A zero step (g == 0: no reward yet, every Q tied) adds a zero to each
+                    # weight, which leaves its bits unless the weight is -0.0 (see zero_idle):
+                    # then only the traces decay
+                    moves = g != 0.0 or not zero_idle
+                    dropped = False
                     for p in range(nz):
-                        pos = zpos[p]
+                        pos = U(zpos[U(p)])
                         zp = z[pos]
-                        Wflat[pos] += g * zp
+                        if moves:
+                            Wflat[pos] += g * zp
                         v = zp * gl
-                        if abs(v) <= trace_tol:
-                            z[pos] = 0.0
-                        else:
-                            z[pos] = v
-                            zpos[k2] = pos
-                            k2 += 1
-                    nz = k2
+                        out = abs(v) <= trace_tol
+                        z[pos] = 0.0 if out else v
+                        dropped |= out
+                    if dropped:
+                        k2 = 0
+                        for p in range(nz):
+                            pos = zpos[U(p)]
+                            if z[U(pos)] != 0.0:
+                                zpos[U(k2)] = pos
+                                k2 += 1
+                        nz = k2
                 else:
                     Wb = W[i, j]
                     for k in range(m):
@@ -997,9 +1028,16 @@ def _learn(step, coords, feat, params, ip, fp, iwork, fwork, starts, e1, target_
                 idx, idx2 = idx2, idx  # s' is the next step's s: its features, without a copy
                 val, val2 = val2, val
                 m = m2
-                if lam > 0.0:  # the traced update may have moved every Q(s', j', .)
+                if lam > 0.0 and dense:  # the traced update may have moved every Q(s', j', .)
                     if not fused:
                         _qvals(W[i, j2], idx, val, m, q)
+                elif lam > 0.0:
+                    # it moved only the weights of traced actions: the others keep Q(s', j', b) of
+                    # before the update, the same weights summed in the same order, so the same
+                    # bits as summing them again (one action's sum is independent of the others')
+                    Wb = W[i, j2]
+                    for b in range(A):
+                        q[b] = _qval(Wb, idx, val, m, b) if traced[b] else q2[b]
                 else:
                     for b in range(A):
                         q[b] = q2[b]
@@ -1459,13 +1497,14 @@ def linear_q_learning(domain: CompiledDomain, features, *, seeds, episodes: int 
     check_eps = np.zeros((n, checks_n), dtype=np.int64)
     iw, fw, _, _ = features._buffers()
     use_cells = discretizer is not None
+    zero_idle = not bool(np.any(np.signbit(w0) & (w0 == 0.0)))  # no -0.0 weight (only q_init = -0.0 gives one)
 
     def learn(e1, target):
         _learn(domain.step, domain.coordinates, features.kernel, domain.params, features.ip, features.fp, iw, fw,
                starts, e1, target, ep_next, cum, W, qbuf, streams, use_cells, adv, R, float(success_reward),
                float(failure_reward), float(epsilon), float(learning_rate), n0, float(discount), lam,
                float(trace_tol), z, zpos, int(domain.max_steps), *grid, int(domain.coord_dim),
-               int(features.max_active), bool(features.dense), steps_ep, outcome)
+               int(features.max_active), bool(features.dense), zero_idle, steps_ep, outcome)
 
     bar = None
     if progress:
