@@ -563,16 +563,17 @@ def test_traces_with_lambda_vanishing_are_the_one_step_learner_bit_for_bit(kind)
     assert not np.array_equal(a.weights, c.weights)  # real traces change the learner
 
 
-def _watkins_reference(seed, episodes, epsilon, alpha, gamma, lam, max_steps, start=2.5):
+def _watkins_reference(seed, episodes, epsilon, alpha, gamma, lam, max_steps, start=2.5, tol=0.0):
     """Watkins's Q(lambda) on the chain's cells, written out with dense traces and the
-    learner's random streams (same draws in the same order)."""
+    learner's random streams (same draws in the same order); traces that decay to ``tol`` or
+    below are dropped. Returns (Q, cuts, drops)."""
     from hirl.streams import epsilon_greedy, next_uniform, seed_streams
 
     params = np.array([FLIP_CH, N_CH], dtype=np.float64)
     streams = seed_streams(np.array([seed]), 2)
     Q = np.zeros((1, N_CH, 2))
     out = np.empty(1)
-    cuts = 0
+    cuts = drops = 0
     for _ in range(episodes):
         x = np.array([start])
         c = int(np.floor(x[0]))
@@ -584,6 +585,9 @@ def _watkins_reference(seed, episodes, epsilon, alpha, gamma, lam, max_steps, st
                 cuts += 1
             else:
                 z *= gamma * lam
+                gone = (z != 0.0) & (np.abs(z) <= tol)
+                drops += int(gone.sum())
+                z[gone] = 0.0
             z[c, a] += 1.0
             status = _chain_step(x, a, next_uniform(streams, 0), params, out)
             if status == 1:
@@ -598,7 +602,7 @@ def _watkins_reference(seed, episodes, epsilon, alpha, gamma, lam, max_steps, st
                 break
             x = out.copy()
             c = c2
-    return Q[0], cuts
+    return Q[0], cuts, drops
 
 
 def test_traces_are_watkins_q_lambda_written_out():
@@ -607,11 +611,42 @@ def test_traces_are_watkins_q_lambda_written_out():
     res = linear_q_learning(_chain_domain(max_steps=30, start=2.5), CellFeatures(disc), seeds=[7], episodes=40,
                             eval_every=40, eval_episodes=1, failure_reward=LEFT_CH, trace_decay=0.8,
                             trace_tol=0.0, **kw)
-    ref, cuts = _watkins_reference(7, 40, kw["epsilon"], kw["learning_rate"], kw["discount"], 0.8, 30)
+    ref, cuts, _ = _watkins_reference(7, 40, kw["epsilon"], kw["learning_rate"], kw["discount"], 0.8, 30)
     assert cuts > 5  # the cut is exercised
     np.testing.assert_allclose(res.weights[0, 0], ref, rtol=1e-12, atol=1e-15)
     # without the cut the reference differs: the test can tell
     assert np.unique(ref).size > 6
+
+
+def test_traces_dropped_at_the_tolerance_are_watkins_q_lambda_written_out():
+    # a trace_tol that drops entries within an episode: the learner's list of live entries is
+    # compacted, and after each update only the actions with a listed trace have Q(s') summed
+    # again; both must leave the reference's values
+    disc = UniformDiscretizer([0.0], [float(N_CH)], [N_CH])
+    kw = dict(epsilon=0.1, learning_rate=0.3, discount=0.95)
+    lam, tol = 0.8, 0.4  # a trace of 1 drops after 4 decays by 0.76
+    res = linear_q_learning(_chain_domain(max_steps=40, start=2.5), CellFeatures(disc), seeds=[3], episodes=100,
+                            eval_every=100, eval_episodes=1, failure_reward=LEFT_CH, trace_decay=lam,
+                            trace_tol=tol, **kw)
+    ref, cuts, drops = _watkins_reference(3, 100, kw["epsilon"], kw["learning_rate"], kw["discount"], lam, 40,
+                                          tol=tol)
+    assert drops > 20 and cuts > 5  # entries do drop, and traces are cut
+    np.testing.assert_allclose(res.weights[0, 0], ref, rtol=1e-12, atol=1e-15)
+    keep, _, _ = _watkins_reference(3, 100, kw["epsilon"], kw["learning_rate"], kw["discount"], lam, 40)
+    assert np.abs(keep - ref).max() > 0.1  # dropping changes the values: the test can tell
+
+
+def test_zero_steps_of_traced_weights_that_start_at_minus_zero():
+    # a traced step of zero (no reward yet, every Q tied) leaves the weights alone only when none
+    # is -0.0: with q_init -0.0 the weights a zero step touches become +0.0, as adding +0.0 makes them
+    kw = dict(seeds=[0], episodes=3, eval_every=3, eval_episodes=1, trace_decay=0.9, success_reward=0.0)
+    from hirl.linear_q import TileFeatures
+
+    W = linear_q_learning(DOM, TileFeatures(DISC, 4), q_init=-0.0, **kw).weights
+    assert np.all(W == 0.0)
+    neg = np.signbit(W)
+    assert neg.any() and (~neg).any()  # untouched weights keep -0.0, touched ones are +0.0
+    assert not np.signbit(linear_q_learning(DOM, TileFeatures(DISC, 4), q_init=0.0, **kw).weights).any()
 
 
 # --- budgets in time-steps -------------------------------------------------------------
