@@ -230,32 +230,42 @@ def _cell_kernel(x, ip, fp, iwork, fwork, idx, val):
     return 1
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _tile_kernel(x, ip, fp, iwork, fwork, idx, val):
     # ip: [D, dims(D), bins(D), periodic(D), tiles(D), strides(D), disp(D), n_tilings, per_tiling];
-    # fp: [low(D), width(D)]. Tiling t is the base grid shifted by (t * disp_d mod n) / n of a
-    # bin in dimension d; a bounded dimension has bins + 1 tiles so the shifted grid covers it.
+    # fp: [low(D), width(D), shift(D, n_tilings)]. Tiling t is the base grid shifted by
+    # shift[d, t] = (t * disp_d mod n) / n of a bin in dimension d; a bounded dimension has
+    # bins + 1 tiles so the shifted grid covers it. Why this shape (the kernel was a third of a
+    # tile learner's step): the shifts are a table (TileFeatures computes them with the
+    # arithmetic this kernel once did per point, so the same bits), dimension by dimension the
+    # point is scaled once and the tilings run in a loop without branches for a bounded
+    # dimension (the compiler does them as vectors), idx accumulating the tile index (integer
+    # sums: any order is exact); a periodic bin is reduced with a division only when it left
+    # [0, bins). error_model "numpy": no zero-division checks (width > 0 and bins >= 1 are
+    # validated), whose error paths kept reference counting of every array argument in the
+    # compiled kernel. Indices are unsigned (U: no test for negative indexing).
     D = ip[0]
     nt = ip[1 + 6 * D]
     per_tiling = ip[2 + 6 * D]
     inv = 1.0 / nt
-    for d in range(D):  # the point in bin units, once per dimension
-        fwork[d] = (x[ip[1 + d]] - fp[d]) / fp[D + d]
     for t in range(nt):
-        f = t * per_tiling
-        for d in range(D):
-            bins = ip[1 + D + d]
-            shift = ((t * ip[1 + 5 * D + d]) % nt) * inv
-            k = int(np.floor(fwork[d] + shift))
-            if ip[1 + 2 * D + d] != 0:
-                k %= bins
-            elif k < 0:
-                k = 0
-            elif k > bins:
-                k = bins
-            f += k * ip[1 + 4 * D + d]
-        idx[t] = f
-        val[t] = inv
+        idx[U(t)] = t * per_tiling
+        val[U(t)] = inv
+    for d in range(D):
+        u = (x[U(ip[U(1 + d)])] - fp[U(d)]) / fp[U(D + d)]  # the point in bin units
+        bins = ip[U(1 + D + d)]
+        stride = ip[U(1 + 4 * D + d)]
+        sh = 2 * D + d * nt  # where shift[d, 0] sits in fp
+        if ip[U(1 + 2 * D + d)] != 0:
+            for t in range(nt):
+                k = int(np.floor(u + fp[U(sh + t)]))
+                if k < 0 or k >= bins:
+                    k %= bins
+                idx[U(t)] += k * stride
+        else:
+            for t in range(nt):
+                k = int(np.floor(u + fp[U(sh + t)]))
+                idx[U(t)] += min(max(k, 0), bins) * stride
     return nt
 
 
@@ -626,7 +636,11 @@ class TileFeatures(FeatureMap):
         self.n_tilings = int(n_tilings)
         self.ip = np.concatenate([[D], dims, sub.bins, per, tiles, strides, disp,
                                   [self.n_tilings, per_tiling]]).astype(np.int64)
-        self.fp = np.concatenate([sub.low, sub.width]).astype(np.float64)
+        # the kernel's shift table (D, n_tilings) in bins: the arithmetic the kernel once did per
+        # point (an integer times the double 1 / n_tilings), so the same doubles
+        t = np.arange(self.n_tilings, dtype=np.int64)[None, :]
+        shift = ((t * disp[:, None]) % self.n_tilings) * (1.0 / self.n_tilings)
+        self.fp = np.concatenate([sub.low, sub.width, shift.ravel()]).astype(np.float64)
         self.n_features = self.n_tilings * per_tiling
         self.max_active = self.n_tilings
         self.iwork_size, self.fwork_size = 1, D
@@ -774,7 +788,15 @@ def _qsum(Wb, idx, val, m, q, fw, grid):
 
 @nb.njit(cache=True, inline="always")
 def _qvals(Wb, idx, val, m, q):
-    # q[a] = sum_k val[k] Wb[idx[k], a], in the order of k
+    # q[a] = sum_k val[k] Wb[idx[k], a], in the order of k. A few active features (cells, tiles):
+    # action by action, each sum in a register (_qval: the same products added in the same order
+    # as _qsum, so the same bits); in _qsum's general loop q[a] is stored and reloaded at every
+    # feature, as q might alias Wb (by register sums the tile and the tabular learners ran some
+    # 10-15% faster). Many (RBF): _qsum's one pass, reading each row's A contiguous weights once.
+    if m <= 16:
+        for a in range(q.shape[0]):
+            q[a] = _qval(Wb, idx, val, m, a)
+        return
     _qsum(Wb, idx, val, m, q, val, False)
 
 
@@ -846,13 +868,17 @@ def _traced_block(Wflat, z, off, F, A, g, gl, trace_tol, val2, q, fuse):
 @nb.njit(cache=True)
 def _learn(step, coords, feat, params, ip, fp, iwork, fwork, starts, e1, target_steps, ep_next, cum, W, qbuf,
            streams, use_cells, advance, reward, r_succ, r_fail, epsilon, alpha0, rate_n0, gamma, lam, trace_tol, z,
-           zpos, T, low, width, bins, periodic, strides, coord_dim, max_active, dense, steps_out, outcome_out):
+           zpos, T, low, width, bins, periodic, strides, coord_dim, max_active, dense, zero_idle, steps_out,
+           outcome_out):
     # Seed i runs whole episodes from ep_next[i] while ep_next[i] < e1 and (target_steps < 0 or
     # its cumulative steps cum[i] < target_steps). lam > 0: Watkins Q(lambda) with accumulating
     # traces z (flat over (P, F, A), zero outside the zpos[:nz] list of live entries).
     # dense (a map whose every point has all F features active, in order: the Fourier basis):
     # the list holds live progress *blocks* instead, each updated as a whole (_traced_block),
     # the same arithmetic entry by entry, without an index per entry.
+    # zero_idle: no weight is -0.0, so a traced step of g == 0 may skip the weights (x + 0 is x
+    # for every x but -0.0; and a sum is -0.0 only if both terms are, so no weight ever becomes
+    # -0.0 unless one started so).
     n, P, F, A = W.shape
     D = starts.shape[2]
     s = np.empty(D)
@@ -863,6 +889,9 @@ def _learn(step, coords, feat, params, ip, fp, iwork, fwork, starts, e1, target_
     idx2 = np.empty(max_active, dtype=np.int64)
     val2 = np.empty(max_active)
     q2 = np.empty(A)
+    # sparse traces: the actions with a listed trace entry since the last cut (a superset of those
+    # the traced update moves), so only their Q(s', j', .) need summing again (below)
+    traced = np.zeros(A, dtype=np.bool_)
     gl = gamma * lam
     FA = F * A
     for i in range(n):
@@ -885,6 +914,7 @@ def _learn(step, coords, feat, params, ip, fp, iwork, fwork, starts, e1, target_
             t = 0
             outcome = 0
             nz = 0
+            traced[:] = False
             while t < T:
                 a = epsilon_greedy(qbuf, i, 0, epsilon, streams)
                 if lam > 0.0:
@@ -900,6 +930,7 @@ def _learn(step, coords, feat, params, ip, fp, iwork, fwork, starts, e1, target_
                         else:
                             for p in range(nz):
                                 z[zpos[p]] = 0.0
+                            traced[:] = False
                         nz = 0
                     base = j * FA + a
                     if dense:
@@ -913,6 +944,7 @@ def _learn(step, coords, feat, params, ip, fp, iwork, fwork, starts, e1, target_
                             zpos[nz] = j
                             nz += 1
                     else:
+                        traced[a] = True
                         for k in range(m):
                             pos = base + idx[k] * A
                             if z[pos] == 0.0:
@@ -957,20 +989,33 @@ def _learn(step, coords, feat, params, ip, fp, iwork, fwork, starts, e1, target_
                     nz = k2
                 elif lam > 0.0:
                     # and the next step's decay, the same values as decaying there: entries at
-                    # trace_tol or below are dropped
-                    k2 = 0
+                    # trace_tol or below are dropped. Two passes, why: an entry drops out only
+                    # after many steps (some 50 at the parking chapter's lambda, discount and
+                    # trace_tol), so the first pass (every listed entry) has no branch
+                    # and no list to rewrite, and the list is compacted only on the steps where
+                    # some entry dropped (a dropped entry is the one whose trace is now 0).
+                    # A zero step (g == 0: no reward yet, every Q tied) adds a zero to each
+                    # weight, which leaves its bits unless the weight is -0.0 (see zero_idle):
+                    # then only the traces decay
+                    moves = g != 0.0 or not zero_idle
+                    dropped = False
                     for p in range(nz):
-                        pos = zpos[p]
+                        pos = U(zpos[U(p)])
                         zp = z[pos]
-                        Wflat[pos] += g * zp
+                        if moves:
+                            Wflat[pos] += g * zp
                         v = zp * gl
-                        if abs(v) <= trace_tol:
-                            z[pos] = 0.0
-                        else:
-                            z[pos] = v
-                            zpos[k2] = pos
-                            k2 += 1
-                    nz = k2
+                        out = abs(v) <= trace_tol
+                        z[pos] = 0.0 if out else v
+                        dropped |= out
+                    if dropped:
+                        k2 = 0
+                        for p in range(nz):
+                            pos = zpos[U(p)]
+                            if z[U(pos)] != 0.0:
+                                zpos[U(k2)] = pos
+                                k2 += 1
+                        nz = k2
                 else:
                     Wb = W[i, j]
                     for k in range(m):
@@ -983,9 +1028,16 @@ def _learn(step, coords, feat, params, ip, fp, iwork, fwork, starts, e1, target_
                 idx, idx2 = idx2, idx  # s' is the next step's s: its features, without a copy
                 val, val2 = val2, val
                 m = m2
-                if lam > 0.0:  # the traced update may have moved every Q(s', j', .)
+                if lam > 0.0 and dense:  # the traced update may have moved every Q(s', j', .)
                     if not fused:
                         _qvals(W[i, j2], idx, val, m, q)
+                elif lam > 0.0:
+                    # it moved only the weights of traced actions: the others keep Q(s', j', b) of
+                    # before the update, the same weights summed in the same order, so the same
+                    # bits as summing them again (one action's sum is independent of the others')
+                    Wb = W[i, j2]
+                    for b in range(A):
+                        q[b] = _qval(Wb, idx, val, m, b) if traced[b] else q2[b]
                 else:
                     for b in range(A):
                         q[b] = q2[b]
@@ -1491,13 +1543,14 @@ def linear_q_learning(domain: CompiledDomain, features, *, seeds, episodes: int 
     check_eps = np.zeros((n, checks_n), dtype=np.int64)
     iw, fw, _, _ = features._buffers()
     use_cells = discretizer is not None
+    zero_idle = not bool(np.any(np.signbit(w0) & (w0 == 0.0)))  # no -0.0 weight (only q_init = -0.0 gives one)
 
     def learn(e1, target):
         _learn(domain.step, domain.coordinates, features.kernel, domain.params, features.ip, features.fp, iw, fw,
                starts, e1, target, ep_next, cum, W, qbuf, streams, use_cells, adv, R, float(success_reward),
                float(failure_reward), float(epsilon), float(learning_rate), n0, float(discount), lam,
                float(trace_tol), z, zpos, int(domain.max_steps), *grid, int(domain.coord_dim),
-               int(features.max_active), bool(features.dense), steps_ep, outcome)
+               int(features.max_active), bool(features.dense), zero_idle, steps_ep, outcome)
 
     bar = None
     if progress:
