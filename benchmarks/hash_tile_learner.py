@@ -35,9 +35,9 @@ import sys
 import numpy as np
 
 from hirl.augment import region_advance
-from hirl.envs.parking import ParkingSimulator, parking_domain
+from hirl.domains.parking.env import ParkingSimulator, parking_domain
 from hirl.linear_q import LinearRolloutEvaluator, TileFeatures, linear_q_learning
-from hirl.parking import parking_discretizer
+from hirl.domains.parking.features import parking_discretizer
 
 GRID = dict(x_width=0.2, heading_bins_in_tolerance=1, speed_levels=3, y_top=-0.4)  # book/parking.md
 FIELDS = ("weights", "curve", "eval_episodes", "steps", "outcome", "check_steps", "check_episodes", "selection",
@@ -84,8 +84,8 @@ def cases():
         return digest([r.success, r.failure, r.steps, ev.returns(W, reward, success_reward=1.0, discount=0.9)])
     yield "evaluator_parking_tiles", evaluator_parking
 
-    from hirl.continuous import acrobot_discretizer, acrobot_domain
-    from hirl.envs.acrobot import AcrobotSimulator
+    from hirl.domains.acrobot.env import AcrobotSimulator, acrobot_domain
+    from hirl.domains.acrobot.features import acrobot_discretizer
 
     adom = acrobot_domain(AcrobotSimulator())
     at = TileFeatures(acrobot_discretizer((6, 6, 6, 6)), 8)
