@@ -71,7 +71,7 @@ from .rl import q_learning
 from .runner import map_tasks
 from .segmentation import TransitionStateClustering
 from .streams import DEMONSTRATIONS, EVALUATION, LEARNING, MODEL, sub_seed
-from .validation import check_epsilon
+from .validation import check_epsilon, check_real
 
 __all__ = [
     "CONTINUOUS_METHODS", "ContinuousSetup", "ContinuousProblem", "demo_cells",
@@ -352,8 +352,15 @@ def _learner_reward(mdp: TabularMDP, r_state: np.ndarray, discount: float, ends:
     return fold_absorbing(mdp, r, float(discount)) if ends == "absorbing" else r
 
 
+def _fit_tol(tol) -> dict:
+    """MaxEntIRL's L-BFGS gtol if one is given (None: the estimator's default, 1e-6)."""
+    if tol is None:
+        return {}
+    return {"tol": check_real("fit tolerance (tol)", tol, low=0.0, low_open=True)}
+
+
 def irl_problem(model: EstimatedModel, states, actions, discount: float, horizon: int, *,
-                ends: str = "zero", base_features=None) -> ContinuousProblem:
+                ends: str = "zero", base_features=None, tol: float | None = None) -> ContinuousProblem:
     """Causal MaxEnt IRL over the model's states.
 
     ``base_features`` (W, d): None is one indicator per state (the default); any other
@@ -381,8 +388,8 @@ def irl_problem(model: EstimatedModel, states, actions, discount: float, horizon
     F = _check_base(model, base_features)
     mdp = _irl_mdp(model, states, actions, discount, horizon)
     fit_ends, pin = _FIT_ENDS[ends]
-    est = MaxEntIRL(variant="causal", l2=IRL_L2, ends=fit_ends,
-                    failure_states=[model.failure_state] if pin else None).fit(mdp, F, states, actions)
+    est = MaxEntIRL(variant="causal", l2=IRL_L2, ends=fit_ends, failure_states=[model.failure_state] if pin else None,
+                    **_fit_tol(tol)).fit(mdp, F, states, actions)
     r_state = np.asarray(est.reward_, dtype=np.float64)
     info = {"n_iter": est.n_iter_, "log_likelihood": est.log_likelihood_, "ends": ends,
             "step_reward": r_state, "success_reward": 0.0, "failure_reward": 0.0}
@@ -403,7 +410,7 @@ def _augmented_world(model: EstimatedModel, regions):
 
 def hirl_problem(model: EstimatedModel, states, actions, cell_regions, discount: float, horizon: int,
                  features: str = "local", name: str | None = None, *, ends: str = "zero",
-                 base_features=None) -> ContinuousProblem:
+                 base_features=None, tol: float | None = None) -> ContinuousProblem:
     """MaxEnt IRL over (model state, progress) with the regions ``cell_regions`` (k, C)
     followed by the success state.
 
@@ -429,7 +436,7 @@ def hirl_problem(model: EstimatedModel, states, actions, cell_regions, discount:
     F = sp.hstack([F_cells, Fb[:, -2:][caug.base_state]], format="csr")
     fit_ends, pin = _FIT_ENDS[ends]
     failures = np.flatnonzero(caug.base_state == model.failure_state) if pin else None
-    est = MaxEntIRL(variant="causal", l2=IRL_L2, ends=fit_ends, failure_states=failures).fit(
+    est = MaxEntIRL(variant="causal", l2=IRL_L2, ends=fit_ends, failure_states=failures, **_fit_tol(tol)).fit(
         caug.mdp, F, aug_states, actions)
     world, eval_obs, adv = _augmented_world(model, regions)
     r_state = np.asarray(est.reward_, dtype=np.float64)   # same layout j * W + s
@@ -714,7 +721,8 @@ class RewardInputs:
     and their TSC centres (:func:`learned_regions`), needed by :data:`SEGMENTED_METHODS`
     only; distance : states -> distance to the goal, the ``RL`` baseline's
     (:func:`distance_problem`; None: ``RL`` is the success reward); ends : how the
-    learned rewards (IRL, TSC+Endpoints, HIRL, Oracle) end an episode (:func:`irl_problem`).
+    learned rewards (IRL, TSC+Endpoints, HIRL, Oracle) end an episode (:func:`irl_problem`);
+    fit_tol : the MaxEnt fits' L-BFGS gtol (None: ``MaxEntIRL``'s default).
     """
 
     setup: ContinuousSetup
@@ -727,6 +735,7 @@ class RewardInputs:
     centres: Any = None
     distance: Callable | None = None
     ends: str = "zero"
+    fit_tol: float | None = None
 
 
 def _success(x: RewardInputs, method: str = "RL (success)") -> ContinuousProblem:
@@ -747,10 +756,11 @@ def _oracle(x: RewardInputs) -> ContinuousProblem:
 REWARD_METHODS = {
     "RL": lambda x: _success(x, "RL") if x.distance is None else distance_problem(x.model, x.setup, x.distance),
     "RL (success)": _success,
-    "IRL": lambda x: irl_problem(x.model, x.states, x.actions, x.discount, x.horizon, ends=x.ends),
+    "IRL": lambda x: irl_problem(x.model, x.states, x.actions, x.discount, x.horizon, ends=x.ends, tol=x.fit_tol),
     "TSC+Endpoints": lambda x: tsc_endpoints_problem(x.model, x.regions, x.centres, x.setup.centre_features(),
                                                      discount=x.discount, ends=x.ends),
-    "HIRL": lambda x: hirl_problem(x.model, x.states, x.actions, x.regions, x.discount, x.horizon, ends=x.ends),
+    "HIRL": lambda x: hirl_problem(x.model, x.states, x.actions, x.regions, x.discount, x.horizon, ends=x.ends,
+                                   tol=x.fit_tol),
     "HIRL [f; v]": lambda x: hirl_problem(x.model, x.states, x.actions, x.regions, x.discount, x.horizon,
                                           features="progress", ends=x.ends),
     "Oracle": _oracle,

@@ -159,7 +159,7 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
                           steps: int | None = None, eval_every_steps: int | None = None,
                           trace_decay: float = 0.0, q_init: float = 0.0,
                           rate_decay: float | None = None, keep_best: int | None = None,
-                          ends: str = "zero") -> ParkingCondition:
+                          ends: str = "zero", fit_tol: float | None = None) -> ParkingCondition:
     """Every method of the parking chapter on one task setting, in the real simulator.
 
     Methods: "Success" (1 on parking, nothing else: the true reward, the competence
@@ -184,7 +184,8 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
     (:func:`hirl.linear_q.linear_q_learning`), applied alike to every method. ``ends`` is how the learned
     rewards end an episode (:func:`hirl.continuous.irl_problem`): "zero" (default),
     "absorbing" or "worst_failure"; TSC+Endpoints takes it as
-    :func:`hirl.continuous.tsc_endpoints_problem` does.
+    :func:`hirl.continuous.tsc_endpoints_problem` does. ``fit_tol`` is the MaxEnt fits'
+    L-BFGS gtol (None: ``MaxEntIRL``'s default).
     """
     import time
 
@@ -229,6 +230,8 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
         rate_decay = check_real("rate_decay", rate_decay, low=0.0, low_open=True)
     if keep_best is not None:
         keep_best = check_int("keep_best (selection episodes per check)", keep_best, low=1)
+    if fit_tol is not None:
+        fit_tol = check_real("fit_tol", fit_tol, low=0.0, low_open=True)
     if learner == "tabular" and (trace_decay != 0.0 or q_init != 0.0 or rate_decay is not None
                                  or keep_best is not None):
         raise ValueError("trace_decay, q_init, rate_decay and keep_best are options of the linear learners "
@@ -272,7 +275,7 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
             regions = R_po[:, po_map]
             adv = region_advance(regions)                 # (k + 1, C)
         inputs = HC.RewardInputs(setup, model, st, ac, discount, irl_horizon,
-                                 regions, None if regions is None else centres, None, ends)
+                                 regions, None if regions is None else centres, None, ends, fit_tol)
         for m in ("IRL", "TSC+Endpoints", "HIRL"):
             if m not in methods:
                 continue

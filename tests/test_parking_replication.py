@@ -132,3 +132,19 @@ def test_replication_inputs_are_checked_before_any_work():
         replication_seeds(-2)
     with pytest.raises(ValueError, match="n_jobs"):
         run_parking_replications([3], n_jobs=0)
+
+
+def test_fit_tol_is_the_maxent_gtol_of_every_learned_reward():
+    """fit_tol reaches MaxEntIRL as its L-BFGS gtol: a loose one stops the fits earlier (fewer
+    iterations) with a different reward, None is the default fit bit for bit, and a
+    non-positive one is refused before any work."""
+    base = run_parking_condition(demo_seed=3, seeds=[1], **TINY)
+    same = run_parking_condition(demo_seed=3, seeds=[1], fit_tol=None, **TINY)
+    loose = run_parking_condition(demo_seed=3, seeds=[1], fit_tol=1e-1, **TINY)
+    for m in ("IRL", "HIRL"):
+        assert base.problems[m].info["n_iter"] == same.problems[m].info["n_iter"]
+        assert np.asarray(base.rewards[m][0]).tobytes() == np.asarray(same.rewards[m][0]).tobytes()
+        assert loose.problems[m].info["n_iter"] < base.problems[m].info["n_iter"], m
+        assert np.asarray(loose.rewards[m][0]).tobytes() != np.asarray(base.rewards[m][0]).tobytes(), m
+    with pytest.raises(ValueError, match="fit_tol"):
+        run_parking_condition(demo_seed=3, seeds=[1], fit_tol=0.0, **TINY)
