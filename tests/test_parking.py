@@ -432,16 +432,16 @@ def test_condition_runner_hands_its_ends_to_the_learned_rewards_and_their_learne
     C = parking_discretizer(**grid).n_cells
     seen = {}
 
-    def recorder(model, states, actions, discount, horizon, *, ends="zero", base_features=None):
-        seen["ends"], seen["discount"], seen["horizon"] = ends, discount, horizon
+    def recorder(model, states, actions, discount, horizon, *, ends="zero", base_features=None, tol=None):
+        seen["ends"], seen["discount"], seen["horizon"], seen["tol"] = ends, discount, horizon, tol
         r = np.arange(model.mdp.n_states, dtype=np.float64)
         return HC.ContinuousProblem("IRL", model.mdp, None, None,
                                     info={"step_reward": r, "success_reward": 7.5, "failure_reward": -3.25})
 
     monkeypatch.setattr(HC, "irl_problem", recorder)
     c = run_parking_condition(methods=("IRL",), observations=(), svm_kernels=(), grid=grid, irl_horizon=80,
-                              discount=0.9, ends="worst_failure", samples_per_cell=1)
-    assert seen == {"ends": "worst_failure", "discount": 0.9, "horizon": 80}
+                              discount=0.9, ends="worst_failure", samples_per_cell=1, fit_tol=2e-4)
+    assert seen == {"ends": "worst_failure", "discount": 0.9, "horizon": 80, "tol": 2e-4}
     r, succ, adv, fail = c.rewards["IRL"]
     np.testing.assert_array_equal(r, np.arange(C))
     assert (succ, adv, fail) == (7.5, None, -3.25)
