@@ -47,7 +47,8 @@ OUT = Path(__file__).with_suffix(".csv")
 def main():
     for v in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(v, "1")
-    from hirl.continuous import coarsest_planning_grid, pinball_setup, run_continuous_experiment
+    from hirl.continuous import coarsest_planning_grid, pinball_setup
+    from hirl.experiment import ExperimentSettings, ModelTask, run_experiment
     from hirl.experiments import QLearningSettings
 
     # the chapter's grid, by the chapter's rule (it looks only at development replication 0)
@@ -62,8 +63,8 @@ def main():
         t0 = time.perf_counter()
         # two checks per run, as in the chapter (half way and at the end)
         settings = QLearningSettings(episodes=episodes, eval_every=episodes // 2, discount=DISCOUNT)
-        res = run_continuous_experiment(setup, ["RL (success)"], n_seeds=len(DEV_SEEDS), first_seed=DEV_SEEDS[0],
-                                        settings=settings, eval_episodes=EVAL_EPISODES, plan=True, progress=False)
+        res = run_experiment(ModelTask(setup, eval_episodes=EVAL_EPISODES), ["RL (success)"], DEV_SEEDS,
+                             ExperimentSettings(learner=settings, planned=True, progress=False))
         final = res.curves["RL (success)"][:, -1]
         planned = np.array([i["planned"] for i in res.info["RL (success)"]])
         rows.append([episodes, float(final.mean()), float(planned.mean())] + [float(x) for x in final])

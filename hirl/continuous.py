@@ -68,7 +68,6 @@ from .experiments import ExperimentResult, QLearningSettings
 from .irl import MaxEntIRL, fold_absorbing, local_features, one_hot_states, progress_features
 from .mdp import TabularMDP
 from .rl import q_learning
-from .runner import map_tasks
 from .segmentation import TransitionStateClustering
 from .streams import DEMONSTRATIONS, EVALUATION, LEARNING, MODEL, sub_seed
 from .validation import check_epsilon, check_real
@@ -78,9 +77,9 @@ __all__ = [
     "with_demonstrations", "subgoal_regions", "region_advance", "learned_regions",
     "rl_problem", "distance_problem", "irl_problem", "tile_base_features", "tsc_endpoints_problem", "hirl_problem",
     "svm_problem",
-    "cell_clone_policy", "rollout_policy", "run_problem", "planned_success", "run_continuous_experiment", "IRL_L2", "SVM_C_GRID",
+    "cell_clone_policy", "rollout_policy", "run_problem", "planned_success", "model_replication", "pool_model_replications", "IRL_L2", "SVM_C_GRID",
     "RewardInputs", "REWARD_METHODS", "SEGMENTED_METHODS", "build_reward",
-    "SIMULATED_METHODS", "SimulatedLearner", "SimulatedExperiment", "run_simulated_experiment",
+    "SIMULATED_METHODS", "SimulatedLearner", "SimulatedExperiment", "simulator_replication", "pool_simulator_replications",
     "learner_tables", "reward_returns", "on_step_grid", "checked_steps", "compiled_domain",
     "coarsest_planning_grid", "acrobot_setup", "pinball_setup",
 ]
@@ -782,8 +781,19 @@ def _svm_kernel(method: str) -> str:
     return "linear" if method == "SVM (linear)" else "rbf"
 
 
-def _continuous_seed(setup: ContinuousSetup, methods, seed: int, n_demos: int, settings: QLearningSettings,
-                     eval_episodes: int, plan: bool = False, distance=None):
+def model_replication(setup: ContinuousSetup, methods, seed: int, n_demos: int, settings: QLearningSettings,
+                      eval_episodes: int, plan: bool = False, distance=None):
+    """One replication on the estimated model (a :class:`hirl.experiment.ModelTask` job).
+
+    It draws its own demonstrations, estimates its own model, segments, fits every
+    reward and runs one Q-learner per method; every ``settings.eval_every`` episodes the
+    greedy policy is rolled out for ``eval_episodes`` episodes in the real simulator (the
+    same start states and noise generator for every method of the replication). With
+    ``plan`` every learned method's ``info`` also holds ``"planned"``, the
+    :func:`planned_success` of its reward. With ``distance`` (states -> distance to the
+    goal) ``RL`` is the paper's squared-distance reward (:func:`distance_problem`);
+    ``RL (success)`` is always the success reward.
+    """
     demos = setup.demonstrate(n_demos, sub_seed(seed, DEMONSTRATIONS))
     model = estimate_model(setup.domain, setup.discretizer, samples_per_cell=setup.samples_per_cell,
                            seed=sub_seed(seed, MODEL))
@@ -815,41 +825,13 @@ def _continuous_seed(setup: ContinuousSetup, methods, seed: int, n_demos: int, s
     return curves, checks, info, demo_info
 
 
-def run_continuous_experiment(setup: ContinuousSetup, methods=None, n_seeds: int = 10, n_demos: int = 5,
-                              settings: QLearningSettings | None = None, first_seed: int = 0,
-                              eval_episodes: int = 50, n_jobs: int = 2, progress: bool = True,
-                              plan: bool = False, distance=None) -> ExperimentResult:
-    """Run ``methods`` on ``setup`` over ``n_seeds`` independent replications.
-
-    A replication (seed ``s``) draws its own demonstrations, estimates its own model,
-    segments, fits every reward and runs one Q-learner per method; every
-    ``settings.eval_every`` episodes the greedy policy is rolled out for
-    ``eval_episodes`` episodes in the real simulator (the same start states and
-    noise generator for every method of the replication). ``optimum`` is 1, the
-    largest success rate. With ``plan`` every learned method's ``info`` also holds
-    ``"planned"``, the :func:`planned_success` of its reward. With ``distance``
-    (states -> distance to the goal) ``RL`` is the paper's squared-distance reward
-    (:func:`distance_problem`); ``RL (success)`` is always the success reward.
-    """
-    methods = list(CONTINUOUS_METHODS if methods is None else methods)
-    unknown = [m for m in methods if m not in CONTINUOUS_METHODS]
-    if unknown:
-        raise ValueError(f"unknown methods {unknown}; choose from {CONTINUOUS_METHODS}")
-    if not methods:
-        raise ValueError("at least one method is needed")
-    for name, v in (("n_seeds", n_seeds), ("n_demos", n_demos), ("eval_episodes", eval_episodes)):
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
-            raise ValueError(f"{name} must be a positive integer, got {v!r}")
-    settings = QLearningSettings(discount=0.99) if settings is None else settings
-    seeds = np.arange(first_seed, first_seed + n_seeds)
-    results = map_tasks(_continuous_seed,
-                        [(setup, methods, int(s), int(n_demos), settings, int(eval_episodes), bool(plan), distance)
-                         for s in seeds],
-                        n_jobs=n_jobs, progress=f"{setup.name}: seeds" if progress else None)
+def pool_model_replications(name: str, results: list, methods, seeds) -> ExperimentResult:
+    """The :func:`model_replication` results of ``seeds`` (in order) as one
+    :class:`hirl.experiments.ExperimentResult`; ``optimum`` is 1, the largest success rate."""
     checks = results[0][1]
     curves = {m: np.vstack([r[0][m] for r in results]) for m in methods}
     info = {m: [r[2][m] for r in results] for m in methods}
-    return ExperimentResult(setup.name, curves, checks, seeds, 1.0, info, [r[3] for r in results])
+    return ExperimentResult(name, curves, checks, np.asarray(seeds), 1.0, info, [r[3] for r in results])
 
 
 # --- the methods with an in-simulator learner ---------------------------------------
@@ -1077,8 +1059,19 @@ def reward_returns(setup: ContinuousSetup, problem: ContinuousProblem, model: Es
     return out
 
 
-def _simulated_seed(setup: ContinuousSetup, domain, learner: SimulatedLearner, methods, seed: int, n_demos: int,
-                    distance, svm_kwargs, return_episodes=0):
+def simulator_replication(setup: ContinuousSetup, domain, learner: SimulatedLearner, methods, seed: int,
+                          n_demos: int, distance, svm_kwargs, return_episodes=0):
+    """One replication with a learner in the simulator (a :class:`hirl.experiment.SimulatorTask` job).
+
+    It draws its own demonstrations, model, segmentation and rewards (as
+    :func:`model_replication`), plans each reward on its model (:func:`planned_success`),
+    then learns each reward with its own learner in ``domain`` (the compiled simulator).
+    Every policy of the replication, planned, learned or cloned, is scored on the same
+    simulator episodes. ``distance`` defines the ``RL`` baseline
+    (:func:`distance_problem`); ``svm_kwargs`` maps a kernel ("linear", "rbf") to keyword
+    arguments of :func:`svm_problem`. ``return_episodes`` > 0: every learned reward but the
+    success reward also gets ``info["returns"]``, :func:`reward_returns` on that many episodes.
+    """
     demos = setup.demonstrate(n_demos, sub_seed(seed, DEMONSTRATIONS))
     model = estimate_model(setup.domain, setup.discretizer, samples_per_cell=setup.samples_per_cell,
                            seed=sub_seed(seed, MODEL))
@@ -1123,7 +1116,7 @@ def _simulated_seed(setup: ContinuousSetup, domain, learner: SimulatedLearner, m
 
 @dataclass
 class SimulatedExperiment:
-    """What :func:`run_simulated_experiment` returns.
+    """What :func:`hirl.experiment.run_experiment` returns for a :class:`hirl.experiment.SimulatorTask`.
 
     curves[m], steps[m] : (n_seeds, n_checks) success and cumulative learner steps at
     every check (None for the SVMs, which do not learn by RL); final[m] : (n_seeds,)
@@ -1149,40 +1142,10 @@ class SimulatedExperiment:
         return on_step_grid(self.curves[method], self.steps[method], grid)
 
 
-def run_simulated_experiment(setup: ContinuousSetup, learner: SimulatedLearner, methods, *, distance,
-                             n_seeds: int = 10, n_demos: int = 5, first_seed: int = 0, n_jobs: int = 2,
-                             svm_kwargs=None, progress: bool = True, return_episodes: int = 0) -> SimulatedExperiment:
-    """Every method on ``setup`` with ``learner`` stepping the simulator, ``n_seeds`` replications.
-
-    A replication (seed ``s``) draws its own demonstrations, model, segmentation and
-    rewards (as :func:`run_continuous_experiment`), plans each reward on its model
-    (:func:`planned_success`), then learns each reward with its own learner in the
-    simulator (the compiled domain of ``setup.domain``). Every policy of a
-    replication, planned, learned or cloned, is scored on the same simulator episodes.
-    ``distance`` (states -> distance to the goal) defines the ``RL`` baseline (:func:`distance_problem`);
-    ``svm_kwargs`` maps a kernel ("linear", "rbf") to keyword arguments of :func:`svm_problem`.
-    ``return_episodes`` > 0: every learned reward but the success reward also gets
-    ``info[m][i]["returns"]``, :func:`reward_returns` on that many episodes.
-    """
-    methods = list(methods)
-    unknown = [m for m in methods if m not in SIMULATED_METHODS]
-    if unknown or not methods:
-        raise ValueError(f"methods must be a non-empty list from {SIMULATED_METHODS}; unknown: {unknown}")
-    if not isinstance(learner, SimulatedLearner):
-        raise TypeError(f"learner must be a SimulatedLearner, got {type(learner).__name__}")
-    if "RL" in methods and distance is None:
-        raise ValueError("RL is the paper's distance-to-goal reward here: pass distance (states -> distance)")
-    for name, v in (("n_seeds", n_seeds), ("n_demos", n_demos)):
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
-            raise ValueError(f"{name} must be a positive integer, got {v!r}")
-    domain = compiled_domain(setup.domain)
-    seeds = np.arange(first_seed, first_seed + n_seeds)
-    if isinstance(return_episodes, bool) or not isinstance(return_episodes, (int, np.integer)) or return_episodes < 0:
-        raise ValueError(f"return_episodes must be a non-negative integer, got {return_episodes!r}")
-    results = map_tasks(_simulated_seed,
-                        [(setup, domain, learner, methods, int(s), int(n_demos), distance, svm_kwargs,
-                          int(return_episodes)) for s in seeds],
-                        n_jobs=n_jobs, progress=f"{setup.name}: seeds" if progress else None)
+def pool_simulator_replications(name: str, learner: SimulatedLearner, results: list, methods,
+                                seeds) -> SimulatedExperiment:
+    """The :func:`simulator_replication` results of ``seeds`` (in order) as one
+    :class:`SimulatedExperiment`."""
     learned = [m for m in methods if not m.startswith("SVM")]
     curves = {m: (np.vstack([r[0][m]["curve"] for r in results]) if m in learned else None) for m in methods}
     steps = {m: (np.vstack([r[0][m]["steps"] for r in results]) if m in learned else None) for m in methods}
@@ -1192,7 +1155,7 @@ def run_simulated_experiment(setup: ContinuousSetup, learner: SimulatedLearner, 
     checks = learner.check_budgets()
     if checks is None:
         checks = np.arange(learner.eval_every, learner.episodes + 1, learner.eval_every)
-    return SimulatedExperiment(setup.name, methods, seeds, checks, curves, steps, final, planned, info,
+    return SimulatedExperiment(name, list(methods), np.asarray(seeds), checks, curves, steps, final, planned, info,
                                [r[1] for r in results])
 
 

@@ -30,7 +30,7 @@ from .stats import mean_ci
 from .streams import demonstration_rng
 from .validation import check_array, check_int, check_real, check_seed
 
-__all__ = ["QLearningSettings", "ExperimentResult", "run_method", "run_grid_experiment",
+__all__ = ["QLearningSettings", "ExperimentResult", "run_method", "grid_replication", "pool_grid_replications",
            "episodes_to_reach", "planned_success", "SUBGOAL_MODES", "subgoal_rows", "planned_rows",
            "PLANNED_HEADER", "record_grid_pipeline", "compare_region_rules", "RULES_HEADER", "RULE_CHOICES", "planned_policy", "planned_path",
            "snapping_rows", "SNAPPING_HEADER"]
@@ -235,7 +235,7 @@ def compare_region_rules(domains, rules=RULE_CHOICES, seeds=range(10), n_demos: 
     :func:`hirl.methods.hirl_problem`).
 
     One TSC fit per seed, shared by the rules (the same demonstrations and
-    ``random_state`` as :func:`run_grid_experiment`); per rule: the fraction of seeds
+    ``random_state`` as :func:`grid_replication`); per rule: the fraction of seeds
     whose regions contain every goal in order, the two fractions of
     :func:`hirl.methods.progress_at_goals` (means over seeds), the planned success of
     HIRL's reward (:func:`planned_success`, mean and 95% interval), the optimum of the
@@ -293,9 +293,12 @@ def compare_region_rules(domains, rules=RULE_CHOICES, seeds=range(10), n_demos: 
     return rows
 
 
-def _grid_seed(domain: str, methods, seed: int, n_demos: int, settings: QLearningSettings,
-               window: int, demo_epsilon: float, env_kwargs: dict, subgoals: str = "regions",
-               planned: bool = False):
+def grid_replication(domain: str, methods, seed: int, n_demos: int, settings: QLearningSettings,
+                     window: int, demo_epsilon: float, env_kwargs: dict, subgoals: str = "regions",
+                     planned: bool = False):
+    """One replication of a grid experiment (a :class:`hirl.experiment.GridTask` job):
+    its demonstrations, TSC sub-goals, every method's problem and learner. Returns
+    (curves, checks, info, demonstration info) for :func:`pool_grid_replications`."""
     env = make_domain(domain, **env_kwargs)
     model = env.tabular_model()
     demos = grid_demonstrations(env, n_demos, epsilon=demo_epsilon,
@@ -381,40 +384,17 @@ def planned_path(problem: M.LearningProblem, discount: float = 0.9) -> np.ndarra
     return np.array(path, dtype=np.int64)
 
 
-def run_grid_experiment(domain: str, methods=None, n_seeds: int = 10, n_demos: int = 5,
-                        settings: QLearningSettings | None = None, first_seed: int = 0,
-                        window: int = 2, demo_epsilon: float = 0.3, n_jobs: int = 2,
-                        progress: bool = True, subgoals: str = "regions", planned: bool = False,
-                        **env_kwargs) -> ExperimentResult:
-    """Run ``methods`` (default: all) on a grid domain over ``n_seeds`` seeds.
-
-    ``subgoals="regions"`` (default) hands the methods TSC's sub-goals as regions of
-    cells (:func:`hirl.methods.grid_subgoal_regions`); ``"snapped"`` is the authors'
-    rule, one cell per sub-goal (an ablation). ``planned=True`` also records each
-    method's planned success (:func:`planned_success`) in ``info``.
-    """
-    if subgoals not in SUBGOAL_MODES:
-        raise ValueError(f"subgoals must be one of {SUBGOAL_MODES}, got {subgoals!r}")
+def pool_grid_replications(domain: str, results: list, methods, seeds, env_kwargs: dict) -> ExperimentResult:
+    """The :func:`grid_replication` results of ``seeds`` (in order) as one
+    :class:`ExperimentResult`; its optimum is the true reward's value iteration."""
     from .mdp import value_iteration
 
-    methods = list(M.METHODS if methods is None else methods)
-    _check_common(n_seeds, n_demos, methods)
-    make_domain(domain, **env_kwargs)  # an unknown domain or setting fails here, not in a worker
-    check_seed("first_seed", first_seed)
-    check_real("demo_epsilon", demo_epsilon, low=0.0, high=1.0)
-    check_int("n_jobs", n_jobs, low=1)
-    settings = QLearningSettings() if settings is None else settings
-    seeds = np.arange(first_seed, first_seed + n_seeds)
-    results = map_tasks(_grid_seed, [(domain, methods, int(s), n_demos, settings, window, demo_epsilon,
-                                      env_kwargs, subgoals, planned) for s in seeds],
-                        n_jobs=n_jobs, progress=f"{domain}: seeds" if progress else None)
     checks = results[0][1]
     curves = {m: np.vstack([r[0][m] for r in results]) for m in methods}
     info = {m: [r[2][m] for r in results] for m in methods}
-    env = make_domain(domain, **env_kwargs)
-    model = env.tabular_model()
+    model = make_domain(domain, **env_kwargs).tabular_model()
     V, _, _ = value_iteration(model.mdp, model.reward)
-    return ExperimentResult(domain, curves, checks, seeds, float(model.mdp.initial @ V[0]), info,
+    return ExperimentResult(domain, curves, checks, np.asarray(seeds), float(model.mdp.initial @ V[0]), info,
                             [r[3] for r in results])
 
 

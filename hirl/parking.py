@@ -23,9 +23,9 @@ from .domains.parking.features import goal_centre, parking_discretizer, po_cells
 
 __all__ = ["distance_reward", "distance_problem", "parking_features", "learner_features", "planned_successes",
            "PARKING_METHODS", "DEFAULT_METHODS", "LEARNERS", "ParkingCondition", "run_parking_condition",
-           "run_parking_sweep", "REPLICATION_KEYS", "replication_seeds", "run_parking_replication",
+           "REPLICATION_KEYS", "replication_seeds", "run_parking_replication",
            "ParkingReplication", "replicate_parking", "ParkingReplications", "pose_robustness",
-           "run_parking_replications", "svm_success"]
+           "svm_success"]
 
 # --- one experimental condition ---------------------------------------------------------
 
@@ -337,22 +337,6 @@ def planned_successes(cond: ParkingCondition, discount: float, eval_episodes: in
     return {m: planned_success(p, cond.setup, discount, eval_episodes, eval_seed) for m, p in cond.problems.items()}
 
 
-def run_parking_sweep(settings, *, n_jobs: int = 1, **common) -> list[ParkingCondition]:
-    """:func:`run_parking_condition` for every dict of ``settings`` (merged over ``common``).
-
-    Conditions run through :func:`hirl.runner.map_tasks`: in ``n_jobs`` local processes,
-    or on the dask cluster that ``$HIRL_DASK_SCHEDULER`` names; each depends only on its
-    own arguments, so the results do not depend on where they ran. Q tables are dropped.
-    """
-    from .runner import map_tasks
-
-    settings = list(settings)
-    if not settings or not all(isinstance(s, dict) for s in settings):
-        raise ValueError("settings must be a non-empty list of dicts of run_parking_condition arguments")
-    return map_tasks(run_parking_condition, [{**s, "keep_q": False} for s in settings], common=common,
-                     n_jobs=n_jobs)
-
-
 #: purposes of a replication seed's derived seeds (:func:`hirl.streams.sub_seed` keys, as
 #: :mod:`hirl.continuous` numbers them): its demonstrations (and TSC), its learner
 REPLICATION_KEYS = {"demo_seed": DEMONSTRATIONS, "learner_seed": LEARNING}
@@ -499,25 +483,6 @@ class ParkingReplications:
         self.planned = {m: np.array([r.planned[m] for r in reps]) for m in reps[0].planned}
         self.robustness = {k: np.stack([r.robustness[k] for r in reps]) for k in reps[0].robustness}
         self.fit_seconds = {m: np.array([r.fit_seconds[m] for r in reps]) for m in reps[0].fit_seconds}
-
-
-def run_parking_replications(seeds, *, n_jobs: int = 1, sigmas=(), **condition) -> ParkingReplications:
-    """:func:`replicate_parking` for every replication seed of ``seeds``, through
-    :func:`hirl.runner.map_tasks` (``n_jobs`` local processes, or the dask cluster that
-    ``$HIRL_DASK_SCHEDULER`` names), pooled. Each replication depends only on its own seed and
-    ``condition``, so the results do not depend on where or beside what they ran. Pass
-    ``model`` to share one estimated model (it is not part of a replication).
-    """
-    from .runner import map_tasks
-
-    seeds = check_seeds("seeds", seeds)
-    if len(set(seeds.tolist())) != seeds.size:
-        raise ValueError(f"replication seeds must be distinct (a repeated seed is the same replication): {seeds.tolist()}")
-    if "demo_seed" in condition or "seeds" in condition:
-        raise TypeError("the replication seeds set each replication's demo_seed and learner seed: do not pass them")
-    reps = map_tasks(replicate_parking, [(int(s),) for s in seeds], common={**condition, "sigmas": tuple(sigmas)},
-                     n_jobs=n_jobs)
-    return ParkingReplications(reps)
 
 
 def pose_robustness(cond: ParkingCondition, sigmas, *, methods=("HIRL", "IRL", "RL"), svm_demos: int,

@@ -12,6 +12,7 @@ from hirl.domains.acrobot.env import (
 )
 from hirl.domains.acrobot.features import SUBGOAL_HEIGHTS
 from hirl.domains.acrobot.expert import demonstrations, swing_up_action
+from hirl.experiment import ExperimentSettings, SimulatorTask, run_experiment
 from hirl.streams import episode_seeds
 
 # The compiled copy may differ from numpy's sin/cos in the last bit; one step
@@ -498,9 +499,14 @@ def test_simulated_learner_settings_are_checked():
         HC.SimulatedLearner(f, episodes=0, eval_every=1, eval_episodes=1)
     setup, _ = _small_model()
     with pytest.raises(ValueError, match="unknown"):
-        HC.run_simulated_experiment(setup, HC.SimulatedLearner(f, 2, 1, 1), ["PPO"], distance=tip_height)
+        run_experiment(SimulatorTask(setup, distance=tip_height), ["PPO"],
+                       settings=ExperimentSettings(learner=HC.SimulatedLearner(f, 2, 1, 1)))
     with pytest.raises(TypeError, match="SimulatedLearner"):
-        HC.run_simulated_experiment(setup, object(), ["RL"], distance=tip_height)
+        run_experiment(SimulatorTask(setup, distance=tip_height), ["RL"], settings=ExperimentSettings(learner=object()))
+    with pytest.raises(ValueError, match="needs settings.learner"):
+        run_experiment(SimulatorTask(setup, distance=tip_height), ["RL"])
+    with pytest.raises(ValueError, match="give the task a distance"):
+        run_experiment(SimulatorTask(setup), ["RL"], settings=ExperimentSettings(learner=HC.SimulatedLearner(f, 2, 1, 1)))
 
 
 def test_the_kernel_parameter_layout_is_public():

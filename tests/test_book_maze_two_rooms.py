@@ -111,19 +111,19 @@ def test_the_shared_tables_are_the_motion_planning_chapters_not_a_copy():
 def test_snapping_table_reruns_hirl_snapped_on_two_rooms_with_the_chapters_window(monkeypatch):
     calls = []
 
-    def fake_run(domain, **kw):
-        calls.append((domain, kw))
-        return result(domain, curves={"HIRL": flat([2.0, 2.0, 1.0])}, planned={"HIRL": [1.0, 1.0, 1.0]},
+    def fake_run(task, methods, seeds, settings):
+        calls.append((task, methods, list(seeds), settings))
+        return result(task.domain, curves={"HIRL": flat([2.0, 2.0, 1.0])}, planned={"HIRL": [1.0, 1.0, 1.0]},
                       ok=(True, False, False))
 
-    monkeypatch.setattr(G, "run_grid_experiment", fake_run)
+    monkeypatch.setattr(G, "run_experiment", fake_run)
     regions = result("Two-Rooms", ok=(True, True, True))
     rows, values, frame = G.snapping_table(regions, n_seeds=3, n_demos=5, settings=None, first_seed=100,
                                            demo_epsilon=0.3, window=2, n_jobs=1)
-    ((domain, kw),) = calls
-    assert domain == "Two-Rooms"
-    assert (kw["methods"], kw["subgoals"], kw["window"], kw["first_seed"], kw["n_seeds"]) == (
-        ["HIRL"], "snapped", 2, 100, 3)
+    ((task, methods, seeds, settings),) = calls
+    assert task.domain == "Two-Rooms"
+    assert (methods, task.subgoals, task.window, seeds, settings.n_demos, settings.planned) == (
+        ["HIRL"], "snapped", 2, [100, 101, 102], 5, True)
     assert [r[:2] for r in rows] == [["Two-Rooms", "regions"], ["Two-Rooms", "snapped"]]
     assert len(rows[0]) == len(SNAPPING_HEADER)
     assert values == {"snap_ok_regions": 1.0, "snap_ok_snapped": pytest.approx(1 / 3)}

@@ -182,17 +182,17 @@ def test_c14_precondition_is_one_of_the_four_methods_learning():
 def test_snapping_table_reruns_hirl_snapped_on_the_same_seeds(monkeypatch):
     calls = []
 
-    def fake_run(domain, **kw):
-        calls.append((domain, kw))
-        return result(domain, maxes={"HIRL": [2.0, 2.0, 2.0]}, planned={"HIRL": [1.0, 1.0, 1.0]},
+    def fake_run(task, methods, seeds, settings):
+        calls.append((task, methods, list(seeds), settings))
+        return result(task.domain, maxes={"HIRL": [2.0, 2.0, 2.0]}, planned={"HIRL": [1.0, 1.0, 1.0]},
                       ok=(True, True, True))
 
-    monkeypatch.setattr(P, "run_grid_experiment", fake_run)
+    monkeypatch.setattr(P, "run_experiment", fake_run)
     regions = {d: result(d) for d in P.DOMAINS}
     rows, values, frame = P.snapping_table(regions, n_seeds=3, n_demos=5, settings=None, first_seed=100,
                                            demo_epsilon=0.3, n_jobs=1)
-    assert [(d, kw["methods"], kw["subgoals"], kw["first_seed"], kw["n_seeds"]) for d, kw in calls] == [
-        (d, ["HIRL"], "snapped", 100, 3) for d in P.DOMAINS]
+    assert [(t.domain, m, t.subgoals, s, st.n_demos, st.planned) for t, m, s, st in calls] == [
+        (d, ["HIRL"], "snapped", [100, 101, 102], 5, True) for d in P.DOMAINS]
     assert [r[:2] for r in rows] == [[d, mode] for d in P.DOMAINS for mode in ("regions", "snapped")]
     assert len(rows[0]) == len(SNAPPING_HEADER)
     assert values["snap_ok_2DMP1_regions"] == pytest.approx(2 / 3) and values["snap_max_2DMP2_snapped"] == 2.0

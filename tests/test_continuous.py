@@ -10,6 +10,7 @@ from hirl.continuous import acrobot_setup
 from hirl.domains.acrobot.env import AcrobotSimulator, tip_height
 from hirl.domains.acrobot.features import features
 from hirl.domains.acrobot.expert import swing_up_action
+from hirl.experiment import ExperimentSettings, ModelTask, run_experiment
 from hirl.experiments import QLearningSettings
 from hirl.segmentation import SubGoal
 from hirl.streams import sub_seed
@@ -230,10 +231,10 @@ def test_svm_learns_the_demonstrator(setup, demos):
 
 def test_runner_is_deterministic_and_scores_success_rates(setup):
     settings = QLearningSettings(episodes=40, eval_every=20, discount=0.99)
-    kw = dict(methods=["RL", "IRL", "TSC+Endpoints", "HIRL", "Oracle", "SVM (RBF)"], n_seeds=2, n_demos=3,
-              settings=settings, eval_episodes=5, n_jobs=1, progress=False)
-    a = C.run_continuous_experiment(setup, **kw)
-    b = C.run_continuous_experiment(setup, **kw)
+    kw = dict(methods=["RL", "IRL", "TSC+Endpoints", "HIRL", "Oracle", "SVM (RBF)"], seeds=range(2),
+              settings=ExperimentSettings(n_demos=3, learner=settings, n_jobs=1, progress=False))
+    a = run_experiment(ModelTask(setup, eval_episodes=5), **kw)
+    b = run_experiment(ModelTask(setup, eval_episodes=5), **kw)
     assert a.eval_episodes.tolist() == [20, 40]
     for m in kw["methods"]:
         assert a.curves[m].shape == (2, 2)
@@ -244,9 +245,11 @@ def test_runner_is_deterministic_and_scores_success_rates(setup):
 
 def test_bad_inputs(setup, model, demos):
     with pytest.raises(ValueError, match="unknown methods"):
-        C.run_continuous_experiment(setup, methods=["RL", "DQN"], progress=False)
-    with pytest.raises(ValueError, match="n_seeds must be a positive integer"):
-        C.run_continuous_experiment(setup, methods=["RL"], n_seeds=0, progress=False)
+        run_experiment(ModelTask(setup), methods=["RL", "DQN"], settings=ExperimentSettings(progress=False))
+    with pytest.raises(ValueError, match="seeds must contain at least one seed"):
+        run_experiment(ModelTask(setup), methods=["RL"], seeds=[], settings=ExperimentSettings(progress=False))
+    with pytest.raises(TypeError, match="needs settings.learner to be a QLearningSettings"):
+        run_experiment(ModelTask(setup), methods=["RL"], settings=ExperimentSettings(learner={"episodes": 5}))
     with pytest.raises(ValueError, match="samples_per_cell must be a positive integer"):
         C.ContinuousSetup("x", AcrobotSimulator(), setup.discretizer, setup.demonstrate, features,
                           samples_per_cell=0)
@@ -271,9 +274,10 @@ def test_planned_success_of_the_true_reward_matches_value_iteration_policy(setup
     out = C.planned_success(prob, setup, 0.99, 20, 3, outcomes=True)
     assert out["success"] == v and out["success"] + out["failure"] + out["timeout"] == pytest.approx(1.0)
     # the runner records it per method when asked
-    res = C.run_continuous_experiment(setup, ["RL", "SVM (linear)"], n_seeds=1, n_demos=2,
-                                      settings=QLearningSettings(episodes=20, eval_every=20, discount=0.99),
-                                      eval_episodes=5, n_jobs=1, progress=False, plan=True)
+    res = run_experiment(ModelTask(setup, eval_episodes=5), ["RL", "SVM (linear)"], [0],
+                         ExperimentSettings(n_demos=2, learner=QLearningSettings(episodes=20, eval_every=20,
+                                                                                  discount=0.99),
+                                            n_jobs=1, progress=False, planned=True))
     assert 0.0 <= res.info["RL"][0]["planned"] <= 1.0 and "planned" not in res.info["SVM (linear)"][0]
 
 

@@ -7,7 +7,8 @@ from hirl import methods as M
 from hirl.domains.gridworld.expert import grid_demonstrations
 from hirl.domains.gridworld.env import GridWorldEnv
 from hirl.domains.gridworld.worlds import make_domain
-from hirl.experiments import QLearningSettings, run_grid_experiment, run_method
+from hirl.experiment import ExperimentSettings, GridTask, run_experiment
+from hirl.experiments import QLearningSettings, run_method
 from hirl.mdp import value_iteration
 
 # A corridor: S . 0 . 1 -- both goals on the way, no noise: every step is known.
@@ -109,10 +110,9 @@ def test_svm_policy_copies_a_deterministic_expert(corridor):
 
 
 def test_runs_are_deterministic_and_write_identical_files(tmp_path, monkeypatch):
-    kw = dict(methods=["RL", "HIRL", "K-RL"], n_seeds=2, settings=QLearningSettings(episodes=40, eval_every=10),
-              n_jobs=1, progress=False)
-    a = run_grid_experiment("Two-Rooms", **kw)
-    b = run_grid_experiment("Two-Rooms", **kw)
+    settings = ExperimentSettings(learner=QLearningSettings(episodes=40, eval_every=10), n_jobs=1, progress=False)
+    a = run_experiment(GridTask("Two-Rooms"), ["RL", "HIRL", "K-RL"], range(2), settings)
+    b = run_experiment(GridTask("Two-Rooms"), ["RL", "HIRL", "K-RL"], range(2), settings)
     for m in a.methods:
         np.testing.assert_array_equal(a.curves[m], b.curves[m])
     for d, r in (("a", a), ("b", b)):
@@ -123,20 +123,24 @@ def test_runs_are_deterministic_and_write_identical_files(tmp_path, monkeypatch)
 
 
 @pytest.mark.parametrize("kwargs, match", [
-    ({"n_seeds": 0}, "n_seeds must be a positive integer"),
-    ({"n_demos": 0}, "n_demos must be a positive integer"),
+    ({"seeds": []}, "seeds must contain at least one seed"),
+    ({"settings": "n_demos=0"}, "n_demos must be a positive integer"),
     ({"methods": ["HIRL", "magic"]}, "unknown methods"),
 ])
 def test_bad_experiment_parameters_raise(kwargs, match):
+    if kwargs.get("settings") == "n_demos=0":
+        with pytest.raises(ValueError, match=match):
+            ExperimentSettings(n_demos=0)
+        return
     with pytest.raises(ValueError, match=match):
-        run_grid_experiment("Maze", progress=False, **kwargs)
+        run_experiment(GridTask("Maze"), **{"settings": ExperimentSettings(progress=False), **kwargs})
 
 
 def test_bad_settings_raise():
     with pytest.raises(ValueError, match="episodes must be a positive integer"):
         QLearningSettings(episodes=-5)
     with pytest.raises(ValueError, match="unknown domain"):
-        run_grid_experiment("Moon", progress=False)
+        GridTask("Moon")
 
 
 def test_more_subgoals_than_states_raise(corridor):
@@ -222,7 +226,7 @@ def test_planned_success_of_the_true_reward_on_the_world_state_is_the_optimum(co
 
 def test_subgoal_mode_is_validated():
     with pytest.raises(ValueError, match="subgoals must be one of"):
-        run_grid_experiment("Maze", subgoals="cells", progress=False)
+        GridTask("Maze", subgoals="cells")
 
 
 def test_turning_points_move_a_transition_to_the_cell_where_the_path_turned():

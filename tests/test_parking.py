@@ -388,7 +388,8 @@ def test_bad_inputs():
 
 
 def test_condition_runner_names_bad_arguments():
-    from hirl.parking import run_parking_condition, run_parking_sweep
+    from hirl.experiment import ParkingConditions
+    from hirl.parking import run_parking_condition
 
     with pytest.raises(ValueError, match="unknown methods"):
         run_parking_condition(methods=("RL", "GAIL"))
@@ -403,7 +404,7 @@ def test_condition_runner_names_bad_arguments():
     with pytest.raises(ValueError, match="noise"):
         run_parking_condition(noise=1.5)
     with pytest.raises(ValueError, match="list of dicts"):
-        run_parking_sweep([])
+        ParkingConditions([])
     with pytest.raises(ValueError, match="trace_decay"):
         run_parking_condition(learner="tiles", trace_decay=1.5)
     with pytest.raises(ValueError, match="q_init"):

@@ -1,12 +1,13 @@
-"""hirl.parking.run_parking_replications: every seed a full replication (issue 13): its own
+"""hirl.experiment.ParkingTask (hirl.parking.replicate_parking): every seed a full replication (issue 13): its own
 demonstrations, segmentation, reward fits, learner, planned success, SVMs and perturbed evaluations."""
 
 import numpy as np
 import pytest
 
+from hirl.experiment import ExperimentSettings, ParkingTask, run_experiment
 from hirl.parking import (REPLICATION_KEYS, ParkingReplications, planned_successes, pose_robustness,
                           replicate_parking, replication_seeds, run_parking_condition, run_parking_replication,
-                          run_parking_replications, svm_success)
+                          svm_success)
 
 # a coarse grid and a tiny learner budget: the fits take seconds, not minutes
 TINY = dict(methods=("IRL", "HIRL"), observations=("FO",), svm_kernels=(), learner="tiles", steps=200,
@@ -56,6 +57,12 @@ def test_a_replication_is_the_condition_of_its_derived_seeds_bit_for_bit():
 # what the chapter runs per replication, on the tiny budget: RL too, both SVMs, two sigmas
 FULL = {**TINY, "methods": ("Success", "RL", "IRL", "HIRL"), "svm_kernels": ("linear", "rbf")}
 SIGMAS = (0.0, 0.1)
+
+
+def run_parking_replications(seeds, *, n_jobs=1, sigmas=(), methods=FULL["methods"], **condition):
+    """The chapter's route: run_experiment on a ParkingTask."""
+    return run_experiment(ParkingTask(condition, sigmas=sigmas), methods, seeds,
+                          ExperimentSettings(n_jobs=n_jobs, progress=False))
 
 
 def test_replicate_parking_is_its_condition_planned_svms_and_robustness_on_its_own_demonstrations():

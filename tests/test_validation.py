@@ -13,6 +13,7 @@ import pytest
 
 import hirl.envs  # noqa: F401  (registers the environments)
 from hirl import validation as V
+from hirl.experiment import GridTask
 from hirl.augment import BoxRegion
 from hirl.domains.gridworld.env import GridWorldEnv
 from hirl.domains.parking.env import ParkingEnv, noise_streams, step_batch
@@ -329,7 +330,7 @@ def test_grid_experiment_inputs(case, match):
         "hirl_features": lambda: M.hirl_problem(env.tabular_model(), None, [1], features="foo"),
         "reach_shapes": lambda: E.episodes_to_reach(np.array([0.1, 0.5]), np.array([1, 2, 3]), 0.2),
         "reach_level": lambda: E.episodes_to_reach(np.array([0.1, 0.5]), np.array([1, 2]), math.nan),
-        "grid_domain": lambda: E.run_grid_experiment("maze", n_seeds=1, progress=False),
+        "grid_domain": lambda: GridTask("maze"),
     }
     with pytest.raises(ValueError, match=match):
         calls[case]()

@@ -27,6 +27,7 @@ from ..continuous import acrobot_setup
 from ..domains.acrobot.features import acrobot_discretizer
 from ..domains.acrobot.features import SUBGOAL_HEIGHTS
 from ..domains.acrobot.env import AcrobotSimulator, goal_distance, tip_height
+from ..experiment import ExperimentSettings, SimulatorTask, run_experiment
 from ..experiments import ExperimentResult
 from ..figures import plot_mean_ci
 from ..linear_q import CellFeatures, FourierFeatures, LinearRolloutEvaluator, TileFeatures
@@ -412,8 +413,9 @@ def demonstration_counts(setup, learner, on_steps: dict, grid: StepGrid, *, n_de
     for n in demo_counts:
         if n in fixed:
             continue
-        r = HC.run_simulated_experiment(setup, learner, METHODS_B, distance=goal_distance, n_seeds=n_seeds,
-                                        n_demos=n, first_seed=first_seed, n_jobs=n_jobs, svm_kwargs=svm_kwargs)
+        r = run_experiment(SimulatorTask(setup, distance=goal_distance, svm_kwargs=svm_kwargs), METHODS_B,
+                           range(first_seed, first_seed + n_seeds),
+                           ExperimentSettings(n_demos=n, learner=learner, n_jobs=n_jobs))
         # raises if a HIRL run was checked before a budget (it ran out of episodes)
         curve = step_curves(r.curves["HIRL"], r.steps["HIRL"], grid.steps, learner.check_budgets())
         fixed[n] = {"HIRL": curve[:, grid.k_fixed],

@@ -1,7 +1,7 @@
 """The tables, figure and verdict the two grid-world chapters share (``book/motion_planning.md``, ``book/maze_two_rooms.md``).
 
 Both chapters run the paper's grid experiment through
-:func:`hirl.experiments.run_grid_experiment`, on 2D-MP-1 and 2D-MP-2, and on the Maze
+:func:`hirl.experiment.run_experiment` (:class:`hirl.experiment.GridTask`), on 2D-MP-1 and 2D-MP-2, and on the Maze
 and Two-Rooms. What they show of a run in the same way is built here, once: the
 sub-goals found, the planned success, Max and AUC, the learning curves, the pipeline's
 links, and the C15 rule (HIRL against the known segmentation). A chapter's own tables

@@ -1,7 +1,7 @@
 """The tables, figure and verdicts of the Maze and Two-Rooms chapter (``book/maze_two_rooms.md``).
 
 The chapter runs the paper's grid experiment (Sec. VI-E, Fig. 8) on the Maze and on
-Two-Rooms through :func:`hirl.experiments.run_grid_experiment`, exactly as
+Two-Rooms through :func:`hirl.experiment.run_experiment` (a :class:`hirl.experiment.GridTask`), exactly as
 ``book/motion_planning.md`` does on 2D-MP-1 and 2D-MP-2. The tables the two chapters
 share (sub-goals found, planned success, Max and AUC, the learning curves, the
 pipeline's links) are built by the same functions, re-exported here from
@@ -18,7 +18,8 @@ import pandas as pd
 
 from ..domains.gridworld.expert import grid_demonstrations
 from ..domains.gridworld.worlds import make_domain
-from ..experiments import ExperimentResult, SNAPPING_HEADER, run_grid_experiment, snapping_rows
+from ..experiment import ExperimentSettings, GridTask, run_experiment
+from ..experiments import ExperimentResult, SNAPPING_HEADER, snapping_rows
 from ..figures import draw_grid_map
 from ..stats import format_ci, mean_ci
 from ..streams import demonstration_rng
@@ -49,9 +50,10 @@ def snapping_table(regions: ExperimentResult, n_seeds: int, n_demos: int, settin
     ``subgoals="snapped"``, then :func:`hirl.experiments.snapping_rows`. Returns the rows
     as written, the values ``snap_ok_<mode>`` (fraction of seeds whose sub-goals contain
     every goal in order) and the frame shown, one row per mode."""
-    snapped = run_grid_experiment(domain, methods=["HIRL"], n_seeds=n_seeds, n_demos=n_demos, settings=settings,
-                                  first_seed=first_seed, demo_epsilon=demo_epsilon, window=window, n_jobs=n_jobs,
-                                  subgoals="snapped", planned=True, progress=False)
+    snapped = run_experiment(GridTask(domain, demo_epsilon=demo_epsilon, window=window, subgoals="snapped"), ["HIRL"],
+                             range(first_seed, first_seed + n_seeds),
+                             ExperimentSettings(n_demos=n_demos, learner=settings, n_jobs=n_jobs, planned=True,
+                                                progress=False))
     rows = snapping_rows(regions, snapped)
     values = {f"snap_ok_{r[1]}": r[2] for r in rows}
     frame = pd.DataFrame({"goals in order": [r[2] for r in rows], "median cells": [r[3] for r in rows],

@@ -1,7 +1,7 @@
 """The tables, figures and verdicts of the 2D motion planning chapter (``book/motion_planning.md``).
 
 The chapter runs the paper's first experiment (Sec. VI-B, Fig. 2) on 2D-MP-1 and our
-2D-MP-2 through :func:`hirl.experiments.run_grid_experiment`, and diagnoses the
+2D-MP-2 through :func:`hirl.experiment.run_experiment` (a :class:`hirl.experiment.GridTask`), and diagnoses the
 segmentation -> reward link on development seeds. Each function here composes those
 runs (and the methods of :mod:`hirl.methods`) into one table, figure or verdict of the
 chapter; each ``plot_*`` function draws one figure onto axes it is given. A table comes
@@ -20,7 +20,8 @@ from .. import methods as M
 from ..claims import highest_auc
 from ..domains.gridworld.expert import grid_demonstrations
 from ..domains.gridworld.worlds import make_domain
-from ..experiments import ExperimentResult, planned_path, planned_success, run_grid_experiment, snapping_rows
+from ..experiment import ExperimentSettings, GridTask, run_experiment
+from ..experiments import ExperimentResult, planned_path, planned_success, snapping_rows
 from ..figures import draw_grid_map, draw_grid_values
 from ..rl import q_learning
 from ..stats import format_ci, greater, mean_ci
@@ -255,9 +256,10 @@ def snapping_table(results: dict, n_seeds: int, n_demos: int, settings, first_se
 
     rows = []
     for domain, res in results.items():
-        snapped = run_grid_experiment(domain, methods=["HIRL"], n_seeds=n_seeds, n_demos=n_demos, settings=settings,
-                                      first_seed=first_seed, demo_epsilon=demo_epsilon, n_jobs=n_jobs,
-                                      subgoals="snapped", planned=True, progress=False)
+        snapped = run_experiment(GridTask(domain, demo_epsilon=demo_epsilon, subgoals="snapped"), ["HIRL"],
+                                 range(first_seed, first_seed + n_seeds),
+                                 ExperimentSettings(n_demos=n_demos, learner=settings, n_jobs=n_jobs, planned=True,
+                                                    progress=False))
         rows += snapping_rows(res, snapped)
     df = pd.DataFrame(rows, columns=SNAPPING_HEADER)
     values = {}

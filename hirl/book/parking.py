@@ -1,7 +1,7 @@
 """The tables, figures and verdicts of the parking chapter (``book/parking.md``).
 
 Parallel parking (section VI.B of the paper, Figs. 3 and 6, Table 1's RC rows, claims C1-C4,
-C7 and C14). The domain's experiment is :func:`hirl.parking.run_parking_replications` (per
+C7 and C14). The domain's experiment is :func:`hirl.experiment.run_experiment` on a :class:`hirl.experiment.ParkingTask` (per
 replication seed: its own demonstrations, TSC, MaxEnt IRL and HIRL fits, the declared
 Q-learner in the real simulator, the planned success of every reward, the SVMs and the
 perturbed evaluations); the functions here read the chapter's tables, figures and verdicts
@@ -366,18 +366,20 @@ def learner_ablation(seeds, *, episodes: int, eval_every: int, grid: dict, disco
     (each learner's final success; ``rbf_slow``, how many times slower RBF features are)."""
     import time
 
-    from ..parking import run_parking_condition
+    from ..experiment import ExperimentSettings, ParkingConditions, run_experiment
 
     abl, abl_rate = {}, {}
     for lrn in ("tabular", "rbf", "tiles"):
         t1 = time.time()
-        c_ = run_parking_condition(seeds=seeds, episodes=episodes, eval_every=eval_every,
-                                   methods=("Success",), observations=("FO",), svm_kernels=(), grid=grid,
-                                   discount=discount, epsilon=epsilon, learning_rate=learning_rate,
-                                   eval_episodes=eval_episodes, eval_seed=eval_seed, learner=lrn,
-                                   n_tilings=n_tilings, keep_q=False,
-                                   trace_decay=trace_decay if lrn == "tiles" else 0.0,
-                                   keep_best=keep_best if lrn == "tiles" else None)
+        # one job in this process (n_jobs=1), so the rate is this learner's alone
+        (c_,) = run_experiment(ParkingConditions([dict(episodes=episodes, eval_every=eval_every,
+                                                       observations=("FO",), svm_kernels=(), grid=grid,
+                                                       discount=discount, epsilon=epsilon,
+                                                       learning_rate=learning_rate, eval_episodes=eval_episodes,
+                                                       eval_seed=eval_seed, learner=lrn, n_tilings=n_tilings,
+                                                       trace_decay=trace_decay if lrn == "tiles" else 0.0,
+                                                       keep_best=keep_best if lrn == "tiles" else None)]),
+                               ["Success"], seeds, ExperimentSettings(n_jobs=1, progress=False))
         abl[lrn] = c_.runs["FO", "Success"].curve
         abl_rate[lrn] = c_.runs["FO", "Success"].steps.sum() / (time.time() - t1)
     rows = [[lrn, format_ci(mean_ci(v[:, -1])), format_ci(mean_ci(v.max(axis=1)))] for lrn, v in abl.items()]

@@ -3,7 +3,7 @@
 Section VI.B of the paper varies three things around the parallel-parking task at a fixed
 RL budget: the number of demonstrations (Fig. 4 [A], claims C5 and C16), the process noise
 (Fig. 4 [B], C5) and the gap between the parked cars (Fig. 5, C6). Every condition is run
-by :func:`hirl.parking.run_parking_sweep`; the functions here name the conditions, read
+by :func:`hirl.experiment.run_experiment` (:class:`hirl.experiment.ParkingConditions`); the functions here name the conditions, read
 success off the results (a condition's Q-learners at a check, or its SVMs), build the
 chapter's table (:data:`SWEEP_HEADER`, ``parking_sweeps.csv``), draw its figures and record
 its verdicts through the tested rules of :mod:`hirl.claims`. They return data; each

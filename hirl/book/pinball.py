@@ -6,7 +6,7 @@ regime. The chapter chooses the model grid (:func:`hirl.continuous.coarsest_plan
 measures where Transition State Clustering puts its transitions relative to the
 collisions the simulator reports (:func:`hirl.domains.pinball.expert.transitions_at_collisions`),
 and runs the methods of :mod:`hirl.continuous` through
-:func:`hirl.continuous.run_continuous_experiment`. Each function here composes those
+:func:`hirl.experiment.run_experiment` (:class:`hirl.experiment.ModelTask`). Each function here composes those
 into one table, figure or verdict of the chapter and returns its data: the rows the
 chapter writes to ``_build/results``, the named numbers the prose quotes (``values``:
 glue name -> number or text) and, where the chapter shows one, the frame it displays.
