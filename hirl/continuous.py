@@ -77,9 +77,9 @@ __all__ = [
     "with_demonstrations", "subgoal_regions", "region_advance", "learned_regions",
     "rl_problem", "distance_problem", "irl_problem", "tile_base_features", "tsc_endpoints_problem", "hirl_problem",
     "svm_problem",
-    "cell_clone_policy", "rollout_policy", "run_problem", "planned_success", "model_replication", "pool_model_replications", "IRL_L2", "SVM_C_GRID",
-    "RewardInputs", "REWARD_METHODS", "SEGMENTED_METHODS", "build_reward",
-    "SIMULATED_METHODS", "SimulatedLearner", "SimulatedExperiment", "simulator_replication", "pool_simulator_replications",
+    "cell_clone_policy", "rollout_policy", "run_problem", "planned_success", "pool_model_replications", "IRL_L2", "SVM_C_GRID",
+    "RewardInputs", "success_problem", "oracle_problem",
+    "SIMULATED_METHODS", "SimulatedLearner", "SimulatedExperiment", "pool_simulator_replications",
     "learner_tables", "reward_returns", "on_step_grid", "checked_steps", "compiled_domain",
     "coarsest_planning_grid", "acrobot_setup", "pinball_setup",
 ]
@@ -717,11 +717,14 @@ class RewardInputs:
     setup, model : the domain and its estimated model; states, actions : the
     demonstrations as model cells (:func:`demo_cells`); discount, horizon : of MaxEnt
     (and of the absorbing ends); regions (k, C), centres : the learned sub-goal regions
-    and their TSC centres (:func:`learned_regions`), needed by :data:`SEGMENTED_METHODS`
-    only; distance : states -> distance to the goal, the ``RL`` baseline's
+    and their TSC centres (:func:`learned_regions`), needed by the segmented methods
+    (:func:`hirl.registry.segmented`) only; distance : states -> distance to the goal, the ``RL`` baseline's
     (:func:`distance_problem`; None: ``RL`` is the success reward); ends : how the
     learned rewards (IRL, TSC+Endpoints, HIRL, Oracle) end an episode (:func:`irl_problem`);
-    fit_tol : the MaxEnt fits' L-BFGS gtol (None: ``MaxEntIRL``'s default).
+    fit_tol : the MaxEnt fits' L-BFGS gtol (None: ``MaxEntIRL``'s default); demos, seed,
+    svm_kwargs : the demonstrations themselves, the SVMs' random state and their keyword
+    arguments per kernel ("linear", "rbf" -> :func:`svm_problem` options), for the SVM
+    policies only.
     """
 
     setup: ContinuousSetup
@@ -735,98 +738,28 @@ class RewardInputs:
     distance: Callable | None = None
     ends: str = "zero"
     fit_tol: float | None = None
+    demos: Any = None
+    seed: int = 0
+    svm_kwargs: Any = None
 
 
-def _success(x: RewardInputs, method: str = "RL (success)") -> ContinuousProblem:
+def success_problem(x: RewardInputs, method: str = "RL (success)") -> ContinuousProblem:
+    """The task's success reward (1 on success, nothing else) on the model, named ``method``."""
     prob = rl_problem(x.model)
     prob.method = method
     return prob
 
 
-def _oracle(x: RewardInputs) -> ContinuousProblem:
+def oracle_problem(x: RewardInputs) -> ContinuousProblem:
+    """HIRL on the domain's known segmentation (``setup.known_regions``) instead of TSC's."""
     if x.setup.known_regions is None:
         raise ValueError(f"{x.setup.name} has no known segmentation for the Oracle")
     return hirl_problem(x.model, x.states, x.actions, x.setup.known_regions(x.setup.centre_states()), x.discount,
                         x.horizon, name="Oracle", ends=x.ends)
 
 
-#: method -> its reward on the model (:class:`ContinuousProblem`) from :class:`RewardInputs`:
-#: the one place where a method's name becomes its reward, for every continuous experiment.
-REWARD_METHODS = {
-    "RL": lambda x: _success(x, "RL") if x.distance is None else distance_problem(x.model, x.setup, x.distance),
-    "RL (success)": _success,
-    "IRL": lambda x: irl_problem(x.model, x.states, x.actions, x.discount, x.horizon, ends=x.ends, tol=x.fit_tol),
-    "TSC+Endpoints": lambda x: tsc_endpoints_problem(x.model, x.regions, x.centres, x.setup.centre_features(),
-                                                     discount=x.discount, ends=x.ends),
-    "HIRL": lambda x: hirl_problem(x.model, x.states, x.actions, x.regions, x.discount, x.horizon, ends=x.ends,
-                                   tol=x.fit_tol),
-    "HIRL [f; v]": lambda x: hirl_problem(x.model, x.states, x.actions, x.regions, x.discount, x.horizon,
-                                          features="progress", ends=x.ends),
-    "Oracle": _oracle,
-}
-#: the methods that need the learned segmentation (``regions`` and ``centres``)
-SEGMENTED_METHODS = frozenset({"TSC+Endpoints", "HIRL", "HIRL [f; v]"})
-
-
-def build_reward(method: str, inputs: RewardInputs) -> ContinuousProblem:
-    """The reward problem of ``method`` (a key of :data:`REWARD_METHODS`) in one replication."""
-    if method not in REWARD_METHODS:
-        raise ValueError(f"unknown reward method {method!r}; choose from {sorted(REWARD_METHODS)}")
-    if method in SEGMENTED_METHODS and (inputs.regions is None or inputs.centres is None):
-        raise ValueError(f"{method} needs the learned sub-goal regions and centres")
-    return REWARD_METHODS[method](inputs)
-
-
-def _svm_kernel(method: str) -> str:
-    return "linear" if method == "SVM (linear)" else "rbf"
-
-
-def model_replication(setup: ContinuousSetup, methods, seed: int, n_demos: int, settings: QLearningSettings,
-                      eval_episodes: int, plan: bool = False, distance=None):
-    """One replication on the estimated model (a :class:`hirl.experiment.ModelTask` job).
-
-    It draws its own demonstrations, estimates its own model, segments, fits every
-    reward and runs one Q-learner per method; every ``settings.eval_every`` episodes the
-    greedy policy is rolled out for ``eval_episodes`` episodes in the real simulator (the
-    same start states and noise generator for every method of the replication). With
-    ``plan`` every learned method's ``info`` also holds ``"planned"``, the
-    :func:`planned_success` of its reward. With ``distance`` (states -> distance to the
-    goal) ``RL`` is the paper's squared-distance reward (:func:`distance_problem`);
-    ``RL (success)`` is always the success reward.
-    """
-    demos = setup.demonstrate(n_demos, sub_seed(seed, DEMONSTRATIONS))
-    model = estimate_model(setup.domain, setup.discretizer, samples_per_cell=setup.samples_per_cell,
-                           seed=sub_seed(seed, MODEL))
-    states, actions = demo_cells(model, setup.domain, demos)
-    # the IRL horizon must hold every demonstration (noisy demonstrations can be long)
-    g, H = settings.discount, max(setup.irl_horizon, max(len(d.actions) for d in demos))
-    need_tsc = SEGMENTED_METHODS & set(methods)
-    regions = centres = None
-    if need_tsc:
-        tsc, regions, centres = learned_regions(setup, demos, random_state=seed)
-    inputs = RewardInputs(setup, model, states, actions, g, H, regions, centres, distance)
-    curves, info, steps = {}, {}, {}
-    for m in methods:
-        if m.startswith("SVM"):
-            prob = svm_problem(demos, setup.featurize, _svm_kernel(m), random_state=seed)
-        else:
-            prob = build_reward(m, inputs)
-        curves[m], checks, st = run_problem(prob, setup, seed, settings, eval_episodes, sub_seed(seed, EVALUATION))
-        info[m] = dict(prob.info)
-        if plan and prob.mdp is not None:
-            info[m]["planned"] = planned_success(prob, setup, settings.discount, eval_episodes, sub_seed(seed, EVALUATION))
-        if st is not None:
-            info[m]["mean_model_steps"] = float(st.mean())
-            info[m]["model_steps"] = int(st.sum())
-    demo_info = {"lengths": [len(d.actions) for d in demos], "success": [bool(d.success) for d in demos],
-                 "irl_horizon": int(H)}
-    if need_tsc:
-        demo_info["n_subgoals"] = len(tsc.subgoals_)
-    return curves, checks, info, demo_info
-
-
 def pool_model_replications(name: str, results: list, methods, seeds) -> ExperimentResult:
-    """The :func:`model_replication` results of ``seeds`` (in order) as one
+    """The :func:`hirl.experiment.model_replication` results of ``seeds`` (in order) as one
     :class:`hirl.experiments.ExperimentResult`; ``optimum`` is 1, the largest success rate."""
     checks = results[0][1]
     curves = {m: np.vstack([r[0][m] for r in results]) for m in methods}
@@ -1059,61 +992,6 @@ def reward_returns(setup: ContinuousSetup, problem: ContinuousProblem, model: Es
     return out
 
 
-def simulator_replication(setup: ContinuousSetup, domain, learner: SimulatedLearner, methods, seed: int,
-                          n_demos: int, distance, svm_kwargs, return_episodes=0):
-    """One replication with a learner in the simulator (a :class:`hirl.experiment.SimulatorTask` job).
-
-    It draws its own demonstrations, model, segmentation and rewards (as
-    :func:`model_replication`), plans each reward on its model (:func:`planned_success`),
-    then learns each reward with its own learner in ``domain`` (the compiled simulator).
-    Every policy of the replication, planned, learned or cloned, is scored on the same
-    simulator episodes. ``distance`` defines the ``RL`` baseline
-    (:func:`distance_problem`); ``svm_kwargs`` maps a kernel ("linear", "rbf") to keyword
-    arguments of :func:`svm_problem`. ``return_episodes`` > 0: every learned reward but the
-    success reward also gets ``info["returns"]``, :func:`reward_returns` on that many episodes.
-    """
-    demos = setup.demonstrate(n_demos, sub_seed(seed, DEMONSTRATIONS))
-    model = estimate_model(setup.domain, setup.discretizer, samples_per_cell=setup.samples_per_cell,
-                           seed=sub_seed(seed, MODEL))
-    states, actions = demo_cells(model, setup.domain, demos)
-    g, H = learner.discount, max(setup.irl_horizon, max(len(d.actions) for d in demos))
-    ev_seed = sub_seed(seed, EVALUATION)
-    learn_seed = [sub_seed(seed, LEARNING) % (2**62)]
-    out = {}
-    demo_info = {"lengths": [len(d.actions) for d in demos], "success": [bool(d.success) for d in demos]}
-    regions = centres = None
-    if SEGMENTED_METHODS & set(methods):
-        tsc, regions, centres = learned_regions(setup, demos, random_state=seed)
-        demo_info["n_subgoals"] = len(tsc.subgoals_)
-    inputs = RewardInputs(setup, model, states, actions, g, H, regions, centres, distance)
-    for m in methods:
-        info = {}
-        if m.startswith("SVM"):
-            kernel = _svm_kernel(m)
-            prob = svm_problem(demos, setup.featurize, kernel, random_state=seed,
-                               **dict((svm_kwargs or {}).get(kernel, {})))
-            v = float(rollout_policy(setup.domain, prob.policy, episodes=learner.eval_episodes, seed=ev_seed).mean())
-            out[m] = {"curve": None, "steps": None, "final": v, "info": dict(prob.info)}
-            continue
-        prob = build_reward(m, inputs)
-        info.update(prob.info)
-        info["planned"] = planned_success(prob, setup, g, learner.eval_episodes, ev_seed)
-        if m == "RL (success)":  # the success reward pays 1 once: the largest return is 1
-            info["q_init"] = 1.0
-            res = learner.run(domain, learn_seed, eval_seed=ev_seed, q_init=1.0)
-        else:
-            R, r_s, r_f, q0, _ = learner_tables(prob, model, g)
-            info["q_init"] = q0
-            res = learner.run(domain, learn_seed, eval_seed=ev_seed, reward=R, success_reward=r_s,
-                              failure_reward=r_f, discretizer=setup.discretizer, advance=prob.advance, q_init=q0)
-            if return_episodes:
-                info["returns"] = reward_returns(setup, prob, model, learner.features, res.weights[0], g,
-                                                 episodes=return_episodes, seed=ev_seed)
-        out[m] = {"curve": res.curve[0], "steps": checked_steps(res)[0], "final": float(res.curve[0, -1]),
-                  "info": info}
-    return out, demo_info
-
-
 @dataclass
 class SimulatedExperiment:
     """What :func:`hirl.experiment.run_experiment` returns for a :class:`hirl.experiment.SimulatorTask`.
@@ -1144,7 +1022,7 @@ class SimulatedExperiment:
 
 def pool_simulator_replications(name: str, learner: SimulatedLearner, results: list, methods,
                                 seeds) -> SimulatedExperiment:
-    """The :func:`simulator_replication` results of ``seeds`` (in order) as one
+    """The :func:`hirl.experiment.simulator_replication` results of ``seeds`` (in order) as one
     :class:`SimulatedExperiment`."""
     learned = [m for m in methods if not m.startswith("SVM")]
     curves = {m: (np.vstack([r[0][m]["curve"] for r in results]) if m in learned else None) for m in methods}

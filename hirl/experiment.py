@@ -43,11 +43,153 @@ from . import continuous as HC
 from . import experiments as HE
 from . import methods as M
 from . import parking as PK
+from . import registry
+from .discretize import estimate_model
+from .domains.gridworld.expert import grid_demonstrations
+from .domains.gridworld.worlds import make_domain
 from .runner import map_tasks
+from .streams import DEMONSTRATIONS, EVALUATION, LEARNING, MODEL, demonstration_rng, sub_seed
 from .validation import check_int, check_real, check_seeds
 
 __all__ = ["ExperimentSettings", "run_experiment", "GridTask", "ModelTask", "SimulatorTask", "ParkingTask",
-           "ParkingConditions"]
+           "ParkingConditions", "grid_replication", "model_replication", "simulator_replication"]
+
+
+# --- one replication of each kind: what a job runs -----------------------------------------
+# Each draws everything from its own seed, builds every method through hirl.registry.build
+# and learns; the tasks below only choose which of these runs, with what.
+
+def grid_replication(domain: str, methods, seed: int, n_demos: int, settings: HE.QLearningSettings,
+                     window: int, demo_epsilon: float, env_kwargs: dict, subgoals: str = "regions",
+                     planned: bool = False):
+    """One replication of a grid experiment (a :class:`hirl.experiment.GridTask` job):
+    its demonstrations, TSC sub-goals, every method's problem and learner. Returns
+    (curves, checks, info, demonstration info) for :func:`hirl.experiments.pool_grid_replications`."""
+    env = make_domain(domain, **env_kwargs)
+    model = env.tabular_model()
+    demos = grid_demonstrations(env, n_demos, epsilon=demo_epsilon,
+                                rng=demonstration_rng(seed), model=model)
+    need_tsc = registry.segmented(methods)
+    cells = None
+    seg = {}
+    if need_tsc:
+        tsc, centres = M.learned_subgoals(demos, random_state=seed)
+        if subgoals == "regions":
+            cells = M.grid_subgoal_regions(model, demos, tsc)
+        else:   # the authors' rule, an ablation: each centre snapped to one cell
+            cells = M.single_cell_regions(model, M.grid_subgoal_cells(model, demos, centres))
+        seg = {"goals_in_order": M.goals_in_order(model, cells, env.goals),
+               "region_sizes": [int(r.sum()) for r in M.region_cells(cells)],
+               "n_tsc_subgoals": len(tsc.subgoals_)}
+    inputs = M.GridInputs(model, demos, cells, env.goals, window, seed)
+    curves, info = {}, {}
+    for m in methods:
+        prob = registry.build(m, inputs)
+        curves[m], checks = HE.run_method(prob, seed, settings)
+        info[m] = {k: v for k, v in prob.info.items() if k != "theta"}
+        if "subgoal_regions" in info[m]:
+            info[m]["subgoal_rc"] = [model.cells[r].tolist() for r in info[m]["subgoal_regions"]]
+        if planned:
+            info[m]["planned_success"] = HE.planned_success(prob)
+    demo_info = {"lengths": demos.lengths.tolist(), "n_discarded": demos.n_discarded,
+                 "paths": [f.astype(int).tolist() for f in demos.features], **seg}
+    return curves, checks, info, demo_info
+
+
+def model_replication(setup: HC.ContinuousSetup, methods, seed: int, n_demos: int, settings: HE.QLearningSettings,
+                      eval_episodes: int, plan: bool = False, distance=None):
+    """One replication on the estimated model (a :class:`hirl.experiment.ModelTask` job).
+
+    It draws its own demonstrations, estimates its own model, segments, fits every
+    reward and runs one Q-learner per method; every ``settings.eval_every`` episodes the
+    greedy policy is rolled out for ``eval_episodes`` episodes in the real simulator (the
+    same start states and noise generator for every method of the replication). With
+    ``plan`` every learned method's ``info`` also holds ``"planned"``, the
+    :func:`hirl.continuous.planned_success` of its reward. With ``distance`` (states -> distance to the
+    goal) ``RL`` is the paper's squared-distance reward (:func:`hirl.continuous.distance_problem`);
+    ``RL (success)`` is always the success reward.
+    """
+    demos = setup.demonstrate(n_demos, sub_seed(seed, DEMONSTRATIONS))
+    model = estimate_model(setup.domain, setup.discretizer, samples_per_cell=setup.samples_per_cell,
+                           seed=sub_seed(seed, MODEL))
+    states, actions = HC.demo_cells(model, setup.domain, demos)
+    # the IRL horizon must hold every demonstration (noisy demonstrations can be long)
+    g, H = settings.discount, max(setup.irl_horizon, max(len(d.actions) for d in demos))
+    need_tsc = registry.segmented(methods)
+    regions = centres = None
+    if need_tsc:
+        tsc, regions, centres = HC.learned_regions(setup, demos, random_state=seed)
+    inputs = HC.RewardInputs(setup, model, states, actions, g, H, regions, centres, distance, demos=demos, seed=seed)
+    curves, info, steps = {}, {}, {}
+    for m in methods:
+        prob = registry.build(m, inputs)
+        curves[m], checks, st = HC.run_problem(prob, setup, seed, settings, eval_episodes, sub_seed(seed, EVALUATION))
+        info[m] = dict(prob.info)
+        if plan and prob.mdp is not None:
+            info[m]["planned"] = HC.planned_success(prob, setup, settings.discount, eval_episodes, sub_seed(seed, EVALUATION))
+        if st is not None:
+            info[m]["mean_model_steps"] = float(st.mean())
+            info[m]["model_steps"] = int(st.sum())
+    demo_info = {"lengths": [len(d.actions) for d in demos], "success": [bool(d.success) for d in demos],
+                 "irl_horizon": int(H)}
+    if need_tsc:
+        demo_info["n_subgoals"] = len(tsc.subgoals_)
+    return curves, checks, info, demo_info
+
+
+def simulator_replication(setup: HC.ContinuousSetup, domain, learner: HC.SimulatedLearner, methods, seed: int,
+                          n_demos: int, distance, svm_kwargs, return_episodes=0):
+    """One replication with a learner in the simulator (a :class:`hirl.experiment.SimulatorTask` job).
+
+    It draws its own demonstrations, model, segmentation and rewards (as
+    :func:`model_replication`), plans each reward on its model (:func:`hirl.continuous.planned_success`),
+    then learns each reward with its own learner in ``domain`` (the compiled simulator).
+    Every policy of the replication, planned, learned or cloned, is scored on the same
+    simulator episodes. ``distance`` defines the ``RL`` baseline
+    (:func:`hirl.continuous.distance_problem`); ``svm_kwargs`` maps a kernel ("linear", "rbf") to keyword
+    arguments of :func:`hirl.continuous.svm_problem`. ``return_episodes`` > 0: every learned reward but the
+    success reward also gets ``info["returns"]``, :func:`hirl.continuous.reward_returns` on that many episodes.
+    """
+    demos = setup.demonstrate(n_demos, sub_seed(seed, DEMONSTRATIONS))
+    model = estimate_model(setup.domain, setup.discretizer, samples_per_cell=setup.samples_per_cell,
+                           seed=sub_seed(seed, MODEL))
+    states, actions = HC.demo_cells(model, setup.domain, demos)
+    g, H = learner.discount, max(setup.irl_horizon, max(len(d.actions) for d in demos))
+    ev_seed = sub_seed(seed, EVALUATION)
+    learn_seed = [sub_seed(seed, LEARNING) % (2**62)]
+    out = {}
+    demo_info = {"lengths": [len(d.actions) for d in demos], "success": [bool(d.success) for d in demos]}
+    regions = centres = None
+    if registry.segmented(methods):
+        tsc, regions, centres = HC.learned_regions(setup, demos, random_state=seed)
+        demo_info["n_subgoals"] = len(tsc.subgoals_)
+    inputs = HC.RewardInputs(setup, model, states, actions, g, H, regions, centres, distance, demos=demos, seed=seed,
+                             svm_kwargs=svm_kwargs)
+    for m in methods:
+        info = {}
+        prob = registry.build(m, inputs)
+        if m.startswith("SVM"):   # a cloned policy: scored, not learned
+            v = float(HC.rollout_policy(setup.domain, prob.policy, episodes=learner.eval_episodes, seed=ev_seed).mean())
+            out[m] = {"curve": None, "steps": None, "final": v, "info": dict(prob.info)}
+            continue
+        info.update(prob.info)
+        info["planned"] = HC.planned_success(prob, setup, g, learner.eval_episodes, ev_seed)
+        if m == "RL (success)":  # the success reward pays 1 once: the largest return is 1
+            info["q_init"] = 1.0
+            res = learner.run(domain, learn_seed, eval_seed=ev_seed, q_init=1.0)
+        else:
+            R, r_s, r_f, q0, _ = HC.learner_tables(prob, model, g)
+            info["q_init"] = q0
+            res = learner.run(domain, learn_seed, eval_seed=ev_seed, reward=R, success_reward=r_s,
+                              failure_reward=r_f, discretizer=setup.discretizer, advance=prob.advance, q_init=q0)
+            if return_episodes:
+                info["returns"] = HC.reward_returns(setup, prob, model, learner.features, res.weights[0], g,
+                                                    episodes=return_episodes, seed=ev_seed)
+        out[m] = {"curve": res.curve[0], "steps": HC.checked_steps(res)[0], "final": float(res.curve[0, -1]),
+                  "info": info}
+    return out, demo_info
+
+
 
 
 @dataclass(frozen=True)
@@ -139,8 +281,6 @@ class GridTask(_Task):
     default_methods = tuple(M.METHODS)
 
     def __post_init__(self):
-        from .domains.gridworld.worlds import make_domain
-
         if self.subgoals not in HE.SUBGOAL_MODES:
             raise ValueError(f"subgoals must be one of {HE.SUBGOAL_MODES}, got {self.subgoals!r}")
         check_real("demo_epsilon", self.demo_epsilon, low=0.0, high=1.0)
@@ -159,7 +299,7 @@ class GridTask(_Task):
 
     def jobs(self, methods, seeds, settings):
         q = self._settings(settings)
-        return _Jobs(HE.grid_replication, [(self.domain, methods, int(s), settings.n_demos, q, self.window,
+        return _Jobs(grid_replication, [(self.domain, methods, int(s), settings.n_demos, q, self.window,
                                              self.demo_epsilon, dict(self.env_kwargs), self.subgoals,
                                              settings.planned) for s in seeds])
 
@@ -198,7 +338,7 @@ class ModelTask(_Task):
 
     def jobs(self, methods, seeds, settings):
         q = self._settings(settings)
-        return _Jobs(HC.model_replication, [(self.setup, methods, int(s), settings.n_demos, q, self.eval_episodes,
+        return _Jobs(model_replication, [(self.setup, methods, int(s), settings.n_demos, q, self.eval_episodes,
                                               settings.planned, self.distance) for s in seeds])
 
     def collect(self, results, methods, seeds, settings):
@@ -238,7 +378,7 @@ class SimulatorTask(_Task):
 
     def jobs(self, methods, seeds, settings):
         domain = HC.compiled_domain(self.setup.domain)
-        return _Jobs(HC.simulator_replication, [(self.setup, domain, settings.learner, methods, int(s),
+        return _Jobs(simulator_replication, [(self.setup, domain, settings.learner, methods, int(s),
                                                   settings.n_demos, self.distance, self.svm_kwargs,
                                                   int(self.return_episodes)) for s in seeds])
 

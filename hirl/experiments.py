@@ -30,7 +30,7 @@ from .stats import mean_ci
 from .streams import demonstration_rng
 from .validation import check_array, check_int, check_real, check_seed
 
-__all__ = ["QLearningSettings", "ExperimentResult", "run_method", "grid_replication", "pool_grid_replications",
+__all__ = ["QLearningSettings", "ExperimentResult", "run_method", "pool_grid_replications",
            "episodes_to_reach", "planned_success", "SUBGOAL_MODES", "subgoal_rows", "planned_rows",
            "PLANNED_HEADER", "record_grid_pipeline", "compare_region_rules", "RULES_HEADER", "RULE_CHOICES", "planned_policy", "planned_path",
            "snapping_rows", "SNAPPING_HEADER"]
@@ -235,7 +235,7 @@ def compare_region_rules(domains, rules=RULE_CHOICES, seeds=range(10), n_demos: 
     :func:`hirl.methods.hirl_problem`).
 
     One TSC fit per seed, shared by the rules (the same demonstrations and
-    ``random_state`` as :func:`grid_replication`); per rule: the fraction of seeds
+    ``random_state`` as :func:`hirl.experiment.grid_replication`); per rule: the fraction of seeds
     whose regions contain every goal in order, the two fractions of
     :func:`hirl.methods.progress_at_goals` (means over seeds), the planned success of
     HIRL's reward (:func:`planned_success`, mean and 95% interval), the optimum of the
@@ -293,43 +293,6 @@ def compare_region_rules(domains, rules=RULE_CHOICES, seeds=range(10), n_demos: 
     return rows
 
 
-def grid_replication(domain: str, methods, seed: int, n_demos: int, settings: QLearningSettings,
-                     window: int, demo_epsilon: float, env_kwargs: dict, subgoals: str = "regions",
-                     planned: bool = False):
-    """One replication of a grid experiment (a :class:`hirl.experiment.GridTask` job):
-    its demonstrations, TSC sub-goals, every method's problem and learner. Returns
-    (curves, checks, info, demonstration info) for :func:`pool_grid_replications`."""
-    env = make_domain(domain, **env_kwargs)
-    model = env.tabular_model()
-    demos = grid_demonstrations(env, n_demos, epsilon=demo_epsilon,
-                                rng=demonstration_rng(seed), model=model)
-    need_tsc = M.SEGMENTED_METHODS & set(methods)
-    cells = None
-    seg = {}
-    if need_tsc:
-        tsc, centres = M.learned_subgoals(demos, random_state=seed)
-        if subgoals == "regions":
-            cells = M.grid_subgoal_regions(model, demos, tsc)
-        else:   # the authors' rule, an ablation: each centre snapped to one cell
-            cells = M.single_cell_regions(model, M.grid_subgoal_cells(model, demos, centres))
-        seg = {"goals_in_order": M.goals_in_order(model, cells, env.goals),
-               "region_sizes": [int(r.sum()) for r in M.region_cells(cells)],
-               "n_tsc_subgoals": len(tsc.subgoals_)}
-    inputs = M.GridInputs(model, demos, cells, env.goals, window, seed)
-    curves, info = {}, {}
-    for m in methods:
-        prob = M.build_problem(m, inputs)
-        curves[m], checks = run_method(prob, seed, settings)
-        info[m] = {k: v for k, v in prob.info.items() if k != "theta"}
-        if "subgoal_regions" in info[m]:
-            info[m]["subgoal_rc"] = [model.cells[r].tolist() for r in info[m]["subgoal_regions"]]
-        if planned:
-            info[m]["planned_success"] = planned_success(prob)
-    demo_info = {"lengths": demos.lengths.tolist(), "n_discarded": demos.n_discarded,
-                 "paths": [f.astype(int).tolist() for f in demos.features], **seg}
-    return curves, checks, info, demo_info
-
-
 def planned_policy(problem: M.LearningProblem, discount: float = 0.9) -> np.ndarray:
     """(W,) the action of every world state under the policy optimal for the method's
     reward, planned on the model (value iteration with the learner's discount), one
@@ -385,7 +348,7 @@ def planned_path(problem: M.LearningProblem, discount: float = 0.9) -> np.ndarra
 
 
 def pool_grid_replications(domain: str, results: list, methods, seeds, env_kwargs: dict) -> ExperimentResult:
-    """The :func:`grid_replication` results of ``seeds`` (in order) as one
+    """The :func:`hirl.experiment.grid_replication` results of ``seeds`` (in order) as one
     :class:`ExperimentResult`; its optimum is the true reward's value iteration."""
     from .mdp import value_iteration
 

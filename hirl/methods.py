@@ -66,7 +66,7 @@ __all__ = [
     "transitions_near", "turning_points", "REGION_RULES", "progress_at_goals", "region_cells",
     "rl_problem", "irl_problem", "tsc_endpoints_problem", "hirl_problem",
     "sliding_window_problem", "k_rl_problem", "oracle_problem", "svm_policy",
-    "GridInputs", "GRID_METHODS", "SEGMENTED_METHODS", "build_problem", "single_cell_regions",
+    "GridInputs", "single_cell_regions",
 ]
 
 METHODS = ["RL", "IRL", "TSC+Endpoints", "HIRL", "HIRL [f; v]", "Sliding window", "K-RL", "Oracle",
@@ -642,7 +642,7 @@ def svm_policy(model: GridModel, demos: Demonstrations, kernel: str = "linear", 
     return LearningProblem(name, model.mdp, model.reward, model.reward, model.cell.copy(), policy=pol)
 
 
-# --- the methods, one registry --------------------------------------------------------
+# --- what a grid method is built from (the registry of the methods is hirl.registry) ------
 
 @dataclass(frozen=True, eq=False)
 class GridInputs:
@@ -650,7 +650,7 @@ class GridInputs:
 
     model : the task's :class:`GridModel`; demos : its demonstrations; cells : the
     sub-goal regions (:func:`grid_subgoal_regions`, or snapped cells), needed by
-    :data:`SEGMENTED_METHODS` only; goals : the task's true goals (the Oracle's
+    the segmented methods (:func:`hirl.registry.segmented`) only; goals : the task's true goals (the Oracle's
     segmentation); window : the sliding window's; seed : the SVMs' random state.
     """
 
@@ -660,30 +660,3 @@ class GridInputs:
     goals: tuple = ()
     window: int = 2
     seed: int = 0
-
-
-#: method -> its :class:`LearningProblem` from :class:`GridInputs`: the one place where a
-#: grid method's name becomes its problem (``METHODS`` lists the same names, in the book's order).
-GRID_METHODS = {
-    "RL": lambda x: rl_problem(x.model),
-    "IRL": lambda x: irl_problem(x.model, x.demos),
-    "TSC+Endpoints": lambda x: tsc_endpoints_problem(x.model, x.cells),
-    "HIRL": lambda x: hirl_problem(x.model, x.demos, x.cells),
-    "HIRL [f; v]": lambda x: hirl_problem(x.model, x.demos, x.cells, features="progress"),
-    "Sliding window": lambda x: sliding_window_problem(x.model, x.window),
-    "K-RL": lambda x: k_rl_problem(x.model, x.cells),
-    "Oracle": lambda x: oracle_problem(x.model, x.demos, x.goals),
-    "SVM (linear)": lambda x: svm_policy(x.model, x.demos, "linear", random_state=x.seed),
-    "SVM (RBF)": lambda x: svm_policy(x.model, x.demos, "rbf", random_state=x.seed),
-}
-#: the grid methods that need the learned segmentation (``cells``)
-SEGMENTED_METHODS = frozenset({"TSC+Endpoints", "HIRL", "HIRL [f; v]", "K-RL"})
-
-
-def build_problem(method: str, inputs: GridInputs) -> LearningProblem:
-    """The learning problem of grid ``method`` (a key of :data:`GRID_METHODS`) in one replication."""
-    if method not in GRID_METHODS:
-        raise ValueError(f"unknown method {method!r}; choose from {METHODS}")
-    if method in SEGMENTED_METHODS and inputs.cells is None:
-        raise ValueError(f"{method} needs the sub-goal regions (cells)")
-    return GRID_METHODS[method](inputs)

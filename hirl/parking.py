@@ -190,6 +190,7 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
     import time
 
     from . import continuous as HC
+    from .registry import build
     from .discretize import estimate_model
     from .domains.parking.env import ParkingSimulator, parking_domain
     from .linear_q import linear_q_learning
@@ -280,7 +281,7 @@ def run_parking_condition(*, gap: float = GAP, noise: float = NOISE, n_demos: in
             if m not in methods:
                 continue
             t0 = time.perf_counter()
-            p = HC.build_reward(m, inputs)
+            p = build(m, inputs)
             if m != "TSC+Endpoints":
                 fit_seconds[m] = time.perf_counter() - t0
             r = p.info["step_reward"]

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from hirl import continuous as C
+from hirl import registry
 from hirl.augment import augment_mdp, encode_progress
 from hirl.discretize import RolloutEvaluator, estimate_model
 from hirl.continuous import acrobot_setup
@@ -428,14 +429,22 @@ def test_reward_registry_builds_what_the_builders_build(setup, model, demos):
         "HIRL": C.hirl_problem(model, st, ac, R, 0.99, H),
     }
     for m, want in direct.items():
-        got = C.build_reward(m, x)
+        got = registry.build(m, x)
         np.testing.assert_array_equal(got.reward, want.reward)
         assert got.method == m
-    d = C.build_reward("RL", C.RewardInputs(setup, model, st, ac, 0.99, H, distance=dist))
+    d = registry.build("RL", C.RewardInputs(setup, model, st, ac, 0.99, H, distance=dist))
     np.testing.assert_array_equal(d.reward, C.distance_problem(model, setup, dist).reward)
     assert not np.array_equal(d.reward, direct["RL"].reward)
-    with pytest.raises(ValueError, match="needs the learned sub-goal regions"):
-        C.build_reward("HIRL", C.RewardInputs(setup, model, st, ac, 0.99, H))
-    with pytest.raises(ValueError, match="unknown reward method"):
-        C.build_reward("SVM (linear)", x)
-    assert C.SEGMENTED_METHODS <= set(C.REWARD_METHODS)
+    with pytest.raises(ValueError, match="needs the learned sub-goals"):
+        registry.build("HIRL", C.RewardInputs(setup, model, st, ac, 0.99, H))
+    with pytest.raises(ValueError, match="K-RL has no continuous form"):
+        registry.build("K-RL", x)
+    with pytest.raises(ValueError, match="need the demonstrations themselves"):
+        registry.build("SVM (linear)", x)
+    # the SVMs are the registry's too: the same policy as svm_problem with the inputs' seed and options
+    xs = C.RewardInputs(setup, model, st, ac, 0.99, H, demos=demos, seed=3, svm_kwargs={"rbf": {"C": 10.0}})
+    S = np.random.default_rng(1).uniform(-2, 2, size=(50, 4))
+    want = C.svm_problem(demos, setup.featurize, "rbf", C=10.0, random_state=3)
+    assert np.array_equal(registry.build("SVM (RBF)", xs).policy(S), want.policy(S))
+    assert set(C.CONTINUOUS_METHODS) <= set(registry.names("continuous"))
+    assert set(C.SIMULATED_METHODS) <= set(registry.names("continuous"))

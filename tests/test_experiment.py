@@ -9,7 +9,7 @@ from hirl import continuous as HC
 from hirl import experiments as HE
 from hirl import parking as PK
 from hirl.experiment import (ExperimentSettings, GridTask, ModelTask, ParkingConditions, ParkingTask, SimulatorTask,
-                             run_experiment)
+                             grid_replication, run_experiment)
 from hirl.experiments import QLearningSettings
 from hirl.runner import SCHEDULER_ENV
 
@@ -32,7 +32,7 @@ def test_a_grid_experiment_is_its_replications_alone_in_the_seeds_order(monkeypa
     res = run_experiment(GridTask("Two-Rooms"), METHODS, [4, 1], _local(n_jobs=2, planned=True))
     assert res.seeds.tolist() == [4, 1]
     for i, s in enumerate((4, 1)):
-        curves, checks, info, demo = HE.grid_replication("Two-Rooms", METHODS, s, 3, LEARNER, 2, 0.3, {},
+        curves, checks, info, demo = grid_replication("Two-Rooms", METHODS, s, 3, LEARNER, 2, 0.3, {},
                                                          "regions", True)
         np.testing.assert_array_equal(checks, res.eval_episodes)
         assert res.demos_info[i] == demo

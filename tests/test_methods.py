@@ -7,6 +7,7 @@ from hirl import methods as M
 from hirl.domains.gridworld.expert import grid_demonstrations
 from hirl.domains.gridworld.env import GridWorldEnv
 from hirl.domains.gridworld.worlds import make_domain
+from hirl import registry
 from hirl.experiment import ExperimentSettings, GridTask, run_experiment
 from hirl.experiments import QLearningSettings, run_method
 from hirl.mdp import value_iteration
@@ -415,13 +416,17 @@ def test_grid_registry_builds_what_the_builders_build():
         "Sliding window": M.sliding_window_problem(model, 2), "K-RL": M.k_rl_problem(model, cells),
         "Oracle": M.oracle_problem(model, demos, env.goals),
     }
-    assert list(M.GRID_METHODS) == M.METHODS
+    assert registry.names("grid") == M.METHODS
     for m, want in direct.items():
-        got = M.build_problem(m, x)
+        got = registry.build(m, x)
         assert got.method == want.method == m
         np.testing.assert_array_equal(got.reward, want.reward)
         np.testing.assert_array_equal(got.mdp.P.toarray(), want.mdp.P.toarray())
-    with pytest.raises(ValueError, match="needs the sub-goal regions"):
-        M.build_problem("HIRL", M.GridInputs(model, demos))
+    with pytest.raises(ValueError, match=r"needs the learned sub-goals \(cells\)"):
+        registry.build("HIRL", M.GridInputs(model, demos))
     with pytest.raises(ValueError, match="unknown method"):
-        M.build_problem("HIRL++", x)
+        registry.build("HIRL++", x)
+    with pytest.raises(ValueError, match="RL \\(success\\) has no grid form"):
+        registry.build("RL (success)", x)
+    with pytest.raises(TypeError, match="GridInputs or RewardInputs"):
+        registry.build("RL", model)
