@@ -16,7 +16,10 @@ Four rules:
     its own (``hirl.book``, ``hirl.book.grid_tables``, ``hirl.book.two_goals``), so a
     change to one chapter cannot move another's numbers;
 (d) one module defines the demonstration types: no class named for a demonstration is
-    defined outside ``hirl.demonstrations``.
+    defined outside ``hirl.demonstrations``;
+(e) one harness runs work in parallel: only ``hirl.runner`` imports a parallel backend
+    (joblib, dask, multiprocessing, concurrent.futures), so every sweep runs locally or on a
+    cluster alike, with one BLAS thread per task.
 
 The scan is a pure function of the source text, tested here on small written-out
 modules, then applied to every module of ``hirl/``.
@@ -41,8 +44,11 @@ ENV_TOOLS = ("validation", "streams", "mdp")
 DOMAIN_TOOLS = ENV_TOOLS + ("demonstrations", "discretize")
 #: Modules of the experiment layer (what neither list allows; for the reader, the rule is
 #: the allow-lists above, so a new experiment module is refused without being named here).
-EXPERIMENT_LAYER = ("continuous", "experiments", "parking", "methods", "irl", "segmentation", "augment",
-                    "linear_q", "simulated_rl", "rl", "runner", "summary", "claims", "verdicts", "book")
+EXPERIMENT_LAYER = ("continuous", "experiments", "experiment", "registry", "parking", "methods", "irl",
+                    "segmentation", "augment", "linear_q", "simulated_rl", "rl", "runner", "summary", "claims",
+                    "verdicts", "book")
+#: Packages that run work in parallel: only the runner may import them (rule e).
+PARALLEL_BACKENDS = ("joblib", "dask", "distributed", "multiprocessing", "concurrent")
 
 
 def module_name(path: Path, root: Path = PACKAGE) -> str:
@@ -151,6 +157,19 @@ def demonstration_classes(sources: dict[str, tuple[str, bool]], home: str = "hir
     return [f"{name}:{node.lineno} defines {node.name}" for name, (source, _) in sorted(sources.items())
             if name != home for node in ast.walk(ast.parse(source))
             if isinstance(node, ast.ClassDef) and "demonstration" in node.name.lower()]
+
+
+def parallel_imports(sources: dict[str, tuple[str, bool]], home: str = "hirl.runner") -> list[str]:
+    """Every import of a parallel backend outside ``home``, as "module:line imports backend"."""
+    found = []
+    for mod, (src, is_pkg) in sorted(sources.items()):
+        if mod == home:
+            continue
+        for line, full, _ in imports(src, mod, is_pkg):
+            hit = f"{mod}:{line} imports {full}"
+            if full.split(".")[0] in PARALLEL_BACKENDS and hit not in found:   # once per line
+                found.append(hit)
+    return found
 
 
 def package_sources(root: Path = PACKAGE) -> dict[str, tuple[str, bool]]:
@@ -265,4 +284,18 @@ def test_demonstration_types_are_defined_in_one_module():
            "hirl.synthetic": ("class LabelledTrajectories: pass\n", False)}
     assert demonstration_classes(toy) == ["hirl.irl:1 defines Demonstrations"]
     found = demonstration_classes(package_sources())
+    assert not found, "\n".join(found)
+
+
+def test_a_parallel_backend_outside_the_runner_is_caught():
+    toy = {"hirl.runner": ("from joblib import Parallel\nimport distributed\n", False),
+           "hirl.book.tsc": ("def run():\n    from joblib import Parallel, delayed\n", False),
+           "hirl.sweep": ("import concurrent.futures as cf\nfrom multiprocessing import Pool\nimport numpy\n", False),
+           "hirl.experiment": ("from .runner import map_tasks\n", False)}
+    assert parallel_imports(toy) == ["hirl.book.tsc:2 imports joblib", "hirl.sweep:1 imports concurrent.futures",
+                                     "hirl.sweep:2 imports multiprocessing"]
+
+
+def test_only_the_runner_runs_work_in_parallel():
+    found = parallel_imports(package_sources())
     assert not found, "\n".join(found)

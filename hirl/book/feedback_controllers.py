@@ -15,9 +15,9 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-from joblib import Parallel, delayed
 
 from ..figures import draw_region
+from ..runner import map_tasks
 from ..segmentation import TransitionStateClustering, least_squares_dynamics
 from ..stats import mean_ci
 from ..synthetic import agent, evaluate_segmentation, feedback_controllers, point_mass_controllers, segment_and_score
@@ -149,15 +149,15 @@ def data_set_scores(seed: int, n_demos: int, tolerance: int) -> dict:
 
 def score_data_sets(seeds, n_demos: int, tolerance: int, n_jobs: int) -> pd.DataFrame:
     """:func:`data_set_scores` of each seed, one row a seed (index: the seeds)."""
-    return pd.DataFrame(Parallel(n_jobs=n_jobs)(delayed(data_set_scores)(s, n_demos, tolerance) for s in seeds),
+    return pd.DataFrame(map_tasks(data_set_scores, [(s, n_demos, tolerance) for s in seeds], n_jobs=n_jobs),
                         index=list(seeds))
 
 
 def score_point_mass(seeds, n_demos: int, tolerance: int, n_jobs: int) -> pd.DataFrame:
     """The second-order demonstrator's scores (:func:`hirl.synthetic.segment_and_score`
     on ``"point_mass"``), one row a seed."""
-    scores = Parallel(n_jobs=n_jobs)(delayed(segment_and_score)("point_mass", s, n_demos, tolerance=tolerance)
-                                     for s in seeds)
+    scores = map_tasks(segment_and_score, [("point_mass", s, n_demos) for s in seeds], common={"tolerance": tolerance},
+                       n_jobs=n_jobs)
     return pd.DataFrame(scores, index=list(seeds))
 
 

@@ -117,13 +117,13 @@ class SeedSweep:
 
     def run(self, conditions, desc: str = "") -> dict:
         """``{key: [score dict of each seed, in seed order]}`` for every condition."""
-        from joblib import Parallel, delayed
-        from tqdm import tqdm  # text bars: readable in papermill's log
+        from ..runner import map_tasks
 
         todo = [(c, s) for c in conditions for s in self.seeds if self._signature(c, s) not in self.cache]
-        results = Parallel(n_jobs=self.n_jobs, return_as="generator")(
-            delayed(synthetic.segment_and_score)(c[1], s, c[2], c[3], c[4], self.tolerance) for c, s in todo)
-        for (c, s), r in zip(todo, tqdm(results, total=len(todo), desc=desc, leave=False, mininterval=5)):
+        # the sweep's one harness (local processes or a dask cluster), like every experiment's
+        results = map_tasks(synthetic.segment_and_score, [(c[1], s, c[2], c[3], c[4], self.tolerance) for c, s in todo],
+                            n_jobs=self.n_jobs, progress=desc or None)
+        for (c, s), r in zip(todo, results):
             self.cache[self._signature(c, s)] = r
         return {c[0]: [self.cache[self._signature(c, s)] for s in self.seeds] for c in conditions}
 
