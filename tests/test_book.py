@@ -117,9 +117,14 @@ def _chapter(tmp_path, cells):
 def test_chapter_parameters_are_the_literals_of_the_parameters_cell(tmp_path):
     from hirl.book import chapter_parameters
 
-    book = _chapter(tmp_path, [(":tags: [parameters]\n", "n = 3   # seeds\nbins = [(8, 8), (10, 10)]\nrate = 0.5"),
+    book = _chapter(tmp_path, [(":tags: [parameters]\n", "n = 3   # seeds\nbins = [(8, 8), (10, 10)]\nrate = 0.5\n"
+                                                          "grid = dict(x=0.2, levels=3)"),
                                ("", "x = n + 1")])
-    assert chapter_parameters("toy", book) == {"n": 3, "bins": [(8, 8), (10, 10)], "rate": 0.5}
+    assert chapter_parameters("toy", book) == {"n": 3, "bins": [(8, 8), (10, 10)], "rate": 0.5,
+                                               "grid": {"x": 0.2, "levels": 3}}
+    # the parking development measurements read the chapter's cells and learner from here
+    k = chapter_parameters("parking")
+    assert k["grid"] == {"x_width": 0.2, "heading_bins_in_tolerance": 1, "speed_levels": 3, "y_top": -0.4}
     # the pinball development measurement reads the chapter's grid settings from here
     p = chapter_parameters("pinball")
     assert p["candidate_bins"][0] == (8, 8, 3, 3) and p["discount"] == 0.99 and p["dev_seeds"] == [0]
@@ -132,6 +137,8 @@ def test_chapter_parameters_refuse_what_is_not_one_cell_of_literals(tmp_path):
         chapter_parameters("nope", tmp_path)
     with pytest.raises(ValueError, match="parameter n is not a literal"):
         chapter_parameters("toy", _chapter(tmp_path, [(":tags: [parameters]\n", "n = len([1])")]))
+    with pytest.raises(ValueError, match="parameter g is not a literal"):
+        chapter_parameters("toy", _chapter(tmp_path, [(":tags: [parameters]\n", "g = dict(x=len([1]))")]))
     with pytest.raises(ValueError, match="one parameters cell, found 2"):
         chapter_parameters("toy", _chapter(tmp_path, [(":tags: [parameters]\n", "n = 1")] * 2))
     with pytest.raises(ValueError, match="only 'name = literal'"):

@@ -397,7 +397,8 @@ def chapter_parameters(chapter: str, book: Path | None = None) -> dict:
 
     For scripts outside the book that must use a chapter's settings (the development
     measurements under ``benchmarks/``): reading them from the cell leaves one source,
-    which papermill also reads. Every assignment of the cell must be a Python literal.
+    which papermill also reads. Every assignment of the cell must be a Python literal, or
+    ``dict(name=literal, ...)`` (how the chapters write their grid settings).
     """
     path = Path(book or _REPO / "book") / f"{chapter}.md"
     if not path.is_file():
@@ -412,8 +413,13 @@ def chapter_parameters(chapter: str, book: Path | None = None) -> dict:
     for node in ast.parse(cells[0].source).body:
         if not (isinstance(node, ast.Assign) and len(node.targets) == 1 and isinstance(node.targets[0], ast.Name)):
             raise ValueError(f"{path.name}'s parameters cell line {node.lineno}: only 'name = literal' assignments")
+        value = node.value
         try:
-            out[node.targets[0].id] = ast.literal_eval(node.value)
+            if (isinstance(value, ast.Call) and isinstance(value.func, ast.Name) and value.func.id == "dict"
+                    and not value.args and all(k.arg is not None for k in value.keywords)):
+                out[node.targets[0].id] = {k.arg: ast.literal_eval(k.value) for k in value.keywords}
+            else:
+                out[node.targets[0].id] = ast.literal_eval(value)
         except ValueError:
             raise ValueError(f"{path.name}'s parameter {node.targets[0].id} is not a literal") from None
     return out
