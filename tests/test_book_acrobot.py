@@ -14,7 +14,7 @@ import pytest
 
 from hirl import continuous as HC
 from hirl.book import acrobot as P
-from hirl.claims import fewer_demonstrations, highest_auc
+from hirl.claims import acrobot_speed_and_demonstrations, fewer_demonstrations, highest_auc
 from hirl.domains.acrobot.env import acrobot_domain
 from hirl.stats import format_ci, mean_ci
 
@@ -299,3 +299,49 @@ def test_checked_steps_of_an_episode_budget_are_the_steps_summed_to_each_check()
     r = learner.run(acrobot_domain(AcrobotSimulator()), [3, 4], eval_seed=1, q_init=1.0)
     np.testing.assert_array_equal(HC.checked_steps(r), np.cumsum(r.steps, axis=1)[:, [2, 5, 8]])
     assert np.unique(HC.checked_steps(r)[:, -1]).size == 2   # the seeds' counts differ
+
+
+# --- the verdicts together, and the figures -----------------------------------------------------------------
+
+def test_verdict_evidence_is_each_claims_rule_on_the_chapters_data_in_order():
+    grid, on_steps, res, _ = experiment()
+    table = P.table1(res, on_steps, grid, METHODS)
+    fixed = {5: {m: on_steps[m][:, grid.k_fixed] for m in P.METHODS_B},
+             25: {m: on_steps[m][:, -1] for m in P.METHODS_B}}
+    where = dict(step_budget=2000, competent=False, competence_level=0.9)
+    ev = P.verdict_evidence(on_steps, grid, fixed, table, n_demos=5, fixed_steps=1000, **where)
+    assert list(ev) == ["C8", "C14", "C16"]
+    assert [e["figure"] for e in ev.values()] == ["fig-ac-curves", "fig-ac-curves", "fig-ac-demos-b"]
+    # C8: the rule of hirl.claims called directly on the five learned methods' curves
+    c8 = acrobot_speed_and_demonstrations({m: on_steps[m] for m in LEARNED}, grid.steps, fixed, fixed_steps=1000,
+                                          **where)
+    assert {k: v for k, v in ev["C8"].items() if k != "figure"} == c8
+    # C14: the AUC is the sum of a curve's values at the step budgets
+    c14 = highest_auc({m: on_steps[m].sum(axis=1) for m in ["HIRL", "RL", "IRL", "TSC+Endpoints"]},
+                      preconditions={"a": False, "b": True})
+    assert ev["C14"]["parts"] == c14["parts"] and ev["C14"]["measured"] == c14["measured"]
+    # C16: against the better SVM at each count
+    better = {n: max((fixed[n][m] for m in ["SVM (linear)", "SVM (RBF)"]), key=np.mean) for n in (5, 25)}
+    parts, text = fewer_demonstrations({n: fixed[n]["HIRL"] for n in (5, 25)}, better, n_ref=5, level=0.5)
+    assert ev["C16"]["parts"] == parts and ev["C16"]["measured"] == text
+    # the learner's failed competence reaches every verdict as its first precondition
+    assert [list(e["preconditions"].values())[0] for e in ev.values()] == [False, False, False]
+
+
+def test_figure_draws_the_plot_on_one_axes_of_the_given_size_and_closes_it():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    seen = []
+
+    def plot(ax, x, *, label):
+        seen.append((ax, x, label))
+        ax.plot([0, 1], [x, x], label=label)
+
+    fig = P.figure(plot, (6, 3.5), 0.25, label="HIRL")
+    (ax, x, label), = seen
+    assert fig.axes == [ax] and (x, label) == (0.25, "HIRL")
+    assert tuple(fig.get_size_inches()) == (6, 3.5)
+    assert fig.number not in plt.get_fignums()          # closed: shown only where the chapter glues it
+    assert ax.get_lines()[0].get_label() == "HIRL"

@@ -41,7 +41,8 @@ __all__ = ["GRID_HEADER", "CURVE_HEADER", "PLANNED_HEADER", "TABLE1_HEADER", "DE
            "untrained_success", "first_demonstrations", "plot_demonstrations", "on_step_curves", "competence",
            "plot_competence", "curve_rows", "planned_table", "reward_returns_table", "plot_curves", "table1",
            "demonstration_counts", "plot_demonstration_counts", "demonstration_rows", "c8_evidence",
-           "c14_evidence", "c16_evidence", "claim_values", "pipeline_record", "final_summary"]
+           "c14_evidence", "c16_evidence", "verdict_evidence", "claim_values", "pipeline_record", "final_summary",
+           "figure"]
 
 GRID_HEADER = ["bins", "cells", "planned success (mean)", "planned success (worst)"]
 CURVE_HEADER = ["steps", "mean", "ci_low", "ci_high"]
@@ -74,6 +75,17 @@ def parameter_values(p: dict) -> dict:
             "demo_counts": ", ".join(str(n) for n in p["demo_counts"]),
             "c_linear": ", ".join(f"{c:g}" for c in p["svm_c_grid"]["linear"]),
             "c_rbf": ", ".join(f"{c:g}" for c in p["svm_c_grid"]["rbf"])}
+
+
+def figure(plot, figsize, *args, **kwargs):
+    """A new figure of ``figsize`` [in] with one axes, drawn by ``plot(ax, *args, **kwargs)``
+    (one of the ``plot_*`` functions here), and closed: the chapter glues it, and an open
+    figure would also be shown where it is made."""
+    import matplotlib.pyplot as plt  # the data functions need no plotting library
+    fig, ax = plt.subplots(figsize=figsize)
+    plot(ax, *args, **kwargs)
+    plt.close(fig)
+    return fig
 
 
 # --- the model grid (table) ------------------------------------------------------------------
@@ -483,6 +495,18 @@ def c16_evidence(fixed: dict, *, n_demos: int, fixed_steps: int, step_budget: in
             "parts": parts,
             "preconditions": {_competence_text(step_budget, competence_level): competent,
                               f"HIRL's mean success at {fixed_steps:,} steps reaches 0.1 at some count": hirl_learns}}
+
+
+def verdict_evidence(on_steps: dict, grid: StepGrid, fixed: dict, table: dict, *, n_demos: int, fixed_steps: int,
+                     step_budget: int, competent: bool, competence_level: float) -> dict:
+    """The chapter's three verdicts in the order it records them: claim id -> the keyword
+    arguments of :func:`hirl.claims.record_claim` (the evidence of :func:`c8_evidence`,
+    :func:`c14_evidence` and :func:`c16_evidence`, and the figure each verdict reads)."""
+    where = dict(step_budget=step_budget, competent=competent, competence_level=competence_level)
+    return {"C8": {**c8_evidence(on_steps, grid, fixed, fixed_steps=fixed_steps, **where), "figure": "fig-ac-curves"},
+            "C14": {**c14_evidence(table, on_steps, **where), "figure": "fig-ac-curves"},
+            "C16": {**c16_evidence(fixed, n_demos=n_demos, fixed_steps=fixed_steps, **where),
+                    "figure": "fig-ac-demos-b"}}
 
 
 def pipeline_record(res, on_steps: dict, comp: dict, methods, learner_name: str, step_budget: int) -> dict:
