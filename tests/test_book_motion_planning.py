@@ -249,3 +249,35 @@ def test_region_rule_values_name_a_missing_row():
     rows = [r for r in full_rule_table() if r[1] != "most turns"]
     with pytest.raises(ValueError, match="no row for 2D-MP-1, rule 'most turns', ends 'absorbing'"):
         P.region_rule_values(rows)
+
+
+# --- the verdicts together -------------------------------------------------------------------
+
+def test_verdict_evidence_is_c10_then_c14_and_c15_per_domain_against_its_own_number_of_goals():
+    results = {"2D-MP-1": result("2D-MP-1", maxes={"HIRL": [1.8, 1.9, 1.85], "Oracle": [1.9, 1.9, 1.88]}),
+               "2D-MP-2": result("2D-MP-2", maxes={"HIRL": [2.0, 2.2, 2.1], "Oracle": [2.0, 2.1, 2.2]})}
+    ev = P.verdict_evidence(results)
+    assert [(cid, scope) for cid, scope, _ in ev] == [("C10", "2D-MP-1"), ("C14", "2D-MP-1"), ("C14", "2D-MP-2"),
+                                                      ("C15", "2D-MP-1"), ("C15", "2D-MP-2")]
+    # 2D-MP-1 has two goals, 2D-MP-2 three: "learns the task" is a Max interval above 1.5 and 2.5
+    assert [list(e["preconditions"])[0].endswith(t) for (_, _, e), t in
+            zip(ev[3:], ["(Max interval above 1.5)", "(Max interval above 2.5)"])] == [True, True]
+    # the Oracle's Max interval on 2D-MP-2 lies above 1.5 but not above 2.5
+    assert [list(e["preconditions"].values()) for _, _, e in ev[3:]] == [[True], [False]]
+    assert ev[0][2]["paper"].startswith("RL fails in the passage")
+    assert ev[3][2]["parts"] == {"HIRL's mean Max is at least 90% of the known segmentation's":
+                                 np.mean([1.8, 1.9, 1.85]) / np.mean([1.9, 1.9, 1.88]) >= 0.9}
+
+
+def test_verdict_values_name_each_verdict_by_claim_and_domain_and_quote_hirl_against_the_oracle():
+    results = {d: result(d, maxes={"HIRL": [1.0, 1.2, 1.4], "Oracle": [2.0, 2.0, 2.0]}) for d in P.DOMAINS}
+    claims = [{"id": "C10", "scope": "2D-MP-1", "verdict": "partly", "measured": "m10"},
+              {"id": "C14", "scope": "2D-MP-2", "verdict": "reproduced", "measured": "m14"},
+              {"id": "C15", "scope": "2D-MP-1", "verdict": "not reproduced", "measured": "m15"}]
+    v = P.verdict_values(claims, results)
+    assert (v["c10_verdict"], v["c10_measured"]) == ("partly", "m10")
+    assert v["c14_verdict_2DMP2"] == "reproduced" and v["c15_verdict_2DMP1"] == "not reproduced"
+    assert "c14_verdict_2DMP1" not in v                       # only what was recorded
+    assert v["c15_ratio_2DMP1"] == pytest.approx(1.2 / 2.0) and v["c15_ratio_2DMP2"] == pytest.approx(0.6)
+    assert v["oracle_max_2DMP2"] == format_ci(mean_ci([2.0, 2.0, 2.0]))
+    assert v["hirl_max_2DMP1"] == format_ci(mean_ci([1.0, 1.2, 1.4]))

@@ -33,7 +33,7 @@ __all__ = ["DOMAINS", "RULE_DOMAINS", "DIAGNOSIS_PANELS", "SUBGOALS_HEADER", "Ta
            "region_diagnosis", "plot_region_diagnosis", "rule_of_choice", "DEV_QUOTES", "region_rule_values",
            "region_rules_frame", "domain_example", "plot_domain_example", "subgoal_tables", "planned_tables",
            "snapping_table", "plot_learning_curves", "metrics_frame", "pipeline_links", "c10_evidence",
-           "c14_evidence", "c15_evidence", "max_ratio"]
+           "c14_evidence", "c15_evidence", "max_ratio", "verdict_evidence", "verdict_values"]
 
 #: the chapter's two held-out domains
 DOMAINS = ["2D-MP-1", "2D-MP-2"]
@@ -307,3 +307,34 @@ def c14_evidence(res: ExperimentResult, n_goals: int) -> dict:
     return highest_auc({m: res.auc(m) for m in ["HIRL"] + others},
                        {f"one of the four methods learns the task (Max interval above {n_goals - 0.5})":
                         any(learns_task(res, m, n_goals) for m in others + ["HIRL"])}, digits=1)
+
+
+def verdict_evidence(results: dict) -> list[tuple[str, str, dict]]:
+    """The chapter's verdicts, as (claim id, scope, evidence for
+    :func:`hirl.claims.record_claim`): C10 on 2D-MP-1 (:func:`c10_evidence`), then C14 on
+    every domain of ``results`` (domain -> its :class:`~hirl.experiments.ExperimentResult`),
+    then C15 on every domain, each judged against that domain's number of goals."""
+    n_goals = {d: len(make_domain(d).goals) for d in results}
+    return ([("C10", "2D-MP-1", c10_evidence(results["2D-MP-1"]))]
+            + [("C14", d, c14_evidence(res, n_goals[d])) for d, res in results.items()]
+            + [("C15", d, c15_evidence(res, n_goals[d])) for d, res in results.items()])
+
+
+def verdict_values(claims, results: dict) -> dict:
+    """The verdicts and numbers the prose quotes: ``c10_verdict`` and ``c10_measured`` of the
+    C10 entry, ``c14_verdict_<key>`` and ``c15_verdict_<key>`` of every recorded C14 and
+    C15 entry (``claims``: the entries :func:`hirl.claims.record_claim` returned), and per
+    domain of ``results`` HIRL's Max over the Oracle's (``c15_ratio_<key>``, :func:`max_ratio`)
+    with both Max intervals (``oracle_max_<key>``, ``hirl_max_<key>``): C15 compares HIRL with
+    the same IRL over the true goals, so that the segmentation is told apart from the reward."""
+    values = {}
+    for c in claims:
+        if c["id"] == "C10":
+            values.update(c10_verdict=c["verdict"], c10_measured=c["measured"])
+        else:
+            values[f"{c['id'].lower()}_verdict_{key(c['scope'])}"] = c["verdict"]
+    for d, res in results.items():
+        values[f"c15_ratio_{key(d)}"] = max_ratio(res)
+        values[f"oracle_max_{key(d)}"] = format_ci(mean_ci(res.max_reward("Oracle")))
+        values[f"hirl_max_{key(d)}"] = format_ci(mean_ci(res.max_reward("HIRL")))
+    return values
