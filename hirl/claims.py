@@ -229,6 +229,14 @@ SCOPED_PAPER = {
     "C6": CLAIMS["C6"].split(": ", 1)[1],
     "C8": "HIRL converges 2.5x faster to 60% success; policy learning beats HIRL at 100000 steps only after 25 demos (Fig. 7)",
     "C14": "HIRL has the highest AUC of RL, IRL, TSC+Endpoints, HIRL (Table 1)",
+    "C10": "RL fails in the passage; HIRL learns the sequential task and converges faster than K-RL (Fig. 2)",
+    "C11": "IRL is best on the Maze; HIRL converges about 60% slower (Table 2, Fig. 8)",
+    "C12": "HIRL within 7% of the sliding window's convergence rate",
+    "C13": "HIRL over-segments (every collision results in another linear regime); Table 2 Pinball AUC: "
+           "RL 6.941, IRL 10.904, TSC+Endpoints 9.315, HIRL 8.331",
+    "C15": "HIRL within 10% of the max reward of a-priori perfect segmentation",
+    # C16 has a figure in two domains, each read for its own part of the claim
+    "C16/acrobot": "policy learning beats HIRL only after 25 demonstrations (Fig. 7 [B])",
 }
 
 #: "X learns": X's best mean check (the mean over seeds, at its best check) reaches this.

@@ -349,3 +349,13 @@ def test_highest_auc_digits_set_the_measured_text_only():
     assert one["parts"] == two["parts"]
     with pytest.raises(ValueError, match="digits"):
         highest_auc(auc, {}, digits=-1)
+
+
+def test_every_scoped_paper_text_belongs_to_a_claim_of_the_ledger():
+    # one place for the paper's words: each scoped text names a claim of CLAIMS (and, where a
+    # claim has a figure in several domains, the domain after a slash)
+    for key, text in SCOPED_PAPER.items():
+        claim, _, scope = key.partition("/")
+        assert claim in CLAIMS, key
+        assert scope in ("", "acrobot", "parking"), key
+        assert isinstance(text, str) and text and text == text.strip(), key

@@ -22,7 +22,7 @@ import numpy as np
 import pandas as pd
 
 from .. import continuous as HC
-from ..claims import acrobot_speed_and_demonstrations, fewer_demonstrations, highest_auc
+from ..claims import SCOPED_PAPER, acrobot_speed_and_demonstrations, fewer_demonstrations, highest_auc
 from ..continuous import acrobot_setup
 from ..domains.acrobot.features import acrobot_discretizer
 from ..domains.acrobot.features import SUBGOAL_HEIGHTS
@@ -493,7 +493,7 @@ def c16_evidence(fixed: dict, *, n_demos: int, fixed_steps: int, step_budget: in
     better = {n: max((fixed[n][m] for m in ["SVM (linear)", "SVM (RBF)"]), key=np.mean) for n in ns}
     parts, text = fewer_demonstrations({n: fixed[n]["HIRL"] for n in ns}, better, n_ref=n_demos, level=0.5)
     hirl_learns = bool(max(np.mean(fixed[n]["HIRL"]) for n in ns) >= 0.1)
-    return {"paper": "policy learning beats HIRL only after 25 demonstrations (Fig. 7 [B])", "measured": text,
+    return {"paper": SCOPED_PAPER["C16/acrobot"], "measured": text,
             "parts": parts,
             "preconditions": {_competence_text(step_budget, competence_level): competent,
                               f"HIRL's mean success at {fixed_steps:,} steps reaches 0.1 at some count": hirl_learns}}

@@ -17,6 +17,7 @@ import numpy as np
 import pandas as pd
 
 from .. import methods as M
+from ..claims import SCOPED_PAPER
 from ..experiments import ExperimentResult, planned_rows, subgoal_rows
 from ..figures import plot_mean_ci
 from ..stats import format_ci, mean_ci
@@ -139,7 +140,7 @@ def c15_evidence(res: ExperimentResult, n_goals: int) -> dict:
     (:func:`max_ratio`); precondition: the Oracle learns the task."""
     ratio = max_ratio(res)
     return {
-        "paper": "HIRL within 10% of the max reward of a-priori perfect segmentation",
+        "paper": SCOPED_PAPER["C15"],
         "measured": (f"mean Max HIRL / Oracle = {ratio:.3f} (HIRL {format_ci(mean_ci(res.max_reward('HIRL')))}, "
                      f"Oracle {format_ci(mean_ci(res.max_reward('Oracle')))})" + pipeline_links(res)),
         "parts": {"HIRL's mean Max is at least 90% of the known segmentation's": ratio >= 0.9},

@@ -16,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from ..claims import SCOPED_PAPER
 from ..domains.gridworld.expert import grid_demonstrations
 from ..domains.gridworld.worlds import make_domain
 from ..experiment import ExperimentSettings, GridTask, run_experiment
@@ -106,7 +107,7 @@ def c11_evidence(maze: ExperimentResult) -> dict:
     ratio = np.mean(maze.auc("HIRL")) / irl_auc if irl_auc > 0 else float("nan")
     auc = {m: format_ci(mean_ci(maze.auc(m)), 1) for m in ("IRL", "HIRL", "RL", "TSC+Endpoints")}
     return {
-        "paper": "IRL is best on the Maze; HIRL converges about 60% slower (Table 2, Fig. 8)",
+        "paper": SCOPED_PAPER["C11"],
         "measured": (f"AUC: IRL {auc['IRL']}, HIRL {auc['HIRL']}, RL {auc['RL']}, "
                      f"TSC+Endpoints {auc['TSC+Endpoints']}; HIRL / IRL = {ratio:.2f}"),
         "parts": {"IRL's mean AUC is the highest of RL, IRL, TSC+Endpoints, HIRL": all(irl_best),
@@ -121,7 +122,7 @@ def c12_evidence(rooms: ExperimentResult) -> dict:
     sw_auc = np.mean(rooms.auc("Sliding window"))
     ratio = np.mean(rooms.auc("HIRL")) / sw_auc if sw_auc > 0 else float("nan")
     return {
-        "paper": "HIRL within 7% of the sliding window's convergence rate",
+        "paper": SCOPED_PAPER["C12"],
         "measured": (f"AUC: HIRL {format_ci(mean_ci(rooms.auc('HIRL')), 1)}, sliding window "
                      f"{format_ci(mean_ci(rooms.auc('Sliding window')), 1)}; ratio {ratio:.2f}"
                      + pipeline_links(rooms)),

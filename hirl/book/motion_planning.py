@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 
 from .. import methods as M
-from ..claims import highest_auc
+from ..claims import SCOPED_PAPER, highest_auc
 from ..domains.gridworld.expert import grid_demonstrations
 from ..domains.gridworld.worlds import make_domain
 from ..experiment import ExperimentSettings, GridTask, run_experiment
@@ -291,7 +291,7 @@ def c10_evidence(res: ExperimentResult) -> dict:
     auc = {m: res.auc(m) for m in res.methods}
     faster, p_krl = greater(auc["HIRL"], auc["K-RL"])
     return {
-        "paper": "RL fails in the passage; HIRL learns the sequential task and converges faster than K-RL (Fig. 2)",
+        "paper": SCOPED_PAPER["C10"],
         "measured": (f"Max: RL {format_ci(ci['RL'])}, HIRL {format_ci(ci['HIRL'])}, optimum {res.optimum:.3f}; "
                      f"AUC: HIRL {format_ci(mean_ci(auc['HIRL']), 1)} vs K-RL {format_ci(mean_ci(auc['K-RL']), 1)} "
                      f"(Welch one-sided p = {p_krl:.3g})" + pipeline_links(res)),

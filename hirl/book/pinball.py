@@ -24,6 +24,7 @@ import numpy as np
 import pandas as pd
 
 from .. import continuous as HC
+from ..claims import SCOPED_PAPER
 from ..continuous import pinball_setup
 from ..domains.pinball.env import PinballSimulator, draw_table
 from ..domains.pinball.expert import transitions_at_collisions
@@ -282,8 +283,7 @@ def c13_evidence(res, segmentation: dict, tolerance: int, competent: bool, compe
                 f"AUC: HIRL {np.mean(res.auc('HIRL')):.2f} vs " +
                 ", ".join(f"{m} {np.mean(res.auc(m)):.2f} (p = {p:.3g})" for m, (_, p) in tests.items()))
     return {
-        "paper": "HIRL over-segments (every collision results in another linear regime); Table 2 Pinball AUC: "
-                 "RL 6.941, IRL 10.904, TSC+Endpoints 9.315, HIRL 8.331",
+        "paper": SCOPED_PAPER["C13"],
         "measured": measured,
         "parts": {"most learned transitions coincide with collisions (fraction with CI > 0.5)": bool(frac_ci.low > 0.5),
                   "transitions coincide with collisions more often than chance (difference with CI > 0)":
