@@ -20,13 +20,15 @@ from __future__ import annotations
 import numpy as np
 
 from .book import atomic_write_text, json_text, read_json, results_dir, run_stamp
+from .stats import format_ci, greater, mean_ci
 from .validation import check_array, check_int, check_real
 
 __all__ = ["verdict", "record_claim", "load_claims", "mark_untested", "fewer_demonstrations",
            "faster_reward_convergence", "steps_to", "at_episode", "fewer_steps_to_80", "fewer_steps_to_60",
            "success_after_1250_episodes", "success_after_2000_episodes", "highest_auc",
            "acrobot_speed_and_demonstrations", "policy_learning_and_noise",
-           "segmentation_helps_small_gaps", "CLAIMS", "SCOPED_PAPER", "LEARNS_LEVEL", "VERDICTS",
+           "segmentation_helps_small_gaps", "sequential_task_learned", "irl_best_hirl_slower",
+           "near_sliding_window", "near_known_segmentation", "over_segments", "CLAIMS", "SCOPED_PAPER", "LEARNS_LEVEL", "VERDICTS",
            "NOT_TESTED", "INCONCLUSIVE"]
 
 VERDICTS = ("reproduced", "partly", "not reproduced", "inconclusive")
@@ -611,3 +613,111 @@ def segmentation_helps_small_gaps(by_gap: dict, *, hirl_learns, competent) -> di
     pre = {_HIRL_LEARNS_DEFAULT: _flag("hirl_learns", hirl_learns),
            "the learner learns from the true reward at this budget (mean >= 0.8)": _flag("competent", competent)}
     return {"paper": SCOPED_PAPER["C6"], "measured": measured, "parts": parts, "preconditions": pre}
+
+
+# --- the grid worlds' and pinball's rules (C10-C13, C15) -------------------------------------
+# Each takes the per-seed numbers the rule reads and returns record_claim's paper, measured,
+# parts and preconditions; a chapter appends to "measured" what its pipeline shows.
+
+def _samples(name: str, x) -> np.ndarray:
+    a = check_array(name, x, ndim=1)
+    if a.size < 2:
+        raise ValueError(f"{name} needs at least two seeds (an interval), got {a.size}")
+    return a
+
+
+def _above(x: np.ndarray, level: float) -> bool:
+    return float(mean_ci(x).low) > level
+
+
+def sequential_task_learned(rl_max, hirl_max, oracle_max, hirl_auc, krl_auc, *, optimum: float) -> dict:
+    """C10 on 2D-MP-1 (two goals, each worth 1, so a Max below 1.5 never collects both):
+    RL's Max interval lies below 1.5, HIRL's above, and HIRL's AUC exceeds K-RL's (Welch
+    one-sided p < 0.05). Precondition: the Oracle's Max interval lies above 1.5."""
+    rl, hirl, oracle = (_samples(n, x) for n, x in (("rl_max", rl_max), ("hirl_max", hirl_max),
+                                                    ("oracle_max", oracle_max)))
+    h_auc, k_auc = _samples("hirl_auc", hirl_auc), _samples("krl_auc", krl_auc)
+    ci = {"RL": mean_ci(rl), "HIRL": mean_ci(hirl)}
+    faster, p = greater(h_auc, k_auc)
+    measured = (f"Max: RL {format_ci(ci['RL'])}, HIRL {format_ci(ci['HIRL'])}, optimum {optimum:.3f}; "
+                f"AUC: HIRL {format_ci(mean_ci(h_auc), 1)} vs K-RL {format_ci(mean_ci(k_auc), 1)} "
+                f"(Welch one-sided p = {p:.3g})")
+    return {"paper": SCOPED_PAPER["C10"], "measured": measured,
+            "parts": {"RL's Max interval lies below 1.5 (never both goals)": float(ci["RL"].high) < 1.5,
+                      "HIRL's Max interval lies above 1.5 (both goals in order)": float(ci["HIRL"].low) > 1.5,
+                      "HIRL's AUC exceeds K-RL's (p < 0.05)": faster},
+            "preconditions": {"the Oracle learns the task (its Max interval lies above 1.5)": _above(oracle, 1.5)}}
+
+
+def irl_best_hirl_slower(auc: dict, *, irl_learns) -> dict:
+    """C11 on the Maze: IRL's mean AUC is the highest of ``auc`` (method -> per-seed AUC, RL,
+    IRL, TSC+Endpoints and HIRL), and HIRL converges slower (HIRL's mean AUC over IRL's
+    below 1; the paper's "60% slower" would be about 0.4). Precondition: IRL learns."""
+    need = ("RL", "IRL", "TSC+Endpoints", "HIRL")
+    if set(auc) != set(need):
+        raise ValueError(f"auc must hold exactly {need}, got {sorted(auc)}")
+    a = {m: _samples(f"auc[{m!r}]", auc[m]) for m in auc}
+    irl = np.mean(a["IRL"])
+    ratio = np.mean(a["HIRL"]) / irl if irl > 0 else float("nan")
+    txt = {m: format_ci(mean_ci(a[m]), 1) for m in ("IRL", "HIRL", "RL", "TSC+Endpoints")}
+    return {"paper": SCOPED_PAPER["C11"],
+            "measured": (f"AUC: IRL {txt['IRL']}, HIRL {txt['HIRL']}, RL {txt['RL']}, "
+                         f"TSC+Endpoints {txt['TSC+Endpoints']}; HIRL / IRL = {ratio:.2f}"),
+            "parts": {"IRL's mean AUC is the highest of RL, IRL, TSC+Endpoints, HIRL":
+                      all(irl >= np.mean(a[m]) for m in need if m != "IRL"),
+                      "HIRL converges slower than IRL (AUC ratio below 1)": bool(ratio < 1)},
+            "preconditions": {"IRL learns the task (Max interval above 0.5)": _flag("irl_learns", irl_learns)}}
+
+
+def near_sliding_window(hirl_auc, window_auc, *, window_learns) -> dict:
+    """C12 on Two-Rooms: HIRL's mean AUC is at least 93% of the sliding window's ("within 7%
+    of its convergence rate"). Precondition: the sliding window learns the task."""
+    h, w = _samples("hirl_auc", hirl_auc), _samples("window_auc", window_auc)
+    ratio = np.mean(h) / np.mean(w) if np.mean(w) > 0 else float("nan")
+    return {"paper": SCOPED_PAPER["C12"],
+            "measured": (f"AUC: HIRL {format_ci(mean_ci(h), 1)}, sliding window {format_ci(mean_ci(w), 1)}; "
+                         f"ratio {ratio:.2f}"),
+            "parts": {"HIRL's mean AUC is at least 93% of the sliding window's": bool(ratio >= 0.93)},
+            "preconditions": {"the sliding window learns the task (Max interval above 1.5)":
+                              _flag("window_learns", window_learns)}}
+
+
+def near_known_segmentation(hirl_max, oracle_max, *, oracle_learns: dict) -> dict:
+    """C15 in one domain: HIRL's mean Max is at least 90% of the Oracle's (the same IRL with
+    the true goals as sub-goals). ``oracle_learns``: the precondition, its wording -> whether
+    the Oracle learns the task."""
+    h, o = _samples("hirl_max", hirl_max), _samples("oracle_max", oracle_max)
+    ratio = np.mean(h) / np.mean(o)
+    return {"paper": SCOPED_PAPER["C15"],
+            "measured": (f"mean Max HIRL / Oracle = {ratio:.3f} (HIRL {format_ci(mean_ci(h))}, "
+                         f"Oracle {format_ci(mean_ci(o))})"),
+            "parts": {"HIRL's mean Max is at least 90% of the known segmentation's": ratio >= 0.9},
+            "preconditions": {k: _flag("oracle_learns", v) for k, v in oracle_learns.items()}}
+
+
+def over_segments(fraction, chance, auc: dict, *, tolerance: int, competent, competence_level: float) -> dict:
+    """C13 on pinball. ``fraction``/``chance``: per replication, the fraction of TSC's
+    transitions within ``tolerance`` steps of a collision, and that fraction for transitions
+    at random times; ``auc``: method -> per-seed AUC of RL, IRL, TSC+Endpoints and HIRL.
+    Parts: most transitions fall at collisions (the fraction's interval lies above 0.5);
+    more often than chance (the difference's interval lies above 0); HIRL's AUC is below
+    that of at least one alternative (Welch one-sided p < 0.05). Precondition: the
+    success-reward learner is competent (mean final success >= ``competence_level``)."""
+    f, c = _samples("fraction", fraction), _samples("chance", chance)
+    if f.shape != c.shape:
+        raise ValueError(f"fraction and chance need one value per replication each, got {f.size} and {c.size}")
+    a = {m: _samples(f"auc[{m!r}]", auc[m]) for m in ("RL", "IRL", "TSC+Endpoints", "HIRL")}
+    frac_ci, diff_ci = mean_ci(f), mean_ci(f - c)
+    tests = {m: greater(a[m], a["HIRL"]) for m in ["RL", "IRL", "TSC+Endpoints"]}
+    measured = (f"fraction of TSC transitions within {tolerance} steps of a collision {format_ci(frac_ci)} "
+                f"(chance {format_ci(mean_ci(c))}, difference {format_ci(diff_ci)}); "
+                f"AUC: HIRL {np.mean(a['HIRL']):.2f} vs " +
+                ", ".join(f"{m} {np.mean(a[m]):.2f} (p = {p:.3g})" for m, (_, p) in tests.items()))
+    return {"paper": SCOPED_PAPER["C13"], "measured": measured,
+            "parts": {"most learned transitions coincide with collisions (fraction with CI > 0.5)": bool(frac_ci.low > 0.5),
+                      "transitions coincide with collisions more often than chance (difference with CI > 0)":
+                          bool(diff_ci.low > 0),
+                      "HIRL's AUC is below that of at least one alternative (Welch one-sided p < 0.05)":
+                          any(ok for ok, _ in tests.values())},
+            "preconditions": {f"the success-reward learner's mean final success >= {competence_level}":
+                              _flag("competent", competent)}}

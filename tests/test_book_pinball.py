@@ -181,7 +181,7 @@ def test_planned_table_and_competence_read_the_planned_successes():
 
 def segmentation(frac, chance):
     return {"frac_ci": mean_ci(frac), "diff_ci": mean_ci(np.array(frac) - np.array(chance)),
-            "seg": {"chance": list(chance)}}
+            "seg": {"hit": list(frac), "chance": list(chance)}}
 
 
 def test_c13_parts_follow_the_stated_rules():

@@ -359,3 +359,45 @@ def test_every_scoped_paper_text_belongs_to_a_claim_of_the_ledger():
         assert claim in CLAIMS, key
         assert scope in ("", "acrobot", "parking"), key
         assert isinstance(text, str) and text and text == text.strip(), key
+
+
+def test_the_grid_and_pinball_rules_put_each_threshold_on_both_sides():
+    from hirl.claims import (irl_best_hirl_slower, near_known_segmentation, near_sliding_window, over_segments,
+                             sequential_task_learned)
+
+    two = np.array([1.9, 2.0, 1.95])        # both goals collected
+    one = np.array([1.0, 0.9, 1.1])         # never both
+    ev = sequential_task_learned(one, two, two, [5.0, 6.0, 5.5], [1.0, 2.0, 1.5], optimum=2.0)
+    assert list(ev["parts"].values()) == [True, True, True] and list(ev["preconditions"].values()) == [True]
+    assert ev["paper"] == SCOPED_PAPER["C10"]
+    ev = sequential_task_learned(two, one, one, [1.0, 2.0, 1.5], [5.0, 6.0, 5.5], optimum=2.0)
+    assert list(ev["parts"].values()) == [False, False, False] and list(ev["preconditions"].values()) == [False]
+
+    auc = {"RL": [1.0, 1.2], "IRL": [10.0, 10.0], "TSC+Endpoints": [3.0, 3.0], "HIRL": [4.0, 4.2]}
+    ev = irl_best_hirl_slower(auc, irl_learns=True)
+    assert list(ev["parts"].values()) == [True, True] and "HIRL / IRL = 0.41" in ev["measured"]
+    ev = irl_best_hirl_slower({**auc, "HIRL": [11.0, 11.0]}, irl_learns=False)
+    assert list(ev["parts"].values()) == [False, False] and list(ev["preconditions"].values()) == [False]
+    with pytest.raises(ValueError, match="auc must hold exactly"):
+        irl_best_hirl_slower({"IRL": [1.0, 2.0]}, irl_learns=True)
+
+    # 93% of the window's AUC is the line: 9.3 passes, 9.2 does not
+    assert list(near_sliding_window([9.3, 9.3], [10.0, 10.0], window_learns=True)["parts"].values()) == [True]
+    assert list(near_sliding_window([9.2, 9.2], [10.0, 10.0], window_learns=True)["parts"].values()) == [False]
+    # 90% of the Oracle's Max is the line
+    pre = {"the Oracle learns the task": True}
+    assert list(near_known_segmentation([1.8, 1.8], [2.0, 2.0], oracle_learns=pre)["parts"].values()) == [True]
+    assert list(near_known_segmentation([1.7, 1.8], [2.0, 2.0], oracle_learns=pre)["parts"].values()) == [False]
+    with pytest.raises(TypeError, match="oracle_learns must be a boolean"):
+        near_known_segmentation([1.8, 1.8], [2.0, 2.0], oracle_learns={"x": "yes"})
+
+    aucs = {"RL": [1.0, 1.1, 1.2], "IRL": [9.0, 9.5, 9.2], "TSC+Endpoints": [2.0, 2.1, 2.2], "HIRL": [3.0, 3.1, 3.3]}
+    ev = over_segments([0.8, 0.9, 0.85], [0.3, 0.35, 0.3], aucs, tolerance=2, competent=True, competence_level=0.5)
+    assert list(ev["parts"].values()) == [True, True, True]
+    ev = over_segments([0.3, 0.4, 0.35], [0.35, 0.45, 0.3], {**aucs, "HIRL": [20.0, 21.0, 22.0]}, tolerance=2,
+                       competent=True, competence_level=0.5)
+    assert list(ev["parts"].values()) == [False, False, False]
+    with pytest.raises(ValueError, match="one value per replication"):
+        over_segments([0.8, 0.9, 0.85], [0.3, 0.35], aucs, tolerance=2, competent=True, competence_level=0.5)
+    with pytest.raises(ValueError, match="at least two seeds"):
+        near_sliding_window([1.0], [1.0], window_learns=True)

@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 
 from .. import methods as M
-from ..claims import SCOPED_PAPER
+from ..claims import near_known_segmentation
 from ..experiments import ExperimentResult, planned_rows, subgoal_rows
 from ..figures import plot_mean_ci
 from ..stats import format_ci, mean_ci
@@ -136,14 +136,9 @@ def max_ratio(res: ExperimentResult) -> float:
 
 
 def c15_evidence(res: ExperimentResult, n_goals: int) -> dict:
-    """C15 in one domain: HIRL's mean Max is at least 90% of the Oracle's
-    (:func:`max_ratio`); precondition: the Oracle learns the task."""
-    ratio = max_ratio(res)
-    return {
-        "paper": SCOPED_PAPER["C15"],
-        "measured": (f"mean Max HIRL / Oracle = {ratio:.3f} (HIRL {format_ci(mean_ci(res.max_reward('HIRL')))}, "
-                     f"Oracle {format_ci(mean_ci(res.max_reward('Oracle')))})" + pipeline_links(res)),
-        "parts": {"HIRL's mean Max is at least 90% of the known segmentation's": ratio >= 0.9},
-        "preconditions": {f"the Oracle learns the task (Max interval above {n_goals - 0.5})":
-                          learns_task(res, "Oracle", n_goals)},
-    }
+    """C15 in one domain by :func:`hirl.claims.near_known_segmentation` (HIRL's mean Max at
+    least 90% of the Oracle's, :func:`max_ratio`); precondition: the Oracle learns the task
+    (:func:`learns_task`). The measurement is followed by the pipeline's links."""
+    ev = near_known_segmentation(res.max_reward("HIRL"), res.max_reward("Oracle"), oracle_learns={
+        f"the Oracle learns the task (Max interval above {n_goals - 0.5})": learns_task(res, "Oracle", n_goals)})
+    return {**ev, "measured": ev["measured"] + pipeline_links(res)}

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ..claims import SCOPED_PAPER
+from ..claims import irl_best_hirl_slower, near_sliding_window
 from ..domains.gridworld.expert import grid_demonstrations
 from ..domains.gridworld.worlds import make_domain
 from ..experiment import ExperimentSettings, GridTask, run_experiment
@@ -98,38 +98,17 @@ def learns(res: ExperimentResult, method: str) -> bool:
 
 
 def c11_evidence(maze: ExperimentResult) -> dict:
-    """C11 on the Maze, as :func:`hirl.claims.record_claim`'s ``paper``, ``measured``,
-    ``parts`` and ``preconditions``: IRL's mean AUC is the highest of :data:`TABLE_METHODS`,
-    and HIRL converges slower (HIRL's mean AUC over IRL's below 1; the paper's "60%
-    slower" would be about 0.4). Precondition: IRL learns the task."""
-    irl_best = [np.mean(maze.auc("IRL")) >= np.mean(maze.auc(m)) for m in TABLE_METHODS if m != "IRL"]
-    irl_auc = np.mean(maze.auc("IRL"))
-    ratio = np.mean(maze.auc("HIRL")) / irl_auc if irl_auc > 0 else float("nan")
-    auc = {m: format_ci(mean_ci(maze.auc(m)), 1) for m in ("IRL", "HIRL", "RL", "TSC+Endpoints")}
-    return {
-        "paper": SCOPED_PAPER["C11"],
-        "measured": (f"AUC: IRL {auc['IRL']}, HIRL {auc['HIRL']}, RL {auc['RL']}, "
-                     f"TSC+Endpoints {auc['TSC+Endpoints']}; HIRL / IRL = {ratio:.2f}"),
-        "parts": {"IRL's mean AUC is the highest of RL, IRL, TSC+Endpoints, HIRL": all(irl_best),
-                  "HIRL converges slower than IRL (AUC ratio below 1)": bool(ratio < 1)},
-        "preconditions": {"IRL learns the task (Max interval above 0.5)": learns(maze, "IRL")},
-    }
+    """C11 on the Maze by :func:`hirl.claims.irl_best_hirl_slower` over :data:`TABLE_METHODS`'
+    AUCs; precondition: IRL learns the task (:func:`learns`)."""
+    return irl_best_hirl_slower({m: maze.auc(m) for m in TABLE_METHODS}, irl_learns=learns(maze, "IRL"))
 
 
 def c12_evidence(rooms: ExperimentResult) -> dict:
-    """C12 on Two-Rooms: HIRL's mean AUC is at least 93% of the sliding window's ("within
-    7% of its convergence rate"). Precondition: the sliding window learns the task."""
-    sw_auc = np.mean(rooms.auc("Sliding window"))
-    ratio = np.mean(rooms.auc("HIRL")) / sw_auc if sw_auc > 0 else float("nan")
-    return {
-        "paper": SCOPED_PAPER["C12"],
-        "measured": (f"AUC: HIRL {format_ci(mean_ci(rooms.auc('HIRL')), 1)}, sliding window "
-                     f"{format_ci(mean_ci(rooms.auc('Sliding window')), 1)}; ratio {ratio:.2f}"
-                     + pipeline_links(rooms)),
-        "parts": {"HIRL's mean AUC is at least 93% of the sliding window's": bool(ratio >= 0.93)},
-        "preconditions": {"the sliding window learns the task (Max interval above 1.5)":
-                          learns(rooms, "Sliding window")},
-    }
+    """C12 on Two-Rooms by :func:`hirl.claims.near_sliding_window`; precondition: the sliding
+    window learns the task. The measurement is followed by the pipeline's links."""
+    ev = near_sliding_window(rooms.auc("HIRL"), rooms.auc("Sliding window"),
+                             window_learns=learns(rooms, "Sliding window"))
+    return {**ev, "measured": ev["measured"] + pipeline_links(rooms)}
 
 
 def c15_evidence(res: ExperimentResult) -> dict:

@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 
 from .. import methods as M
-from ..claims import SCOPED_PAPER, highest_auc
+from ..claims import highest_auc, sequential_task_learned
 from ..domains.gridworld.expert import grid_demonstrations
 from ..domains.gridworld.worlds import make_domain
 from ..experiment import ExperimentSettings, GridTask, run_experiment
@@ -279,27 +279,11 @@ def snapping_table(results: dict, n_seeds: int, n_demos: int, settings, first_se
 # --- verdicts ----------------------------------------------------------------------
 
 def c10_evidence(res: ExperimentResult) -> dict:
-    """C10 on 2D-MP-1, by rules fixed before the runs, as :func:`hirl.claims.record_claim`'s
-    ``paper``, ``measured``, ``parts`` and ``preconditions``.
-
-    One goal is worth 1, so a Max below 1.5 means the policy never collects both goals:
-    RL fails if its Max interval lies below 1.5, HIRL learns the sequence if its interval
-    lies above, and HIRL converges faster than K-RL if its AUC is greater (Welch one-sided
-    p < 0.05). Precondition: the Oracle (IRL over the true goals) learns the task.
-    """
-    ci = {m: mean_ci(res.max_reward(m)) for m in res.methods}
-    auc = {m: res.auc(m) for m in res.methods}
-    faster, p_krl = greater(auc["HIRL"], auc["K-RL"])
-    return {
-        "paper": SCOPED_PAPER["C10"],
-        "measured": (f"Max: RL {format_ci(ci['RL'])}, HIRL {format_ci(ci['HIRL'])}, optimum {res.optimum:.3f}; "
-                     f"AUC: HIRL {format_ci(mean_ci(auc['HIRL']), 1)} vs K-RL {format_ci(mean_ci(auc['K-RL']), 1)} "
-                     f"(Welch one-sided p = {p_krl:.3g})" + pipeline_links(res)),
-        "parts": {"RL's Max interval lies below 1.5 (never both goals)": float(ci["RL"].high) < 1.5,
-                  "HIRL's Max interval lies above 1.5 (both goals in order)": float(ci["HIRL"].low) > 1.5,
-                  "HIRL's AUC exceeds K-RL's (p < 0.05)": faster},
-        "preconditions": {"the Oracle learns the task (its Max interval lies above 1.5)": float(ci["Oracle"].low) > 1.5},
-    }
+    """C10 on 2D-MP-1 by :func:`hirl.claims.sequential_task_learned` (rules fixed before the
+    runs), its measurement followed by the pipeline's links (:func:`pipeline_links`)."""
+    ev = sequential_task_learned(res.max_reward("RL"), res.max_reward("HIRL"), res.max_reward("Oracle"),
+                                 res.auc("HIRL"), res.auc("K-RL"), optimum=res.optimum)
+    return {**ev, "measured": ev["measured"] + pipeline_links(res)}
 
 
 def c14_evidence(res: ExperimentResult, n_goals: int) -> dict:

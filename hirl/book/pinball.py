@@ -24,7 +24,7 @@ import numpy as np
 import pandas as pd
 
 from .. import continuous as HC
-from ..claims import SCOPED_PAPER
+from ..claims import over_segments
 from ..continuous import pinball_setup
 from ..domains.pinball.env import PinballSimulator, draw_table
 from ..domains.pinball.expert import transitions_at_collisions
@@ -267,30 +267,12 @@ def plot_curves(ax, res, methods) -> None:
 # --- the verdict -----------------------------------------------------------------------------
 
 def c13_evidence(res, segmentation: dict, tolerance: int, competent: bool, competence_level: float) -> dict:
-    """C13 by the rules fixed before the runs, as :func:`hirl.claims.record_claim`'s
-    ``paper``, ``measured``, ``parts`` and ``preconditions``.
-
-    Three parts: most TSC transitions fall at collisions (the lower end of the
-    per-replication fraction's 95% interval exceeds 0.5); more often than chance (the
-    fraction minus the chance rate has an interval above 0); HIRL's AUC is below that of
-    at least one of RL, IRL and TSC+Endpoints (Welch one-sided p < 0.05). Precondition:
-    the success-reward learner's mean final success reaches ``competence_level``.
-    """
-    frac_ci, diff_ci = segmentation["frac_ci"], segmentation["diff_ci"]
-    tests = {m: greater(res.auc(m), res.auc("HIRL")) for m in ["RL", "IRL", "TSC+Endpoints"]}
-    measured = (f"fraction of TSC transitions within {tolerance} steps of a collision {format_ci(frac_ci)} "
-                f"(chance {format_ci(mean_ci(segmentation['seg']['chance']))}, difference {format_ci(diff_ci)}); "
-                f"AUC: HIRL {np.mean(res.auc('HIRL')):.2f} vs " +
-                ", ".join(f"{m} {np.mean(res.auc(m)):.2f} (p = {p:.3g})" for m, (_, p) in tests.items()))
-    return {
-        "paper": SCOPED_PAPER["C13"],
-        "measured": measured,
-        "parts": {"most learned transitions coincide with collisions (fraction with CI > 0.5)": bool(frac_ci.low > 0.5),
-                  "transitions coincide with collisions more often than chance (difference with CI > 0)":
-                      bool(diff_ci.low > 0),
-                  "HIRL's AUC is below that of at least one alternative (Welch one-sided p < 0.05)":
-                      any(ok for ok, _ in tests.values())},
-        "preconditions": {f"the success-reward learner's mean final success >= {competence_level}": competent}}
+    """C13 by :func:`hirl.claims.over_segments` (rules fixed before the runs) on the
+    per-replication fractions of :func:`segmentation_table` and the methods' AUCs; the
+    precondition is the success-reward learner's competence."""
+    seg = segmentation["seg"]
+    return over_segments(seg["hit"], seg["chance"], {m: res.auc(m) for m in ("RL", "IRL", "TSC+Endpoints", "HIRL")},
+                         tolerance=tolerance, competent=competent, competence_level=competence_level)
 
 
 def pipeline_record(res, planned: dict, comp: dict, methods, episodes: int) -> dict:
