@@ -307,8 +307,20 @@ class GridTask(_Task):
         return HE.pool_grid_replications(self.domain, results, methods, seeds, dict(self.env_kwargs))
 
 
+class _ContinuousTask(_Task):
+    """A task on a continuous domain: named by its :class:`hirl.continuous.ContinuousSetup`."""
+
+    def _check_setup(self):
+        if not isinstance(self.setup, HC.ContinuousSetup):
+            raise TypeError(f"setup must be a ContinuousSetup, got {type(self.setup).__name__}")
+
+    @property
+    def name(self) -> str:
+        return self.setup.name
+
+
 @dataclass(frozen=True)
-class ModelTask(_Task):
+class ModelTask(_ContinuousTask):
     """A continuous domain (:class:`hirl.continuous.ContinuousSetup`) learned by tabular
     Q-learning on each replication's estimated model; every ``eval_every`` episodes the
     greedy policy is rolled out ``eval_episodes`` times in the simulator. ``distance``
@@ -322,13 +334,8 @@ class ModelTask(_Task):
     default_methods = tuple(HC.CONTINUOUS_METHODS)
 
     def __post_init__(self):
-        if not isinstance(self.setup, HC.ContinuousSetup):
-            raise TypeError(f"setup must be a ContinuousSetup, got {type(self.setup).__name__}")
+        self._check_setup()
         object.__setattr__(self, "eval_episodes", check_int("eval_episodes", self.eval_episodes, low=1))
-
-    @property
-    def name(self) -> str:
-        return self.setup.name
 
     def _settings(self, settings):
         return _learner(settings, HE.QLearningSettings, HE.QLearningSettings(discount=0.99), self.name)
@@ -346,7 +353,7 @@ class ModelTask(_Task):
 
 
 @dataclass(frozen=True)
-class SimulatorTask(_Task):
+class SimulatorTask(_ContinuousTask):
     """A continuous domain whose learner (``settings.learner``, a
     :class:`hirl.continuous.SimulatedLearner`) steps the simulator. ``distance`` defines
     the ``RL`` baseline; ``svm_kwargs`` maps a kernel ("linear", "rbf") to keyword
@@ -362,13 +369,8 @@ class SimulatorTask(_Task):
     default_methods = tuple(HC.SIMULATED_METHODS)
 
     def __post_init__(self):
-        if not isinstance(self.setup, HC.ContinuousSetup):
-            raise TypeError(f"setup must be a ContinuousSetup, got {type(self.setup).__name__}")
+        self._check_setup()
         object.__setattr__(self, "return_episodes", check_int("return_episodes", self.return_episodes, low=0))
-
-    @property
-    def name(self) -> str:
-        return self.setup.name
 
     def check(self, methods, seeds, settings):
         _learner(settings, HC.SimulatedLearner, None, self.name)
