@@ -207,3 +207,139 @@ def test_planned_table_is_each_rewards_mean_interval_and_its_replications():
     assert out["values"]["plan_HIRL"] == format_ci(ci)
     assert out["values"]["plan_HIRL_n_park"] == 1          # only replication 101 parks at least half
     assert out["values"]["plan_Success_n_park"] == 3
+
+
+# --- the chapter's remaining cells, each on a small written-out input ---------------------------
+
+
+def test_figure_hands_the_plot_axes_of_the_asked_shape_and_returns_it_closed():
+    import matplotlib.pyplot as plt
+
+    seen = []
+
+    def plot(axes, a, b=None):
+        seen.append((np.shape(axes), a, b))
+
+    fig = PK.figure(plot, 1, b=2, shape=(2, 2), figsize=(3, 2), sharey=True)
+    assert seen == [((2, 2), 1, 2)]
+    assert len(fig.axes) == 4 and tuple(fig.get_size_inches()) == (3.0, 2.0)
+    # shared y: one axes' limits move the others'
+    fig.axes[0].set_ylim(0, 7)
+    assert fig.axes[3].get_ylim() == (0.0, 7.0)
+    assert fig.number not in plt.get_fignums()       # closed, or the cell would show it a second time
+    fig1 = PK.figure(lambda ax: seen.append(type(ax).__name__))
+    assert seen[-1] == "Axes" and fig1.number not in plt.get_fignums()
+
+    def broken(ax):
+        raise RuntimeError("no data")
+
+    n_open = len(plt.get_fignums())
+    with pytest.raises(RuntimeError, match="no data"):
+        PK.figure(broken)
+    assert len(plt.get_fignums()) == n_open          # a failed drawing leaves no figure open either
+
+
+def test_setting_values_counts_the_cells_with_and_without_the_speed():
+    from hirl.discretize import UniformDiscretizer
+
+    # 2 x 3 x 2 (x, y, theta) cells, each with 4 speeds: 48 cells, 12 without the speed
+    disc = UniformDiscretizer([0, 0, 0, 0], [1, 1, 1, 1], [2, 3, 2, 4])
+    v = PK.setting_values(disc, n_seeds=10, first_seed=100, n_demos=5, n_jobs=2, fit_tol=3e-4, discount=0.9,
+                          epsilon=0.3, learning_rate=0.1, n_tilings=8, steps=1_000_000, eval_every_steps=50_000,
+                          eval_episodes=100, ablation_episodes=2000, trace_decay=0.9, q_init=0.0, ends="absorbing",
+                          keep_best=100)
+    assert (v["n_cells"], v["n_cells_po"]) == (48, 12)
+    assert (v["first_seed"], v["last_seed"], v["n_seeds"]) == (100, 109, 10)
+    assert (v["steps_g"], v["eval_every_g"], v["fit_tol_g"], v["ends_g"]) == ("1,000,000", "50,000", "0.0003",
+                                                                              '"absorbing"')
+    assert (v["disc_g"], v["eps_g"], v["lr_g"], v["lambda_g"], v["keep_best_g"]) == (0.9, 0.3, 0.1, 0.9, 100)
+
+
+def test_replication_values_are_the_mean_fit_times_and_the_first_replications_crash_pay():
+    from types import SimpleNamespace
+
+    first = SimpleNamespace(rewards={"RL": (None, None, None, -4.25)})
+    reps = SimpleNamespace(replications=[first, SimpleNamespace(rewards={"RL": (None, None, None, -9.0)})],
+                           fit_seconds={"IRL": np.array([10.0, 21.0]), "HIRL": np.array([40.0, 61.0])})
+    got = PK.replication_values(reps, t_model=3.21, t_all=123.4)
+    assert got["values"] == {"crash_pay": -4.25, "fit_irl": "16", "fit_hirl": "50", "t_reps": "123"}
+    assert got["text"] == ("model 3.2 s; per replication: IRL fit 15.5 s, HIRL fit 50.5 s (means); "
+                           "all replications 123.4 s")
+
+
+def test_subgoal_values_count_the_replications_by_their_number_of_subgoals():
+    from types import SimpleNamespace
+
+    def rep(k, parked):
+        return SimpleNamespace(tsc=SimpleNamespace(subgoals_=list(range(k))),
+                               demos=[SimpleNamespace(success=p) for p in parked])
+
+    got = PK.subgoal_values([rep(3, [True, False, True]), rep(2, [True]), rep(3, []), rep(2, [])])
+    assert got == {"k_subgoals": 3, "k_subgoals_all": "2 in 2 replications, 3 in 2 replications", "demo_success": 2}
+    assert PK.subgoal_values([rep(1, [True])])["k_subgoals_all"] == "1 in 1 replication"
+
+
+def test_planned_table_frame_is_its_rows_as_the_chapter_shows_them():
+    planned = {"Success": np.array([0.8, 0.8, 0.8]), "HIRL": np.array([0.0, 0.6, 0.333])}
+    frame = PK.planned_table(planned, SEEDS, ["Success", "HIRL"])["frame"]
+    assert list(frame.columns) == ["reward", "mean [95% CI]", "rep. 100", "rep. 101", "rep. 102"]
+    assert frame.iloc[1].tolist() == ["HIRL", format_ci(mean_ci(planned["HIRL"])), "0.00", "0.60", "0.33"]
+
+
+def test_competence_refuses_final_policy_learners_that_learned_other_episodes(runs):
+    greedy = {k: run(runs[k].curve, outcome=runs[k].outcome, steps=runs[k].steps) for k in
+              (("FO", "Success"), ("PO", "Success"))}
+    got = PK.competence(runs, {"Success": 0.97}, SEEDS, final_runs=greedy)
+    assert got["frame"].values.tolist() == got["seed_rows"] and list(got["frame"].columns) == got["seed_header"]
+    steps = np.array(runs["PO", "Success"].steps)
+    steps[1, 2] += 1                                  # one episode of one seed a step longer
+    greedy["PO", "Success"] = run(runs["PO", "Success"].curve, steps=steps)
+    with pytest.raises(ValueError, match=r"final-policy run \('PO', 'Success'\) learned other episodes"):
+        PK.competence(runs, {"Success": 0.97}, SEEDS, final_runs=greedy)
+
+
+def test_robustness_values_name_the_sigma_they_were_read_at(runs, tmp_path, monkeypatch):
+    monkeypatch.setenv("HIRL_RESULTS_DIR", str(tmp_path))
+    rob = {(k, m): np.full((3, 2), 0.5) for k in ("init", "obstacle") for m in ("HIRL", "IRL", "RL", "SVM (RBF)")}
+    assert PK.robustness_verdict(rob, [0.0, 0.1], 0.1, runs, "")["values"]["sig_mid"] == 0.1
+
+
+def test_pipeline_record_is_what_record_pipeline_writes(runs, tmp_path, monkeypatch):
+    from hirl.summary import record_pipeline
+
+    monkeypatch.setenv("HIRL_RESULTS_DIR", str(tmp_path))
+    comp = PK.competence(runs, {"Success": 0.97}, SEEDS)
+    svm = {(o, k): np.array([0.2, 0.4, 0.6]) for o in ("FO", "PO") for k in ("linear", "rbf")}
+    tab1 = PK.table1(runs, svm, METHODS, SEEDS)
+    planned = {"Success": 0.97, "RL": 0.0, "IRL": 0.25, "TSC+Endpoints": 0.5, "HIRL": 0.75}
+    kw = PK.pipeline_record("PO", comp, tab1, planned, METHODS, trace_decay=0.9, n_tilings=8, steps=1_000_000,
+                            keep_best=100)
+    assert kw["competence"]["learner"] == ("linear Q(0.9), 8 tilings, success reward, 1,000,000 steps, "
+                                           "best of 100 selection episodes kept")
+    c = mean_ci(runs["PO", "Success"].curve[:, -1])
+    assert kw["competence"]["mean"] == pytest.approx(float(c.mean)) and kw["competence"]["ci"][1] == float(c.high)
+    h = mean_ci(runs["PO", "HIRL"].curve[:, -1])
+    assert kw["final_success"]["HIRL"] == {"mean": float(h.mean), "ci": [float(h.low), float(h.high)]}
+    assert kw["planned_success"] == planned and kw["subgoals"] is None
+    assert PK.pipeline_record("FO", comp, tab1, planned, METHODS, trace_decay=0.9, n_tilings=8, steps=10,
+                              keep_best=None)["competence"]["learner"].endswith("10 steps")
+    data = json.loads(record_pipeline("parking_po", "RC(PO)", **kw).read_text())
+    assert data["competence"]["mean"] == pytest.approx(float(c.mean)) and data["domain"] == "RC(PO)"
+
+
+def test_learner_ablation_frame_names_its_episode_budget(monkeypatch):
+    from types import SimpleNamespace
+
+    from hirl import parking as HP
+
+    curves = {"tabular": [[0.0, 0.2], [0.0, 0.4]], "rbf": [[0.1, 0.0], [0.3, 0.0]], "tiles": [[0.5, 1.0], [0.5, 0.8]]}
+    monkeypatch.setattr(HP, "run_parking_condition", lambda **kw: SimpleNamespace(
+        runs={("FO", "Success"): run(curves[kw["learner"]], outcome=[[1, 0]] * 2, steps=[[5, 5]] * 2)}))
+    got = PK.learner_ablation(SEEDS[:2], episodes=2, eval_every=1, grid={}, discount=0.9, epsilon=0.3,
+                              learning_rate=0.1, eval_episodes=1, eval_seed=0, n_tilings=8, trace_decay=0.9,
+                              keep_best=100)
+    assert list(got["frame"].columns) == ["learner", "success at 2 episodes", "Max"]
+    tiles = np.array(curves["tiles"])
+    assert got["frame"].iloc[2].tolist() == ["tiles", format_ci(mean_ci(tiles[:, -1])),
+                                             format_ci(mean_ci(tiles.max(axis=1)))]
+    assert got["values"]["abl_rbf"] == format_ci(mean_ci(np.array([0.0, 0.0])))

@@ -24,21 +24,84 @@ from ..claims import (fewer_steps_to_60, fewer_steps_to_80, highest_auc, record_
 from ..figures import plot_mean_ci
 from ..stats import format_ci, mean_ci
 
-__all__ = ["BENCHMARKS", "COLORS", "COMPETENCE_SEEDS_HEADER", "METRICS_HEADER", "ROBUSTNESS_HEADER",
+__all__ = ["BENCHMARKS", "COLORS", "COMPETENCE_HEADER", "COMPETENCE_SEEDS_HEADER", "METRICS_HEADER",
+           "ROBUSTNESS_HEADER", "figure", "setting_values", "replication_values", "subgoal_values",
            "learner_dev_table", "reward_dev_table", "plot_demonstrations", "competence", "plot_competence",
            "plot_curves", "table1", "failed_because", "record_verdicts", "planned_table", "plot_robustness",
-           "robustness_verdict", "learner_ablation", "plot_ablation"]
+           "robustness_verdict", "pipeline_record", "learner_ablation", "plot_ablation"]
 
 #: the development measurements the chapter reads (written by the scripts beside them)
 BENCHMARKS = Path(__file__).resolve().parents[2] / "benchmarks"
 
 COLORS = {"RL": "tab:gray", "IRL": "tab:blue", "TSC+Endpoints": "tab:green", "HIRL": "tab:red", "Success": "black"}
 
+COMPETENCE_HEADER = ["observation", "final_mean", "ci_low", "ci_high", "planned_optimum"]
 COMPETENCE_SEEDS_HEADER = ["seed", "learning episodes that parked", "steps at the first parking", "best check (FO)",
                            "final check (FO)"]  # final: the reported (kept) policy's
 METRICS_HEADER = ["method", "max_mean", "max_ci_low", "max_ci_high", "auc_mean", "auc_ci_low", "auc_ci_high",
                   "n_seeds"]
 ROBUSTNESS_HEADER = ["perturbation", "method", "sigma", "mean", "ci_low", "ci_high"]
+
+
+def figure(plot, *args, shape=(1, 1), figsize=(6.4, 4.8), sharey: bool = False, **kwargs):
+    """A new figure of ``shape`` (rows, columns) axes, drawn by ``plot(axes, *args, **kwargs)``
+    (``axes``: one Axes for (1, 1), else matplotlib's array of them), returned closed.
+
+    Closed because the chapter glues it: a figure still open at the end of a cell would be
+    shown a second time there, outside its caption."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(*shape, figsize=figsize, sharey=sharey)
+    try:
+        plot(axes, *args, **kwargs)
+    finally:
+        plt.close(fig)
+    return fig
+
+
+def setting_values(disc, *, n_seeds: int, first_seed: int, n_demos: int, n_jobs: int, fit_tol: float,
+                   discount: float, epsilon: float, learning_rate: float, n_tilings: int, steps: int,
+                   eval_every_steps: int, eval_episodes: int, ablation_episodes: int, trace_decay: float,
+                   q_init: float, ends: str, keep_best) -> dict:
+    """The chapter's settings as its prose quotes them (glue name -> value): the cells of the
+    grid ``disc`` with the speed (``n_cells``) and without it (``n_cells_po``: the distinct
+    (x, y, theta) cells, the partially observed learner's), the replication seeds' range
+    (``first_seed``, ``last_seed``), and the learner's parameters, step counts with thousands
+    separators and the ends in quotes as the prose prints them."""
+    _, po_map = disc.project([0, 1, 2])   # the (x, y, theta) cell of every cell
+    return {"n_cells": disc.n_cells, "n_cells_po": int(po_map.max()) + 1, "n_seeds": n_seeds, "n_jobs_g": n_jobs,
+            "fit_tol_g": f"{fit_tol:g}", "n_demos_g": n_demos, "first_seed": first_seed,
+            "last_seed": first_seed + n_seeds - 1, "disc_g": discount, "eps_g": epsilon, "lr_g": learning_rate,
+            "n_tilings": n_tilings, "steps_g": f"{steps:,}", "eval_every_g": f"{eval_every_steps:,}",
+            "eval_episodes_g": eval_episodes, "abl_eps": ablation_episodes, "lambda_g": trace_decay,
+            "q_init_g": q_init, "ends_g": f'"{ends}"', "keep_best_g": keep_best}
+
+
+def replication_values(reps, t_model: float, t_all: float) -> dict:
+    """What the prose quotes of the replications (``reps``, :class:`hirl.parking.ParkingReplications`):
+    ``values`` the crash's pay of the first replication's distance reward (``crash_pay``: its
+    largest step penalty, paid for ever), the mean IRL and HIRL fit times per replication
+    (``fit_irl``, ``fit_hirl`` [s]) and all replications' wall time ``t_all`` (``t_reps`` [s]);
+    ``text`` one line with these and the model's estimation time ``t_model`` [s]. The times are
+    wall-clock, so not reproducible bit for bit."""
+    irl, hirl = reps.fit_seconds["IRL"].mean(), reps.fit_seconds["HIRL"].mean()
+    values = {"crash_pay": reps.replications[0].rewards["RL"][3], "fit_irl": f"{irl:.0f}", "fit_hirl": f"{hirl:.0f}",
+              "t_reps": f"{t_all:.0f}"}
+    text = (f"model {t_model:.1f} s; per replication: IRL fit {irl:.1f} s, HIRL fit {hirl:.1f} s (means); "
+            f"all replications {t_all:.1f} s")
+    return {"values": values, "text": text}
+
+
+def subgoal_values(replications) -> dict:
+    """The TSC sub-goals (Fig. 3) as the prose quotes them: how many the first replication found
+    (``k_subgoals``), how many replications found each number (``k_subgoals_all``, fewest
+    first, "2 in 7 replications, 3 in 1 replication") and how many of the first replication's
+    demonstrations parked (``demo_success``)."""
+    ks = pd.Series([len(r.tsc.subgoals_) for r in replications]).value_counts().sort_index()
+    first = replications[0]
+    return {"k_subgoals": len(first.tsc.subgoals_),
+            "k_subgoals_all": ", ".join(f"{k} in {n} replication{'s' if n > 1 else ''}" for k, n in ks.items()),
+            "demo_success": int(sum(d.success for d in first.demos))}
 
 
 def learner_dev_table(trace_decay: float, q_init: float, rate_decay, keep_best=None, path: Path | None = None) -> dict:
@@ -129,10 +192,10 @@ def competence(runs: dict, planned: dict, seeds, final_runs: dict | None = None)
     """The competence check: the declared learner on the true (success) reward, FO and PO.
 
     Returns ``final`` (observation -> mean interval of the final check), ``competent`` (FO final
-    mean >= 0.8, the precondition of every verdict), ``rows`` (``parking_competence.csv``),
-    ``seed_rows`` (``seed_header``, :data:`COMPETENCE_SEEDS_HEADER`: per seed, when it first
-    parked while learning, its best greedy check and its final (reported) check) and the glue
-    ``values``.
+    mean >= 0.8, the precondition of every verdict), ``rows`` (``parking_competence.csv``,
+    :data:`COMPETENCE_HEADER`), ``seed_rows`` (``seed_header``, :data:`COMPETENCE_SEEDS_HEADER`:
+    per seed, when it first parked while learning, its best greedy check and its final
+    (reported) check), ``frame`` (those rows as the chapter shows them) and the glue ``values``.
 
     ``final_runs``: the same learners reporting every check's greedy policy (the declared
     learner without ``keep_best``: the same learning, bit for bit). If given, a seed's "best
@@ -141,7 +204,15 @@ def competence(runs: dict, planned: dict, seeds, final_runs: dict | None = None)
     and ``values`` has those means (``comp_final_policy``, ``comp_po_final_policy``), how many
     seeds reach 0.8 with the final policy (``comp_n_final_policy_high``), and how many the
     kept policy ends above / below the final one (``comp_n_lifted``, ``comp_n_lowered``).
+    Raises ``ValueError`` if a run of ``final_runs`` did not take the same learning episodes as
+    its run in ``runs``: only then does it isolate what keeping the best policy does.
     """
+    for k in final_runs or {}:
+        # the success learner needs no demonstration, and keep_best changes no update: the
+        # same learner seeds must learn the same episodes, step for step
+        if not np.array_equal(final_runs[k].steps, runs[k].steps):
+            raise ValueError(f"the final-policy run {k} learned other episodes than the reported run: "
+                             "it must be the same learning (same learner seeds and settings, keep_best aside)")
     comp, comp_po = runs["FO", "Success"], runs["PO", "Success"]
     comp_final = mean_ci(comp.curve[:, -1])
     comp_po_final = mean_ci(comp_po.curve[:, -1])
@@ -187,7 +258,8 @@ def competence(runs: dict, planned: dict, seeds, final_runs: dict | None = None)
     v["comp_median_first"] = (f"{np.median(first_win[np.isfinite(first_win)]):,.0f}" if np.isfinite(first_win).any()
                               else "never")
     return {"final": {"FO": comp_final, "PO": comp_po_final}, "competent": competent, "rows": rows,
-            "seed_rows": seed_rows, "seed_header": header, "values": v}
+            "seed_rows": seed_rows, "seed_header": header, "frame": pd.DataFrame(seed_rows, columns=header),
+            "values": v}
 
 
 def plot_competence(ax, runs: dict, planned: dict) -> None:
@@ -305,7 +377,8 @@ def planned_table(planned: dict, seeds, methods) -> dict:
     """The planned success of every reward over replications: ``planned`` method -> (n,) success
     of its optimal policy on the model (one per replication of ``seeds``). Returns ``rows``
     (``parking_planned_success.csv``: reward, mean, 95% interval, then one column per
-    replication), ``header``, ``means`` (method -> mean, what the verdicts quote) and the glue
+    replication), ``header``, ``means`` (method -> mean, what the verdicts quote), ``frame`` (the
+    chapter's display: mean [CI] and each replication's success to two decimals) and the glue
     ``values`` (``plan_<method>``: mean [CI]; ``plan_<method>_n_park``: replications whose
     optimum parks at least half the episodes)."""
     header = ["reward", "mean", "ci_low", "ci_high"] + [f"replication {int(s)}" for s in seeds]
@@ -317,7 +390,9 @@ def planned_table(planned: dict, seeds, methods) -> dict:
         rows.append([m, float(ci.mean), float(ci.low), float(ci.high)] + v.tolist())
         values[f"plan_{m}"] = format_ci(ci)
         values[f"plan_{m}_n_park"] = int((v >= 0.5).sum())
-    return {"rows": rows, "header": header, "means": means, "values": values}
+    frame = pd.DataFrame([[r[0], values[f"plan_{r[0]}"]] + [f"{x:.2f}" for x in r[4:]] for r in rows],
+                         columns=["reward", "mean [95% CI]"] + [f"rep. {int(s)}" for s in seeds])
+    return {"rows": rows, "header": header, "means": means, "frame": frame, "values": values}
 
 
 def plot_robustness(axes, rob: dict, sigmas) -> None:
@@ -334,7 +409,7 @@ def robustness_verdict(rob: dict, sigmas, sig_mid: float, runs: dict, upstream: 
     """C7: HIRL loses at most 0.1 of success with start-pose and with obstacle-pose sigma
     ``sig_mid`` (precondition: HIRL's best success >= 0.1), recorded in ``claims.json``; returns
     the entry (``claim``), ``rows`` (``parking_robustness.csv``, :data:`ROBUSTNESS_HEADER`) and
-    the glue ``values``."""
+    the glue ``values`` (with ``sig_mid`` itself, the sigma the prose names)."""
     j = list(sigmas).index(sig_mid)
     h0 = rob["init", "HIRL"][:, 0].mean()
     hi, ho = rob["init", "HIRL"][:, j].mean(), rob["obstacle", "HIRL"][:, j].mean()
@@ -349,7 +424,24 @@ def robustness_verdict(rob: dict, sigmas, sig_mid: float, runs: dict, upstream: 
     rows = [[kind, m, s, float(ci.mean[i]), float(ci.low[i]), float(ci.high[i])]
             for (kind, m), v in rob.items() for ci in [mean_ci(v)] for i, s in enumerate(sigmas)]
     return {"claim": c7, "rows": rows,
-            "values": {"c7_verdict": c7["verdict"], "c7_measured": failed_because(c7, upstream)}}
+            "values": {"sig_mid": sig_mid, "c7_verdict": c7["verdict"], "c7_measured": failed_because(c7, upstream)}}
+
+
+def pipeline_record(o: str, comp: dict, tab1: dict, planned: dict, methods, *, trace_decay: float, n_tilings: int,
+                    steps: int, keep_best) -> dict:
+    """The keyword arguments of :func:`hirl.summary.record_pipeline` for observation ``o`` ("FO"
+    or "PO"): no sub-goal ground truth in this domain, the planned success of every reward
+    (``planned``: method -> mean, the FO model's: the PO learners act on the same rewards), the
+    competence check (``comp``, :func:`competence`: its final interval and the declared learner
+    described) and each method's final success (``tab1``, :func:`table1`)."""
+    c = comp["final"][o]
+    learner = (f"linear Q({trace_decay}), {n_tilings} tilings, success reward, {steps:,} steps"
+               + ("" if keep_best is None else f", best of {keep_best} selection episodes kept"))
+    return {"subgoals": None, "planned_success": {m: planned[m] for m in ["Success"] + list(methods)},
+            "competence": {"learner": learner, "mean": float(c.mean), "ci": [float(c.low), float(c.high)]},
+            "final_success": {m: {"mean": float(tab1["final"][o, m].mean),
+                                  "ci": [float(tab1["final"][o, m].low), float(tab1["final"][o, m].high)]}
+                              for m in methods}}
 
 
 def learner_ablation(seeds, *, episodes: int, eval_every: int, grid: dict, discount: float, epsilon: float,
@@ -362,8 +454,9 @@ def learner_ablation(seeds, *, episodes: int, eval_every: int, grid: dict, disco
 
     Returns ``curves`` (learner -> (n_seeds, n_checks) success), ``checks`` (the episodes of the
     checks), ``rate`` (learner -> simulator steps per second, evaluations included: measured, so
-    not reproducible bit for bit), ``rows`` (``parking_learner_ablation.csv``) and ``values``
-    (each learner's final success; ``rbf_slow``, how many times slower RBF features are)."""
+    not reproducible bit for bit), ``rows`` (``parking_learner_ablation.csv``), ``frame`` (the
+    rows as the chapter shows them) and ``values`` (each learner's final success; ``rbf_slow``,
+    how many times slower RBF features are)."""
     import time
 
     from ..parking import run_parking_condition
@@ -384,8 +477,9 @@ def learner_ablation(seeds, *, episodes: int, eval_every: int, grid: dict, disco
     values = {"rbf_slow": f"{abl_rate['tiles'] / abl_rate['rbf']:.0f}"}
     for lrn, v in abl.items():
         values[f"abl_{lrn}"] = format_ci(mean_ci(v[:, -1]))
+    frame = pd.DataFrame(rows, columns=["learner", f"success at {episodes} episodes", "Max"])
     return {"curves": abl, "checks": np.arange(eval_every, episodes + 1, eval_every), "rate": abl_rate,
-            "rows": rows, "values": values}
+            "rows": rows, "frame": frame, "values": values}
 
 
 def plot_ablation(ax, abl: dict) -> None:
