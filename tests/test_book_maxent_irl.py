@@ -24,6 +24,7 @@ from hirl.mdp import expected_return, value_iteration  # noqa: E402
 
 def test_gradient_points_check_each_objective_against_finite_differences():
     g = chapter.gradient_points(first_seed=3)
+    assert g["h"] == 1e-6   # the step the chapter glues is the one used
     names = [f"{v}, {o}" for v, o in chapter.GRADIENT_OBJECTIVES]
     assert list(g["points"]) == names and list(g["errors"]) == names
     for name, (fd, an) in g["points"].items():

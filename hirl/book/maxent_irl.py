@@ -39,7 +39,7 @@ def gradient_points(first_seed: int = 0, h: float = 1e-6) -> dict:
 
     The case: a random stochastic MDP of 5 states, 3 actions, horizon 6 and a terminal state,
     random state-action features (6 of them) and 20 demonstrations of a random soft policy,
-    so that some end at the terminal state and some at the horizon. Returns ``mdp``,
+    so that some end at the terminal state and some at the horizon. Returns ``mdp``, ``h``,
     ``points`` (name -> (finite differences, analytic), each (6,)) and ``errors`` (name ->
     largest absolute difference).
     """
@@ -53,7 +53,7 @@ def gradient_points(first_seed: int = 0, h: float = 1e-6) -> dict:
         fd, g = gradient_check(mdp, F, st, ac, theta, h=h, variant=variant, objective=objective)
         points[f"{variant}, {objective}"] = (fd, g)
         errors[f"{variant}, {objective}"] = float(np.max(np.abs(fd - g)))
-    return {"mdp": mdp, "points": points, "errors": errors}
+    return {"mdp": mdp, "h": h, "points": points, "errors": errors}
 
 
 def plot_gradient_points(ax, points: dict) -> None:
