@@ -9,9 +9,10 @@ from matplotlib.path import Path
 
 import hirl.envs  # noqa: F401  (registers hirl/Pinball-v0)
 from hirl.domains.pinball.env import (
-    ACTIONS, DRAG, IMPULSE, MAX_VELOCITY, PinballConfig, PinballEnv, draw_table, parse_config, read_config, triangulate,
+    ACTIONS, DRAG, IMPULSE, MAX_VELOCITY, PinballConfig, PinballEnv, draw_table, parse_config, polygon_distance,
+    read_config, triangulate,
 )
-from hirl.domains.pinball.expert import PinballPlanner, demonstrations
+from hirl.domains.pinball.expert import PinballPlanner, demonstrations, free_space
 
 matplotlib.use("Agg")
 
@@ -36,6 +37,22 @@ def _distance_to_polygons(config, pts):
             d = np.minimum(d, np.hypot(*(pts - a - u[:, None] * e).T))
         d[Path(poly).contains_points(pts)] = -1.0
     return d
+
+
+# --- the distance to the polygons --------------------------------------------------
+
+
+@pytest.mark.parametrize("resolution, clearance", [(0.01, 0.0), (0.01, 0.01), (0.005, 0.0), (0.0123, 0.02)])
+def test_free_space_distances_are_polygon_distance_bit_for_bit(resolution, clearance):
+    """The demonstrator's grid (its own copy of the polygon distance) against the env's
+    function at the same cell centres: equal to the last bit, 6.6e4 points in all."""
+    cfg = read_config()
+    free, dist = free_space(cfg, resolution, clearance)
+    G = dist.shape[0]
+    X, Y = np.meshgrid((np.arange(G) + 0.5) / G, (np.arange(G) + 0.5) / G)
+    d = polygon_distance(cfg, np.column_stack([X.ravel(), Y.ravel()])).reshape(G, G)
+    assert np.array_equal(dist, d)
+    assert np.array_equal(free, d >= cfg.ball_radius + clearance)
 
 
 # --- the table file ---------------------------------------------------------------

@@ -7,6 +7,7 @@ than :mod:`hirl.validation`):
   the ``pinball_simple_single`` table ships in ``hirl/domains/pinball/data``.
 - :class:`PinballEnv`: the registered environment (``hirl/Pinball-v0``).
 - :func:`draw_table`: the table on a matplotlib Axes, for figures.
+- :func:`polygon_distance`: the distance of points to the nearest polygon.
 - :class:`PinballSimulator`: the batch-domain protocol of :mod:`hirl.discretize`.
 
 The demonstrator is :mod:`hirl.domains.pinball.expert`; the cells and features are
@@ -35,6 +36,7 @@ __all__ = [
     "parse_config",
     "triangulate",
     "draw_table",
+    "polygon_distance",
     "ACTIONS",
     "IMPULSE",
     "DRAG",
@@ -675,11 +677,14 @@ class PinballSimulator:
     def valid(self, states) -> np.ndarray:
         """(n,) bool: the ball (its disc) overlaps no polygon."""
         s = self._check_states(states)
-        return _clearance(self.config, s[:, :2]) >= self.config.ball_radius
+        return polygon_distance(self.config, s[:, :2]) >= self.config.ball_radius
 
 
-def _clearance(config: PinballConfig, pts) -> np.ndarray:
-    """Distance from each point (n, 2) to the nearest polygon; 0 inside one."""
+def polygon_distance(config: PinballConfig, pts) -> np.ndarray:
+    """(n,) distance from each point (n, 2) to the nearest polygon of ``config`` (its nearest
+    edge), 0 inside one. The ball's disc at ``p`` overlaps no polygon when this is at least
+    ``ball_radius``; the demonstrator grids the table with it
+    (:func:`hirl.domains.pinball.expert.free_space`)."""
     from matplotlib.path import Path
 
     pts = np.asarray(pts, dtype=np.float64)
