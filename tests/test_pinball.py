@@ -42,18 +42,40 @@ def _distance_to_polygons(config, pts):
 # --- the distance to the polygons --------------------------------------------------
 
 
-@pytest.mark.parametrize("resolution, clearance", [(0.01, 0.0), (0.01, 0.01), (0.005, 0.0), (0.0123, 0.02)])
-def test_free_space_distances_are_polygon_distance_bit_for_bit(resolution, clearance):
-    """The demonstrator's grid (its own copy of the polygon distance) against the env's
-    function at the same cell centres: equal to the last bit, 6.6e4 points in all."""
-    cfg = read_config()
-    free, dist = free_space(cfg, resolution, clearance)
-    G = dist.shape[0]
-    X, Y = np.meshgrid((np.arange(G) + 0.5) / G, (np.arange(G) + 0.5) / G)
-    d = polygon_distance(cfg, np.column_stack([X.ravel(), Y.ravel()])).reshape(G, G)
-    assert np.array_equal(dist, d)
-    assert np.array_equal(free, d >= cfg.ball_radius + clearance)
+#: sha256 of free_space's (distance, free) arrays on the packaged table, recorded from the
+#: demonstrator's own copy of the distance before it used polygon_distance (commit 1c015c8):
+#: the demonstrator's grid, hence its demonstrations, stay bit for bit what they were.
+FREE_SPACE_SHA256 = {(0.01, 0.0): ("26b8df97ee6ba752", "b4c20c9a5a3b2ea7"),
+                     (0.01, 0.01): ("26b8df97ee6ba752", "69fa7c6a43066003"),
+                     (0.005, 0.0): ("fc3cd1905e48549c", "7215cd45c4cf4b57"),
+                     (0.0123, 0.02): ("dfaf5726d8c18a45", "afd43fd5218f80a8")}
 
+
+@pytest.mark.parametrize("resolution, clearance", list(FREE_SPACE_SHA256))
+def test_free_space_is_bit_for_bit_the_grid_of_before(resolution, clearance):
+    import hashlib
+
+    free, dist = free_space(read_config(), resolution, clearance)
+    assert dist.dtype == np.float64 and free.dtype == bool
+    got = tuple(hashlib.sha256(a.tobytes()).hexdigest()[:16] for a in (dist, free))
+    assert got == FREE_SPACE_SHA256[resolution, clearance]
+
+
+def test_polygon_distance_against_a_second_formulation():
+    """On random points of the slanted table and the packaged one: the distance of
+    :func:`_distance_to_polygons` (its own vector arithmetic) outside every polygon, 0 inside."""
+    rng = np.random.default_rng(5)
+    pts = rng.random((5000, 2))
+    for cfg in (parse_config(SLANTED), read_config()):
+        ref = _distance_to_polygons(cfg, pts)
+        d = polygon_distance(cfg, pts)
+        assert (ref < 0).any() and (ref > 0).any()
+        np.testing.assert_allclose(d, np.where(ref < 0, 0.0, ref), rtol=1e-12, atol=1e-15)
+    # by hand: the triangle's lower edge from (0.2, 0.3) to (0.8, 0.6), seen from below its middle
+    n = np.array([0.3, -0.6]) / np.hypot(0.3, -0.6)   # the outward normal of that edge
+    p = np.array([0.5, 0.45]) + 0.05 * n
+    assert polygon_distance(parse_config(SLANTED), p[None])[0] == pytest.approx(0.05, rel=1e-12)
+    assert polygon_distance(parse_config(SLANTED), np.zeros((0, 2))).shape == (0,)
 
 # --- the table file ---------------------------------------------------------------
 

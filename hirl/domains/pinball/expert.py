@@ -12,7 +12,7 @@ import numpy as np
 from ...demonstrations import Demonstration
 from ...streams import episode_seeds, exploration_rng
 from ...validation import check_epsilon, check_int
-from .env import ACTIONS, MAX_STEPS, MAX_VELOCITY, NOISE, PinballConfig, PinballEnv, read_config
+from .env import ACTIONS, MAX_STEPS, MAX_VELOCITY, NOISE, PinballConfig, PinballEnv, polygon_distance, read_config
 
 __all__ = ["PinballPlanner", "demonstrations", "free_space", "transitions_at_collisions"]
 
@@ -22,24 +22,14 @@ def free_space(config: PinballConfig, resolution: float = 0.01, clearance: float
 
     Returns ``(free, distance)``: (G, G) bool and float arrays indexed
     ``[row, col]`` with centre ``((col + 0.5) h, (row + 0.5) h)``, ``h = 1/G``;
-    ``distance`` is from the centre to the nearest polygon (0 inside one), and
-    a cell is free when it is at least ``ball_radius + clearance`` away.
+    ``distance`` is from the centre to the nearest polygon (0 inside one;
+    :func:`hirl.domains.pinball.env.polygon_distance`), and a cell is free
+    when it is at least ``ball_radius + clearance`` away.
     """
-    from matplotlib.path import Path
-
     G = int(round(1.0 / resolution))
     c = (np.arange(G) + 0.5) / G
     X, Y = np.meshgrid(c, c)
-    pts = np.column_stack([X.ravel(), Y.ravel()])
-    dist = np.full(len(pts), np.inf)
-    for poly in config.polygons:
-        a, b = poly, np.roll(poly, -1, axis=0)
-        for (ax_, ay), (bx, by) in zip(a, b):
-            ex, ey = bx - ax_, by - ay
-            u = np.clip(((pts[:, 0] - ax_) * ex + (pts[:, 1] - ay) * ey) / (ex * ex + ey * ey), 0.0, 1.0)
-            dist = np.minimum(dist, np.hypot(pts[:, 0] - ax_ - u * ex, pts[:, 1] - ay - u * ey))
-        dist[Path(poly).contains_points(pts)] = 0.0
-    dist = dist.reshape(G, G)
+    dist = polygon_distance(config, np.column_stack([X.ravel(), Y.ravel()])).reshape(G, G)
     return dist >= config.ball_radius + clearance, dist
 
 
