@@ -96,6 +96,16 @@ def test_plot_draws_one_errorbar_per_method_and_check(out):
     plt.close(fig)
     assert labels == ["HIRL, 750 episodes", "HIRL, 250 episodes", "SVM (RBF)"]
 
+    # the demonstration sweep: RL (not rerun there) as the default condition's final mean, counts on a log axis
+    fig, ax = plt.subplots()
+    PS.plot_sweep(ax, out, "demos", DEMOS, ["HIRL"], "demos", checks=CHECKS, i_early=0, i_end=2)
+    handles, labels = ax.get_legend_handles_labels()
+    assert labels == ["RL (no demonstrations), 750 episodes", "HIRL, 750 episodes", "HIRL, 250 episodes"]
+    assert handles[0].get_ydata()[0] == pytest.approx(out["default",].runs["FO", "RL"].curve[:, 2].mean())
+    assert ax.get_xscale() == "log" and [t.get_text() for t in ax.get_xticklabels()] == ["2", "5", "40"]
+    assert ax.get_ylabel() == "success rate (real simulator)"
+    plt.close(fig)
+
 
 def test_verdicts_are_the_rules_of_hirl_claims(out, tmp_path, monkeypatch):
     monkeypatch.setenv("HIRL_RESULTS_DIR", str(tmp_path))

@@ -106,7 +106,11 @@ def sweep_rows(out: dict, figure: str, kind: str, values, methods, *, checks, i_
 
 def plot_sweep(ax, out: dict, kind: str, values, methods, xlabel: str, *, checks, i_early: int, i_end: int) -> None:
     """One of Figs. 4 [A], 4 [B], 5: each method's mean success with its 95% interval against the
-    swept variable, at the last check (circles) and, faded, at the early one (squares)."""
+    swept variable, at the last check (circles) and, faded, at the early one (squares).
+
+    The demonstration sweep (``kind`` "demos") does not rerun RL, which uses no demonstrations:
+    its final mean success in the default condition is a horizontal line there, and the counts
+    are on a log axis."""
     for m in methods:
         col, ls = STYLES[m]
         for lab, i, alpha in (("end", i_end, 1.0), ("early", i_early, 0.5)):
@@ -119,6 +123,13 @@ def plot_sweep(ax, out: dict, kind: str, values, methods, xlabel: str, *, checks
                         alpha=alpha, marker="o" if lab == "end" else "s", ms=4, capsize=3, label=name)
     ax.set_xlabel(xlabel)
     ax.set_ylim(-0.05, 1.05)
+    if kind == "demos":
+        rl = mean_ci(at(out["default",], "RL", i_end))
+        ax.axhline(float(rl.mean), color="tab:gray", lw=1, label=f"RL (no demonstrations), {checks[i_end]} episodes")
+        ax.set_xscale("log")
+        ax.set_xticks(values, [str(n) for n in values])
+    ax.set_ylabel("success rate (real simulator)")
+    ax.legend(fontsize=7)
 
 
 def record_verdicts(out: dict, comp_sweep, *, demo_counts, noises, gaps, n_demos: int, early: int, i_early: int,
