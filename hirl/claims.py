@@ -28,7 +28,7 @@ __all__ = ["verdict", "record_claim", "load_claims", "mark_untested", "fewer_dem
            "success_after_1250_episodes", "success_after_2000_episodes", "highest_auc",
            "acrobot_speed_and_demonstrations", "policy_learning_and_noise",
            "segmentation_helps_small_gaps", "sequential_task_learned", "irl_best_hirl_slower",
-           "near_sliding_window", "near_known_segmentation", "over_segments", "CLAIMS", "SCOPED_PAPER", "LEARNS_LEVEL", "VERDICTS",
+           "near_sliding_window", "near_known_segmentation", "over_segments", "robust_to_pose_noise", "CLAIMS", "SCOPED_PAPER", "LEARNS_LEVEL", "VERDICTS",
            "NOT_TESTED", "INCONCLUSIVE"]
 
 VERDICTS = ("reproduced", "partly", "not reproduced", "inconclusive")
@@ -239,6 +239,9 @@ SCOPED_PAPER = {
     "C15": "HIRL within 10% of the max reward of a-priori perfect segmentation",
     # C16 has a figure in two domains, each read for its own part of the claim
     "C16/acrobot": "policy learning beats HIRL only after 25 demonstrations (Fig. 7 [B])",
+    "C16/parking": "HIRL has a higher success rate than the alternatives for a small number of demonstrations "
+                   "(Fig. 4 [A])",
+    "C7": "HIRL policies robust to initial-pose noise, and to obstacle-pose noise up to ~1 sigma",
 }
 
 #: "X learns": X's best mean check (the mean over seeds, at its best check) reaches this.
@@ -721,3 +724,19 @@ def over_segments(fraction, chance, auc: dict, *, tolerance: int, competent, com
                           any(ok for ok, _ in tests.values())},
             "preconditions": {f"the success-reward learner's mean final success >= {competence_level}":
                               _flag("competent", competent)}}
+
+
+def robust_to_pose_noise(unperturbed, start_perturbed, obstacle_perturbed, *, sigma: float, hirl_best) -> dict:
+    """C7 on parking: HIRL's mean success loses at most 0.1 with the start pose perturbed by
+    ``sigma``, and at most 0.1 with the obstacles' poses perturbed by ``sigma`` (per-replication
+    success rates, unperturbed and perturbed). Precondition: HIRL learns (``hirl_best``, the
+    mean over replications of each one's best success, reaches 0.1)."""
+    h0, hi, ho = (float(_successes(n, x).mean()) for n, x in (("unperturbed", unperturbed),
+                                                              ("start_perturbed", start_perturbed),
+                                                              ("obstacle_perturbed", obstacle_perturbed)))
+    return {"paper": SCOPED_PAPER["C7"],
+            "measured": f"HIRL success {h0:.3f} unperturbed, {hi:.3f} with start-pose sigma {sigma} m, "
+                        f"{ho:.3f} with obstacle-pose sigma {sigma} m",
+            "parts": {"start-pose noise costs HIRL at most 0.1": h0 - hi <= 0.1,
+                      "obstacle-pose noise costs HIRL at most 0.1": h0 - ho <= 0.1},
+            "preconditions": {"HIRL's best success >= 0.1": float(hirl_best) >= 0.1}}

@@ -401,3 +401,15 @@ def test_the_grid_and_pinball_rules_put_each_threshold_on_both_sides():
         over_segments([0.8, 0.9, 0.85], [0.3, 0.35], aucs, tolerance=2, competent=True, competence_level=0.5)
     with pytest.raises(ValueError, match="at least two seeds"):
         near_sliding_window([1.0], [1.0], window_learns=True)
+
+
+def test_c7_costs_at_most_a_tenth_of_success_under_each_perturbation():
+    from hirl.claims import robust_to_pose_noise
+
+    base = [0.9, 0.8, 1.0]
+    ev = robust_to_pose_noise(base, [0.85, 0.75, 0.95], [0.75, 0.7, 0.9], sigma=0.05, hirl_best=0.95)
+    assert list(ev["parts"].values()) == [True, False]       # 0.9 -> 0.85 costs 0.05, 0.9 -> 0.783 costs 0.117
+    assert ev["paper"] == SCOPED_PAPER["C7"] and "0.850 with start-pose sigma 0.05 m" in ev["measured"]
+    assert list(robust_to_pose_noise(base, base, base, sigma=0.05, hirl_best=0.05)["preconditions"].values()) == [False]
+    with pytest.raises(ValueError, match="start_perturbed"):
+        robust_to_pose_noise(base, [1.5, 0.5, 0.5], base, sigma=0.05, hirl_best=1.0)

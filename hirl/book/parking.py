@@ -19,8 +19,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..claims import (fewer_steps_to_60, fewer_steps_to_80, highest_auc, record_claim, success_after_1250_episodes,
-                      success_after_2000_episodes)
+from ..claims import (fewer_steps_to_60, fewer_steps_to_80, highest_auc, record_claim, robust_to_pose_noise,
+                      success_after_1250_episodes, success_after_2000_episodes)
 from ..figures import plot_mean_ci
 from ..stats import format_ci, mean_ci
 
@@ -411,16 +411,9 @@ def robustness_verdict(rob: dict, sigmas, sig_mid: float, runs: dict, upstream: 
     the entry (``claim``), ``rows`` (``parking_robustness.csv``, :data:`ROBUSTNESS_HEADER`) and
     the glue ``values`` (with ``sig_mid`` itself, the sigma the prose names)."""
     j = list(sigmas).index(sig_mid)
-    h0 = rob["init", "HIRL"][:, 0].mean()
-    hi, ho = rob["init", "HIRL"][:, j].mean(), rob["obstacle", "HIRL"][:, j].mean()
-    c7 = record_claim(
-        "C7", "parking", paper="HIRL policies robust to initial-pose noise, and to obstacle-pose noise up to ~1 sigma",
-        measured=f"HIRL success {h0:.3f} unperturbed, {hi:.3f} with start-pose sigma {sig_mid} m, "
-                 f"{ho:.3f} with obstacle-pose sigma {sig_mid} m",
-        parts={"start-pose noise costs HIRL at most 0.1": h0 - hi <= 0.1,
-               "obstacle-pose noise costs HIRL at most 0.1": h0 - ho <= 0.1},
-        chapter="parking", figure="fig-parking-robust",
-        preconditions={"HIRL's best success >= 0.1": float(runs["FO", "HIRL"].curve.max(axis=1).mean()) >= 0.1})
+    ev = robust_to_pose_noise(rob["init", "HIRL"][:, 0], rob["init", "HIRL"][:, j], rob["obstacle", "HIRL"][:, j],
+                              sigma=sig_mid, hirl_best=runs["FO", "HIRL"].curve.max(axis=1).mean())
+    c7 = record_claim("C7", "parking", **ev, chapter="parking", figure="fig-parking-robust")
     rows = [[kind, m, s, float(ci.mean[i]), float(ci.low[i]), float(ci.high[i])]
             for (kind, m), v in rob.items() for ci in [mean_ci(v)] for i, s in enumerate(sigmas)]
     return {"claim": c7, "rows": rows,

@@ -19,7 +19,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..claims import fewer_demonstrations, policy_learning_and_noise, record_claim, segmentation_helps_small_gaps
+from ..claims import (SCOPED_PAPER, fewer_demonstrations, policy_learning_and_noise, record_claim,
+                      segmentation_helps_small_gaps)
 from ..stats import format_ci, mean_ci
 
 __all__ = ["SWEEP_HEADER", "STYLES", "KINDS", "sweep_conditions", "check_indices", "cond", "at", "better_svm",
@@ -157,8 +158,7 @@ def record_verdicts(out: dict, comp_sweep, *, demo_counts, noises, gaps, n_demos
         chapter="parking_sweeps", figure="fig-parking-gap-sweep")
     parts16, text16 = fewer_demonstrations({n: at(cond(out, "demos", n), "HIRL", i_end) for n in demo_counts},
                                            svm_n, n_ref=n_demos, level=0.5)
-    c16 = record_claim("C16", "parking", paper="HIRL has a higher success rate than the alternatives for a small "
-                                               "number of demonstrations (Fig. 4 [A])",
+    c16 = record_claim("C16", "parking", paper=SCOPED_PAPER["C16/parking"],
                        measured=text16, parts=parts16, chapter="parking_sweeps", figure="fig-parking-demos-sweep",
                        preconditions=pre_h)
     return {"c5": c5, "c6": c6, "c16": c16}
