@@ -69,7 +69,7 @@ from .irl import MaxEntIRL, fold_absorbing, local_features, one_hot_states, prog
 from .mdp import TabularMDP
 from .rl import q_learning
 from .segmentation import TransitionStateClustering
-from .streams import DEMONSTRATIONS, EVALUATION, LEARNING, MODEL, sub_seed
+from .streams import EVALUATION, MODEL, sub_seed
 from .validation import check_epsilon, check_real
 
 __all__ = [

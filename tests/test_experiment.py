@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 
 from hirl import continuous as HC
-from hirl import experiments as HE
 from hirl import parking as PK
 from hirl.experiment import (ExperimentSettings, GridTask, ModelTask, ParkingConditions, ParkingTask, SimulatorTask,
                              grid_replication, run_experiment)

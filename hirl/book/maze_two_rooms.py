@@ -22,7 +22,6 @@ from ..domains.gridworld.worlds import make_domain
 from ..experiment import ExperimentSettings, GridTask, run_experiment
 from ..experiments import ExperimentResult, SNAPPING_HEADER, snapping_rows
 from ..figures import draw_grid_map
-from ..stats import format_ci, mean_ci
 from ..streams import demonstration_rng
 from . import grid_tables
 from .grid_tables import (SUBGOALS_HEADER, Tables, key, learns_task, max_ratio, metrics_frame, pipeline_links,

@@ -24,7 +24,7 @@ from ..experiment import ExperimentSettings, GridTask, run_experiment
 from ..experiments import ExperimentResult, planned_path, planned_success, snapping_rows
 from ..figures import draw_grid_map, draw_grid_values
 from ..rl import q_learning
-from ..stats import format_ci, greater, mean_ci
+from ..stats import format_ci, mean_ci
 from ..streams import demonstration_rng
 # the tables, figure and C15 rule this chapter shares with the Maze and Two-Rooms chapter
 from .grid_tables import (SUBGOALS_HEADER, Tables, c15_evidence, key, learns_task, max_ratio, metrics_frame,

@@ -29,7 +29,7 @@ from ..continuous import pinball_setup
 from ..domains.pinball.env import PinballSimulator, draw_table
 from ..domains.pinball.expert import transitions_at_collisions
 from ..figures import plot_mean_ci
-from ..stats import format_ci, greater, mean_ci
+from ..stats import format_ci, mean_ci
 from ..streams import sub_seed
 # claim_values too: the chapter calls it from this module (P.claim_values)
 from . import claim_values, interval, method_key, paper_rows
