@@ -207,7 +207,10 @@ class ExperimentSettings:
         if set, else local processes); see :func:`hirl.runner.scheduler_address`.
     progress : print a progress bar of the jobs.
     planned : also record each reward's planned success (its optimal policy on the
-        model, scored on the true task) in the result's ``info``.
+        model, scored on the true task) in the result's ``info`` (:class:`GridTask`,
+        :class:`ModelTask`). :class:`SimulatorTask` and :class:`ParkingTask` always plan
+        every reward; :class:`ParkingConditions` never does (a condition keeps its
+        problems for :func:`hirl.parking.planned_successes`).
     """
 
     n_demos: int = 5
